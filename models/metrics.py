@@ -1,0 +1,57 @@
+"""Quality metrics of a disparity map (int16, 1/16 px, invalid < 0) against ground truth in pixels.
+
+- Evaluated pixels: ground truth known (finite, non-zero in the file) and, where the pair has one, inside the
+  non-occluded mask.
+- Bad-pixel rate at threshold t: share of evaluated pixels that are invalid or off by more than t pixels
+  (the Middlebury convention: a hole counts as bad).
+- Density: share of all pixels with a valid disparity. MAE: mean |d - gt| over evaluated pixels that are valid.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+THRESHOLDS = (0.5, 1.0, 2.0, 4.0)
+
+
+def evaluated(gt: np.ndarray, mask: np.ndarray | None = None) -> np.ndarray:
+    ev = np.isfinite(gt)
+    if mask is not None:
+        ev &= mask
+    return ev
+
+
+def bad_pixel_rate(disp16: np.ndarray, gt: np.ndarray, threshold: float, mask: np.ndarray | None = None) -> float | None:
+    ev = evaluated(gt, mask)
+    n = int(ev.sum())
+    if n == 0:
+        return None
+    d = disp16.astype(np.float64) / 16.0
+    bad = (disp16 < 0) | ~(np.abs(d - np.nan_to_num(gt)) <= threshold)
+    return float((bad & ev).sum()) / n
+
+
+def density(disp16: np.ndarray) -> float:
+    return float((disp16 >= 0).sum()) / disp16.size
+
+
+def mean_abs_error(disp16: np.ndarray, gt: np.ndarray, mask: np.ndarray | None = None) -> float | None:
+    sel = evaluated(gt, mask) & (disp16 >= 0)
+    if not sel.any():
+        return None
+    return float(np.abs(disp16[sel] / 16.0 - gt[sel]).mean())
+
+
+def mismatches(a: np.ndarray, b: np.ndarray) -> int:
+    """Exact count of pixels whose values differ (maps of the same shape)."""
+    if a.shape != b.shape:
+        raise ValueError(f"maps differ in shape: {a.shape} vs {b.shape}")
+    return int(np.count_nonzero(a != b))
+
+
+def score(disp16: np.ndarray, gt: np.ndarray | None, mask: np.ndarray | None = None) -> dict:
+    """All metrics as a dict (bad rates None without ground truth)."""
+    out: dict = {"density": density(disp16)}
+    for t in THRESHOLDS:
+        out[f"bad_{t:g}px"] = None if gt is None else bad_pixel_rate(disp16, gt, t, mask)
+    out["mae_px"] = None if gt is None else mean_abs_error(disp16, gt, mask)
+    return out
