@@ -1,0 +1,140 @@
+// sbm_decide: from the SAD vector of one pixel to its disparity, with OpenCV StereoBM's rules:
+//   winner     minimum SAD, ties to the largest disparity (sbm_argmin)
+//   texture    invalid if tex < cfg_tex (PREFILTER = 1 only)
+//   uniqueness invalid if some D with |D - best| >= 2 has SAD(D) <= minsad + floor(minsad * uR / 100)
+//              (uR = 0: off); floor(x / 100) as (x * 1374389535) >> 37, exact for x < 2**31
+//   sub-pixel  (SUBPIXEL = 1, 0 < best < NDISP-1) q = trunc((p - n) * 256 / den), den = 2 (max(p, n) - c),
+//              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
+//              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
+//   invalid    -16
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 11 enabled clocks.
+`default_nettype none
+module sbm_decide #(
+    parameter integer NDISP     = 64,
+    parameter integer SW        = 14,
+    parameter integer TW        = 13,
+    parameter integer IW        = 6,
+    parameter integer PREFILTER = 1,
+    parameter integer SUBPIXEL  = 1
+) (
+    input  wire               clk,
+    input  wire               en,
+    input  wire [NDISP*SW-1:0] sad,
+    input  wire [TW-1:0]      tex,
+    input  wire [15:0]        cfg_tex,
+    input  wire [7:0]         cfg_uniq,
+    output reg  [15:0]        disp
+);
+    localparam integer LA = (NDISP <= 2) ? 1 : $clog2(NDISP);
+    localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
+    localparam integer DIV100_S = 37;
+
+    // ---- argmin, with the SAD vector and side-band delayed alongside
+    wire [SW-1:0] minsad0;
+    wire [IW-1:0] best0;
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW)) u_min (
+        .clk(clk), .en(en), .in(sad), .min_val(minsad0), .min_idx(best0));
+    wire [NDISP*SW-1:0] sadv0;
+    wire [TW-1:0]       tex0;
+    wire [15:0]         ctex0;
+    wire [7:0]          cuniq0;
+    sbm_delay #(.WIDTH(NDISP*SW + TW + 24), .LAT(LA)) u_dly (
+        .clk(clk), .en(en), .d({sad, tex, cfg_tex, cfg_uniq}), .q({sadv0, tex0, ctex0, cuniq0}));
+
+    // ---- D1: neighbours, product minsad * uR, texture check
+    reg [NDISP*SW-1:0] sadv1;
+    reg [SW-1:0]       minsad1, p1, n1;
+    reg [IW-1:0]       best1;
+    reg                inside1, texfail1, uon1;
+    reg [SW+7:0]       prod1;
+    wire [IW-1:0] bm1 = (best0 == 0) ? best0 : best0 - 1'b1;
+    wire [IW-1:0] bp1 = (best0 == NDISP - 1) ? best0 : best0 + 1'b1;
+    always @(posedge clk) if (en) begin
+        sadv1    <= sadv0;
+        minsad1  <= minsad0;
+        best1    <= best0;
+        p1       <= sadv0[bm1*SW +: SW];
+        n1       <= sadv0[bp1*SW +: SW];
+        inside1  <= (best0 != 0) && (best0 != NDISP - 1);
+        texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < ctex0);
+        uon1     <= (cuniq0 != 8'd0);
+        prod1    <= minsad0 * cuniq0;
+    end
+
+    // ---- D2: uniqueness threshold; sub-pixel operands
+    reg [NDISP*SW-1:0] sadv2;
+    reg [SW+1:0]       thr2;
+    reg [IW-1:0]       best2;
+    reg                inside2, texfail2, uon2, neg2, bzero2;
+    reg [SW-1:0]       a2, b2;
+    wire [SW+38:0] prod_m = prod1 * DIV100_M;
+    wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
+    always @(posedge clk) if (en) begin
+        sadv2    <= sadv1;
+        thr2     <= {2'b0, minsad1} + prod_m[DIV100_S +: SW+2];
+        best2    <= best1;
+        inside2  <= inside1;
+        texfail2 <= texfail1;
+        uon2     <= uon1;
+        neg2     <= p1 < n1;
+        a2       <= (p1 > n1) ? p1 - n1 : n1 - p1;
+        b2       <= pmax - minsad1;
+        bzero2   <= (pmax == minsad1);
+    end
+
+    // ---- D3: uniqueness compare over all disparities; divider stage 0 (quotient bit 7)
+    reg uniqfail;
+    integer dd;
+    always @* begin
+        uniqfail = 1'b0;
+        for (dd = 0; dd < NDISP; dd = dd + 1)
+            if ({2'b0, sadv2[dd*SW +: SW]} <= thr2 &&
+                (dd + 1 < best2 || dd > best2 + 1))
+                uniqfail = 1'b1;
+    end
+
+    // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
+    reg [SW-1:0] dr   [0:7];
+    reg [SW-1:0] db   [0:7];
+    reg [7:0]    dq   [0:7];
+    reg [IW-1:0] dbest[0:7];
+    reg          dinv [0:7];
+    reg          dsub [0:7];
+    reg          dneg [0:7];
+    integer st;
+    always @(posedge clk) if (en) begin
+        // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
+        dr[0]    <= (a2 >= b2) ? a2 - b2 : a2;
+        dq[0]    <= {(a2 >= b2) && !bzero2, 7'd0};
+        db[0]    <= b2;
+        dbest[0] <= best2;
+        dinv[0]  <= texfail2 || (uon2 && uniqfail);
+        dsub[0]  <= (SUBPIXEL != 0) && inside2 && !bzero2;
+        dneg[0]  <= neg2;
+        for (st = 1; st < 8; st = st + 1) begin
+            if ({dr[st-1], 1'b0} >= {1'b0, db[st-1]}) begin
+                dr[st] <= {dr[st-1][SW-2:0], 1'b0} - db[st-1];
+                dq[st] <= dq[st-1] | (8'd1 << (7 - st));
+            end else begin
+                dr[st] <= {dr[st-1][SW-2:0], 1'b0};
+                dq[st] <= dq[st-1];
+            end
+            db[st]    <= db[st-1];
+            dbest[st] <= dbest[st-1];
+            dinv[st]  <= dinv[st-1];
+            dsub[st]  <= dsub[st-1];
+            dneg[st]  <= dneg[st-1];
+        end
+    end
+
+    // ---- output: (best * 256 + q + 15) >> 4, or 16 * best, or -16
+    wire [IW+8:0] base = {1'b0, dbest[7], 8'd0};
+    wire [IW+8:0] qext = {{(IW+1){1'b0}}, dq[7]};
+    wire [IW+8:0] num  = dneg[7] ? base - qext + 15 : base + qext + 15;
+    always @(posedge clk) if (en) begin
+        if (dinv[7])      disp <= 16'hFFF0;
+        else if (dsub[7]) disp <= {{(16-(IW+5)){1'b0}}, num[IW+8:4]};
+        else              disp <= {{(16-(IW+4)){1'b0}}, dbest[7], 4'd0};
+    end
+endmodule
+`default_nettype wire

@@ -1,0 +1,239 @@
+// sbm_input_ctrl: AXI4-Stream video input, framing and the step sequence that drives the datapath.
+//
+// A "step" is one raster position (xi, yi) of the current frame: an accepted pixel, or a padding / flush
+// position generated internally. Every pipeline stage of the datapath advances on a step (step = enable),
+// so the datapath is a pure function of the step sequence. For each step this block also says which
+// centre pixel the step completes (st_valid: a pixel inside OpenCV's valid region), the configuration of
+// that centre's frame, and the vertical border flags of the prefilter.
+//
+// Frame geometry: the step at (xi, yi) completes centre (xi - LAG, yi - LAG), LAG = BLOCK/2 + 1, wrapping
+// to the previous row for xi < LAG. The last rows of a frame therefore need one more row of steps: after
+// the last pixel the block waits up to FLUSH_WAIT cycles for the next start of frame; if it comes and has
+// the same width, the new frame's first row doubles as the old frame's flush row (no stall between
+// back-to-back frames); otherwise it runs the flush row itself (input held) and drains the pipeline.
+//
+// Framing faults (each sets a sticky bit of err, cleared by err_clear or reset):
+//   err[0] cfg     configuration out of range at start of frame (width not in BLOCK+1..MAX_WIDTH, height
+//                  < BLOCK+1, cap = 0): the frame is consumed and dropped, no output frame
+//   err[1] short   tlast before the configured width: the rest of the line is padded with zero pixels
+//   err[2] long    no tlast at the configured width: pixels are dropped up to and including the next tlast
+//   err[3] sof     start of frame inside a frame: the frame is completed with zero pixels, then the new
+//                  frame starts with that beat
+//   err[4] orphan  a pixel outside any frame (before a start of frame): dropped
+// Every started frame therefore produces exactly width x height output pixels.
+`default_nettype none
+module sbm_input_ctrl #(
+    parameter integer MAX_WIDTH  = 640,
+    parameter integer XW         = 10,
+    parameter integer DIM_W      = 12,
+    parameter integer NDISP      = 64,
+    parameter integer BLOCK      = 9,
+    parameter integer FLUSH_WAIT = 16,
+    parameter integer IFW        = 8
+) (
+    input  wire             clk,
+    input  wire             rst,
+    // AXI4-Stream video in
+    input  wire [15:0]      s_tdata,
+    input  wire             s_tvalid,
+    output reg              s_tready,
+    input  wire             s_tuser,
+    input  wire             s_tlast,
+    // run-time configuration, sampled at start of frame
+    input  wire [DIM_W-1:0] cfg_width,
+    input  wire [DIM_W-1:0] cfg_height,
+    input  wire [5:0]       cfg_cap,
+    input  wire [15:0]      cfg_tex,
+    input  wire [7:0]       cfg_uniq,
+    // flow control from the back end
+    input  wire             space,      // result FIFO not full
+    input  wire             push,       // a valid centre's result left the pipeline
+    input  wire             desc_full,
+    // the step
+    output reg              step,
+    output wire [XW-1:0]    st_xi,
+    output wire [15:0]      st_pix,
+    output wire             st_top,
+    output wire             st_bot,
+    output wire             st_botc,
+    output wire             st_valid,
+    output wire [5:0]       st_cap,
+    output wire [15:0]      st_tex,
+    output wire [7:0]       st_uniq,
+    // frame descriptor for the output side
+    output wire             desc_push,
+    output wire [DIM_W-1:0] desc_w,
+    output wire [DIM_W-1:0] desc_h,
+    // status
+    input  wire             err_clear,
+    output reg  [4:0]       err,
+    output wire             busy
+);
+    localparam integer R   = BLOCK / 2;
+    localparam integer LAG = R + 1;
+    localparam integer X0  = NDISP - 1 + R;
+    localparam integer YW  = DIM_W + 1;     // extended rows up to H + 2
+    localparam integer CWD = DIM_W + 3;     // comparison width
+
+    localparam [2:0] S_IDLE = 3'd0, S_RUN = 3'd1, S_PADL = 3'd2, S_PADF = 3'd3,
+                     S_END = 3'd4, S_FLUSH = 3'd5, S_DROP = 3'd6;
+
+    reg [2:0]       state;
+    reg [XW-1:0]    xi;
+    reg [YW-1:0]    yi;
+    reg [DIM_W-1:0] fw, fh, fh_prev;
+    reg [5:0]       cap_c, cap_p;
+    reg [15:0]      tex_c, tex_p;
+    reg [7:0]       uq_c, uq_p;
+    reg             merged, discard, tail_done;
+    reg [7:0]       timer;
+    reg [IFW-1:0]   inflight;
+
+    wire cfg_ok = (cfg_width >= BLOCK + 1) && (cfg_width <= MAX_WIDTH) &&
+                  (cfg_height >= BLOCK + 1) && (cfg_cap != 6'd0);
+
+    // ---- what the step (if any) is
+    reg start_idle, start_merge, pad, err_set_cfg, err_set_sof, err_set_orphan, clr_discard, go_flush, go_idle, go_drop;
+    always @* begin
+        s_tready = 1'b0; step = 1'b0; pad = 1'b1;
+        start_idle = 1'b0; start_merge = 1'b0;
+        err_set_cfg = 1'b0; err_set_sof = 1'b0; err_set_orphan = 1'b0;
+        clr_discard = 1'b0; go_flush = 1'b0; go_idle = 1'b0; go_drop = 1'b0;
+        case (state)
+            S_IDLE: if (s_tvalid) begin
+                if (!s_tuser) begin
+                    s_tready = 1'b1; err_set_orphan = 1'b1;
+                end else if (!cfg_ok) begin
+                    s_tready = 1'b1; err_set_cfg = 1'b1; go_drop = 1'b1;
+                end else if (space && !desc_full) begin
+                    s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_idle = 1'b1;
+                end
+            end
+            S_RUN: if (s_tvalid) begin
+                if (s_tuser) begin
+                    err_set_sof = 1'b1;               // held (tready low) until the frame is padded out
+                end else if (discard) begin
+                    s_tready = 1'b1; clr_discard = s_tlast;
+                end else if (space) begin
+                    s_tready = 1'b1; step = 1'b1; pad = 1'b0;
+                end
+            end
+            S_PADL, S_PADF: step = space;
+            S_FLUSH: begin
+                if (tail_done && inflight == {IFW{1'b0}}) go_idle = 1'b1;
+                else step = space;
+            end
+            S_END: begin
+                if (s_tvalid && s_tuser) begin
+                    if (!cfg_ok || cfg_width != fw) go_flush = 1'b1;
+                    else if (space && !desc_full) begin
+                        s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_merge = 1'b1;
+                    end
+                end else if (s_tvalid) begin
+                    s_tready = 1'b1;
+                    if (discard) clr_discard = s_tlast;
+                    else err_set_orphan = 1'b1;
+                end
+                if (timer >= FLUSH_WAIT && !start_merge) go_flush = 1'b1;
+            end
+            S_DROP: begin
+                if (s_tvalid && !s_tuser) s_tready = 1'b1;
+                else if (s_tvalid) go_idle = 1'b1;
+            end
+            default: go_idle = 1'b1;
+        endcase
+    end
+
+    // ---- the step's position and the frame its centre belongs to
+    wire            old  = merged && (yi == 0 || (yi == 1 && xi == 0));
+    wire [XW-1:0]   sx   = (start_idle || start_merge) ? {XW{1'b0}} : xi;
+    wire [YW-1:0]   cy   = start_idle  ? {YW{1'b0}} :
+                           start_merge ? {1'b0, fh} :
+                           old         ? {1'b0, fh_prev} + yi : yi;
+    wire [DIM_W-1:0] ch  = start_idle ? cfg_height : (old && !start_merge) ? fh_prev : fh;
+    wire [DIM_W-1:0] cw  = start_idle ? cfg_width : fw;
+
+    wire [CWD-1:0] x_e = {{(CWD-XW){1'b0}}, sx};
+    wire [CWD-1:0] y_e = {{(CWD-YW){1'b0}}, cy};
+    wire [CWD-1:0] w_e = {{(CWD-DIM_W){1'b0}}, cw};
+    wire [CWD-1:0] h_e = {{(CWD-DIM_W){1'b0}}, ch};
+    wire valid_lag  = (x_e >= LAG + X0) && (x_e + R < w_e + LAG) && (y_e >= LAG + R) && (y_e + R < h_e + LAG);
+    wire valid_wrap = (x_e == 0) && (w_e >= LAG + X0) && (y_e >= LAG + R + 1) && (y_e + R < h_e + LAG + 1);
+
+    assign st_xi    = sx;
+    assign st_pix   = pad ? 16'd0 : s_tdata;
+    assign st_top   = (y_e == BLOCK);
+    assign st_bot   = (y_e == h_e);
+    assign st_botc  = st_bot && ch[0];
+    assign st_valid = (x_e >= LAG) ? valid_lag : valid_wrap;
+    assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
+    assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
+    assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;
+
+    assign desc_push = start_idle || start_merge;
+    assign desc_w    = cfg_width;
+    assign desc_h    = cfg_height;
+    assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}});
+
+    // ---- position after this step
+    wire last_col = (sx == cw - 1'b1);
+    wire [YW-1:0] row_now = (start_idle || start_merge) ? {YW{1'b0}} : yi;
+    wire last_row = (row_now == {1'b0, (start_idle || start_merge) ? cfg_height : fh} - 1'b1);
+    wire input_step = step && !pad;
+
+    always @(posedge clk) begin
+        if (rst) begin
+            state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
+            timer <= 0; inflight <= 0; err <= 5'd0;
+            fw <= 0; fh <= 0; fh_prev <= 0;
+            cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0;
+        end else begin
+            inflight <= inflight + {{(IFW-1){1'b0}}, step && st_valid} - {{(IFW-1){1'b0}}, push};
+            if (err_clear) err <= 5'd0;
+            else err <= err | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
+                              {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};
+            if (state == S_END) timer <= timer + ((timer == 8'hFF) ? 8'd0 : 8'd1);
+            if (clr_discard) discard <= 1'b0;
+            if (go_drop) state <= S_DROP;
+            if (go_idle) state <= S_IDLE;
+            if (err_set_sof) state <= S_PADF;
+            if (go_flush) begin state <= S_FLUSH; tail_done <= 1'b0; end
+
+            if (start_idle || start_merge) begin
+                fh <= cfg_height; cap_c <= cfg_cap; tex_c <= cfg_tex; uq_c <= cfg_uniq;
+                fh_prev <= fh; cap_p <= cap_c; tex_p <= tex_c; uq_p <= uq_c;
+                fw <= cfg_width;
+                merged <= start_merge;
+                discard <= 1'b0;
+            end
+
+            if (step) begin
+                // advance the raster position
+                if (last_col) begin
+                    xi <= 0;
+                    yi <= row_now + 1'b1;
+                end else begin
+                    xi <= sx + 1'b1;
+                    yi <= row_now;
+                end
+                if (state == S_FLUSH && sx == 0 && yi == {1'b0, fh} + 1'b1) tail_done <= 1'b1;
+                // where the frame goes next
+                if (state != S_FLUSH) begin
+                    if (last_col && last_row) begin
+                        state <= S_END; timer <= 0;
+                        if (input_step && !s_tlast) discard <= 1'b1;
+                    end else if (input_step && s_tlast && !last_col) begin
+                        state <= S_PADL;
+                    end else if (input_step && !s_tlast && last_col) begin
+                        state <= S_RUN; discard <= 1'b1;
+                    end else if (state == S_PADL && last_col) begin
+                        state <= S_RUN;
+                    end else if (start_idle || start_merge) begin
+                        state <= S_RUN;
+                    end
+                end
+            end
+        end
+    end
+endmodule
+`default_nettype wire

@@ -1,0 +1,80 @@
+// sbm_output: the output raster. For every frame descriptor (width, height) it emits exactly
+// width x height beats in raster order on an AXI4-Stream video port (tuser = start of frame, tlast = end
+// of line): pixels inside OpenCV's valid region [NDISP-1+R, W-R) x [R, H-R) are taken in order from the
+// result FIFO, all others are the constant INVALID word, emitted as soon as the port is ready (so the
+// bottom border rows never wait for more input). Registered outputs; one beat per clock.
+`default_nettype none
+module sbm_output #(
+    parameter integer DIM_W = 12,
+    parameter integer NDISP = 64,
+    parameter integer BLOCK = 9,
+    parameter integer DW    = 16,
+    parameter [DW-1:0] INVALID = {DW{1'b1}}
+) (
+    input  wire             clk,
+    input  wire             rst,
+    input  wire             desc_push,
+    input  wire [DIM_W-1:0] desc_w,
+    input  wire [DIM_W-1:0] desc_h,
+    output wire             desc_full,
+    input  wire [DW-1:0]    res_data,
+    input  wire             res_empty,
+    output wire             res_pop,
+    output reg  [DW-1:0]    m_tdata,
+    output reg              m_tvalid,
+    input  wire             m_tready,
+    output reg              m_tuser,
+    output reg              m_tlast,
+    output wire             busy
+);
+    localparam integer R  = BLOCK / 2;
+    localparam integer X0 = NDISP - 1 + R;
+
+    wire [2*DIM_W-1:0] desc_q;
+    wire               desc_empty;
+    wire [1:0]         desc_count;
+    reg                active;
+    wire               desc_pop = !active && !desc_empty;
+    sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(2), .AW(1)) u_desc (
+        .clk(clk), .rst(rst),
+        .wr_en(desc_push), .wr_data({desc_h, desc_w}),
+        .rd_en(desc_pop), .rd_data(desc_q),
+        .empty(desc_empty), .full(desc_full), .count(desc_count));
+
+    reg [DIM_W-1:0] xo, yo, ow, oh;
+    wire [DIM_W:0] xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
+    wire interior = (xo_e >= X0) && (xo_e + R < {1'b0, ow}) && (yo_e >= R) && (yo_e + R < {1'b0, oh});
+    wire load     = !m_tvalid || m_tready;
+    wire emit     = active && load && (!interior || !res_empty);
+    assign res_pop = emit && interior;
+    assign busy    = active || !desc_empty;
+
+    wire last_x = (xo == ow - 1'b1);
+    wire last_y = (yo == oh - 1'b1);
+
+    always @(posedge clk) begin
+        if (rst) begin
+            active <= 1'b0; m_tvalid <= 1'b0; m_tuser <= 1'b0; m_tlast <= 1'b0; m_tdata <= {DW{1'b0}};
+            xo <= 0; yo <= 0; ow <= 0; oh <= 0;
+        end else begin
+            if (desc_pop) begin
+                active <= 1'b1; xo <= 0; yo <= 0;
+                ow <= desc_q[DIM_W-1:0]; oh <= desc_q[2*DIM_W-1:DIM_W];
+            end
+            if (load) m_tvalid <= emit;
+            if (emit) begin
+                m_tdata <= interior ? res_data : INVALID;
+                m_tuser <= (xo == 0) && (yo == 0);
+                m_tlast <= last_x;
+                if (last_x) begin
+                    xo <= 0;
+                    yo <= yo + 1'b1;
+                    if (last_y) active <= 1'b0;
+                end else begin
+                    xo <= xo + 1'b1;
+                end
+            end
+        end
+    end
+endmodule
+`default_nettype wire

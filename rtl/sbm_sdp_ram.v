@@ -1,0 +1,29 @@
+// sbm_sdp_ram: simple dual-port RAM, one write port and one registered read port (block-RAM inferable).
+// Read: rdata <= mem[raddr] on a clock edge with re = 1 (1 cycle latency); a read and a write of the same
+// address in one cycle return the old word. Contents start at zero.
+`default_nettype none
+module sbm_sdp_ram #(
+    parameter integer WIDTH = 16,
+    parameter integer DEPTH = 640,
+    parameter integer AW    = 10
+) (
+    input  wire             clk,
+    input  wire             we,
+    input  wire [AW-1:0]    waddr,
+    input  wire [WIDTH-1:0] wdata,
+    input  wire             re,
+    input  wire [AW-1:0]    raddr,
+    output reg  [WIDTH-1:0] rdata
+);
+    reg [WIDTH-1:0] mem [0:DEPTH-1];
+    integer k;
+    initial begin
+        for (k = 0; k < DEPTH; k = k + 1) mem[k] = {WIDTH{1'b0}};
+        rdata = {WIDTH{1'b0}};
+    end
+    always @(posedge clk) begin
+        if (we) mem[waddr] <= wdata;
+        if (re) rdata <= mem[raddr];
+    end
+endmodule
+`default_nettype wire

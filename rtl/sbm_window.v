@@ -1,0 +1,112 @@
+// sbm_window: line buffers and prefilter. For every step (one raster position of the input, or a padding /
+// flush position) it delivers the prefiltered column stack of both views:
+//   lp[j], rp[j], j = 0..BLOCK-1  =  Lp/Rp(row yi - 1 - j, column xi - 1)
+// i.e. the BLOCK window rows of centre row yi - BLOCK/2 - 1 at column xi - 1 (j = 0 is the bottom row).
+//
+// Raw rows yi .. yi-BLOCK-1 are kept as one (BLOCK+1) x 16-bit word per column in a simple dual-port RAM
+// (read column xi, write it back one step later shifted by one row), plus a 3-column history register.
+// PREFILTER = 1 (xsobel): clamp(horizontal Sobel, -cap, cap) + cap in [0, 2*cap], with OpenCV's borders as
+// flagged by the step generator: top = row -1 reads row 1, bot = row H reads row H-2, botc = the last row
+// is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
+// PREFILTER = 0 (none): the raw 8-bit pixels.
+//
+// Latency: 3 enabled clocks from a step to lp/rp. Throughput: one column per enabled clock.
+`default_nettype none
+module sbm_window #(
+    parameter integer MAX_WIDTH = 640,
+    parameter integer XW        = 10,
+    parameter integer BLOCK     = 9,
+    parameter integer PREFILTER = 1,
+    parameter integer PW        = 7     // prefiltered pixel width: 7 (xsobel, <= 126) or 8 (none)
+) (
+    input  wire                clk,
+    input  wire                en,
+    input  wire [XW-1:0]       st_xi,
+    input  wire [15:0]         st_pix,   // {right, left}
+    input  wire                st_top,
+    input  wire                st_bot,
+    input  wire                st_botc,
+    input  wire [5:0]          st_cap,
+    output reg  [BLOCK*PW-1:0] lp,
+    output reg  [BLOCK*PW-1:0] rp
+);
+    localparam integer ROWS = BLOCK + 2;          // raw rows yi .. yi-BLOCK-1
+    localparam integer WW   = (BLOCK + 1) * 16;   // line-buffer word: rows yi-1 .. yi-BLOCK-1
+
+    // ---- stage 1: the step, and the read of the older rows at its column
+    reg [XW-1:0] xi1;
+    reg [15:0]   pix1;
+    reg          top1, bot1, botc1;
+    reg [5:0]    cap1;
+    wire [WW-1:0] rdata;
+    always @(posedge clk) if (en) begin
+        xi1 <= st_xi; pix1 <= st_pix; top1 <= st_top; bot1 <= st_bot; botc1 <= st_botc; cap1 <= st_cap;
+    end
+
+    wire [ROWS*16-1:0] stack = {rdata, pix1};     // stack[k] = raw row yi - k
+
+    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW)) u_lines (
+        .clk(clk),
+        .we(en), .waddr(xi1), .wdata(stack[WW-1:0]),
+        .re(en), .raddr(st_xi), .rdata(rdata)
+    );
+
+    // ---- stage 2: three columns of the raw stack (xi, xi-1, xi-2)
+    reg [ROWS*16-1:0] h0, h1, h2;
+    reg               top2, bot2, botc2, colc2;
+    reg [5:0]         cap2;
+    always @(posedge clk) if (en) begin
+        h0 <= stack; h1 <= h0; h2 <= h1;
+        top2 <= top1; bot2 <= bot1; botc2 <= botc1; cap2 <= cap1;
+        colc2 <= (xi1 < 2);
+    end
+
+    // ---- stage 3: the prefilter on column xi-1
+    function [PW-1:0] xsobel(input [7:0] a0, input [7:0] a2, input [7:0] c0, input [7:0] c2,
+                             input [7:0] b0, input [7:0] b2, input [5:0] cap);
+        reg signed [11:0] g, lim;
+        begin
+            // a = row above, c = centre, b = below; *0 = column x+1, *2 = column x-1
+            g = $signed({4'd0, a0}) - $signed({4'd0, a2})
+              + (($signed({4'd0, c0}) - $signed({4'd0, c2})) <<< 1)
+              + $signed({4'd0, b0}) - $signed({4'd0, b2});
+            lim = $signed({6'd0, cap});
+            if (g > lim) g = lim;
+            if (g < -lim) g = -lim;
+            g = g + lim;
+            xsobel = g[PW-1:0];
+        end
+    endfunction
+
+    reg [BLOCK*PW-1:0] lp_n, rp_n;
+    integer j, s, ka, kb;
+    always @* begin
+        lp_n = {BLOCK*PW{1'b0}};
+        rp_n = {BLOCK*PW{1'b0}};
+        for (j = 0; j < BLOCK; j = j + 1) begin
+            for (s = 0; s < 2; s = s + 1) begin   // s = 0: left view (bits 7:0), 1: right view (15:8)
+                ka = (j == BLOCK - 1 && top2) ? j : j + 2;   // row above (reflect row -1 -> row 1)
+                kb = (j == 0 && bot2) ? 2 : j;               // row below (reflect row H -> row H-2)
+                if (PREFILTER == 0) begin
+                    if (s == 0) lp_n[j*PW +: PW] = h1[(j+1)*16 + 0 +: PW];
+                    else        rp_n[j*PW +: PW] = h1[(j+1)*16 + 8 +: PW];
+                end else begin
+                    if (s == 0)
+                        lp_n[j*PW +: PW] = (colc2 || (j == 0 && botc2)) ? {{(PW-6){1'b0}}, cap2} :
+                            xsobel(h0[ka*16 +: 8], h2[ka*16 +: 8], h0[(j+1)*16 +: 8], h2[(j+1)*16 +: 8],
+                                   h0[kb*16 +: 8], h2[kb*16 +: 8], cap2);
+                    else
+                        rp_n[j*PW +: PW] = (colc2 || (j == 0 && botc2)) ? {{(PW-6){1'b0}}, cap2} :
+                            xsobel(h0[ka*16+8 +: 8], h2[ka*16+8 +: 8], h0[(j+1)*16+8 +: 8], h2[(j+1)*16+8 +: 8],
+                                   h0[kb*16+8 +: 8], h2[kb*16+8 +: 8], cap2);
+                end
+            end
+        end
+    end
+
+    always @(posedge clk) if (en) begin
+        lp <= lp_n;
+        rp <= rp_n;
+    end
+endmodule
+`default_nettype wire

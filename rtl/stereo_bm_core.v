@@ -1,0 +1,144 @@
+// stereo_bm_core: streaming SAD block-matching stereo disparity, bit-exact with OpenCV's StereoBM
+// (speckle filter off, minDisparity 0) when PREFILTER = 1 (xsobel), or the plain SAD of raw intensities
+// when PREFILTER = 0.
+//
+// In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
+//      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame.
+// Out: AXI4-Stream video, one beat per input pixel with the same width x height framing:
+//      tdata = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid.
+// Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
+//      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
+//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width.
+// Latency: LAT_PIPE = 17 + 2*clog2(BLOCK) + clog2(NDISP) steps from the input pixel that completes a
+//      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
+//      after it arrives.
+// Faults: see sbm_input_ctrl (status bits); every started frame yields exactly width x height outputs.
+`default_nettype none
+module stereo_bm_core #(
+    parameter integer MAX_WIDTH  = 640,   // largest line width (line-buffer depth)
+    parameter integer NDISP      = 64,    // disparities 0 .. NDISP-1, >= 2
+    parameter integer BLOCK      = 9,     // odd block size, 3 .. 21
+    parameter integer PREFILTER  = 1,     // 1 = xsobel (OpenCV), 0 = none (plain SAD)
+    parameter integer SUBPIXEL   = 1,     // 1 = OpenCV sub-pixel refinement, 0 = integer disparity * 16
+    parameter integer DIM_W      = 12,    // width of cfg_width / cfg_height
+    parameter integer FIFO_DEPTH = 32,    // result FIFO (power of two)
+    parameter integer FLUSH_WAIT = 16     // cycles to wait for a next frame to overlap the flush with
+) (
+    input  wire             clk,
+    input  wire             rst,
+    input  wire [15:0]      s_axis_tdata,
+    input  wire             s_axis_tvalid,
+    output wire             s_axis_tready,
+    input  wire             s_axis_tuser,
+    input  wire             s_axis_tlast,
+    output wire [15:0]      m_axis_tdata,
+    output wire             m_axis_tvalid,
+    input  wire             m_axis_tready,
+    output wire             m_axis_tuser,
+    output wire             m_axis_tlast,
+    input  wire [DIM_W-1:0] cfg_width,
+    input  wire [DIM_W-1:0] cfg_height,
+    input  wire [5:0]       cfg_cap,        // 1 .. 63 (xsobel clamp)
+    input  wire [15:0]      cfg_texture,    // texture threshold (xsobel only)
+    input  wire [7:0]       cfg_uniqueness, // uniqueness ratio in percent, 0 = off
+    input  wire             err_clear,
+    output wire [4:0]       status_err,     // sticky: {orphan, sof, long, short, cfg}
+    output wire             busy
+);
+    localparam integer R      = BLOCK / 2;
+    localparam integer XW     = (MAX_WIDTH <= 2) ? 1 : $clog2(MAX_WIDTH);
+    localparam integer PW     = (PREFILTER != 0) ? 7 : 8;
+    localparam integer PMAX   = (PREFILTER != 0) ? 126 : 255;
+    localparam integer CW     = $clog2(BLOCK * PMAX + 1);
+    localparam integer SW     = $clog2(BLOCK * BLOCK * PMAX + 1);
+    localparam integer TW     = $clog2(BLOCK * BLOCK * 63 + 1);
+    localparam integer IW     = (NDISP <= 2) ? 1 : $clog2(NDISP);
+    localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
+    localparam integer LA     = IW;
+    localparam integer LAT_W  = 3;                 // sbm_window
+    localparam integer LAT_C  = 2 * LC;            // sbm_cost
+    localparam integer LAT_D  = LA + 11;           // sbm_decide
+    localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D;
+    localparam integer FAW    = $clog2(FIFO_DEPTH);
+
+    // ---- framing and steps
+    wire             step, st_top, st_bot, st_botc, st_valid, desc_push, desc_full, space, push;
+    wire [XW-1:0]    st_xi;
+    wire [15:0]      st_pix, st_tex;
+    wire [5:0]       st_cap;
+    wire [7:0]       st_uniq;
+    wire [DIM_W-1:0] desc_w, desc_h;
+    wire             in_busy, out_busy;
+
+    sbm_input_ctrl #(
+        .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
+        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8)
+    ) u_in (
+        .clk(clk), .rst(rst),
+        .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
+        .s_tuser(s_axis_tuser), .s_tlast(s_axis_tlast),
+        .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
+        .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness),
+        .space(space), .push(push), .desc_full(desc_full),
+        .step(step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
+        .st_valid(st_valid), .st_cap(st_cap), .st_tex(st_tex), .st_uniq(st_uniq),
+        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
+        .err_clear(err_clear), .err(status_err), .busy(in_busy)
+    );
+
+    // ---- datapath: every stage advances on a step
+    wire [BLOCK*PW-1:0] lp, rp;
+    sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
+        .clk(clk), .en(step), .st_xi(st_xi), .st_pix(st_pix),
+        .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc), .st_cap(st_cap),
+        .lp(lp), .rp(rp));
+
+    wire [5:0] cap_w;
+    sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(step), .d(st_cap), .q(cap_w));
+
+    wire [NDISP*SW-1:0] sad;
+    wire [TW-1:0]       tex;
+    sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
+        .clk(clk), .en(step), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
+
+    wire [15:0] tex_c;
+    wire [7:0]  uniq_c;
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
+        .clk(clk), .en(step), .d({st_tex, st_uniq}), .q({tex_c, uniq_c}));
+
+    wire [15:0] disp;
+    sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL)) u_dec (
+        .clk(clk), .en(step), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
+
+    wire valid_out;
+    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(step), .d(st_valid), .q(valid_out));
+
+    // valid_out must not be X after reset (Icarus): the delay line is cleared by running it
+    reg [7:0] warm;
+    always @(posedge clk) begin
+        if (rst) warm <= 0;
+        else if (step && warm != 8'hFF) warm <= warm + 1'b1;
+    end
+    assign push = step && valid_out && (warm > LAT_PIPE);
+
+    // ---- results and the output raster
+    wire [15:0]   res_data;
+    wire          res_empty, res_full, res_pop;
+    wire [FAW:0]  res_count;
+    sbm_fifo #(.WIDTH(16), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
+        .clk(clk), .rst(rst),
+        .wr_en(push), .wr_data(disp),
+        .rd_en(res_pop), .rd_data(res_data),
+        .empty(res_empty), .full(res_full), .count(res_count));
+    assign space = !res_full;
+
+    sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(16), .INVALID(16'hFFF0)) u_out (
+        .clk(clk), .rst(rst),
+        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_full(desc_full),
+        .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
+        .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready),
+        .m_tuser(m_axis_tuser), .m_tlast(m_axis_tlast), .busy(out_busy));
+
+    assign busy = in_busy || out_busy;
+endmodule
+`default_nettype wire

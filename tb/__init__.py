@@ -1,0 +1,1 @@
+"""cocotb verification environment of the stereo depth core."""

@@ -1,0 +1,162 @@
+"""AXI4-Stream video source and sink (cocotb-bus BusDriver / BusMonitor).
+
+A frame is a 2-D array of integer beat values; tuser marks the first beat, tlast the last beat of each
+line. The hot per-clock loops touch only pre-fetched handles and plain ints.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from cocotb.triggers import RisingEdge
+from cocotb_bus.drivers import BusDriver
+from cocotb_bus.monitors import BusMonitor
+
+from .pause import PauseGen, never
+
+
+@dataclass
+class Beat:
+    """One raw beat, for streams that break the framing on purpose."""
+
+    data: int
+    user: bool = False
+    last: bool = False
+
+
+class AxisVideoSource(BusDriver):
+    """Drives ``<name>_tdata/tvalid/tuser/tlast``, honours ``<name>_tready``.
+
+    ``send`` takes a frame (2-D array: tuser on [0, 0], tlast at each line end) or a list of ``Beat``.
+    """
+
+    _signals = ["tdata", "tvalid", "tready", "tuser", "tlast"]
+
+    def __init__(self, entity, name: str, clock, pause: PauseGen | None = None):
+        super().__init__(entity, name, clock)
+        self.pause = pause if pause is not None else never()
+        self.beats_sent = 0
+        self.first_cycle: int | None = None   # cycle counter values at the first / last accepted beat
+        self.last_cycle: int | None = None
+        self.cycle = 0
+        self.bus.tvalid.value = 0
+        self.bus.tuser.value = 0
+        self.bus.tlast.value = 0
+        self.bus.tdata.value = 0
+
+    async def _driver_send(self, transaction, sync: bool = True) -> None:
+        if isinstance(transaction, np.ndarray):
+            h, w = transaction.shape
+            flat = [int(v) for v in transaction.reshape(-1)]
+            users = [i == 0 for i in range(h * w)]
+            lasts = [(i % w) == w - 1 for i in range(h * w)]
+        else:
+            flat = [b.data for b in transaction]
+            users = [b.user for b in transaction]
+            lasts = [b.last for b in transaction]
+        await self._stream(flat, users, lasts)
+
+    async def _stream(self, flat: list[int], users: list[bool], lasts: list[bool]) -> None:
+        tdata, tvalid, tready = self.bus.tdata, self.bus.tvalid, self.bus.tready
+        tuser, tlast = self.bus.tuser, self.bus.tlast
+        edge = RisingEdge(self.clock)
+        pause = self.pause
+        cycle = self.cycle
+        prev_user = prev_last = False
+        for i, v in enumerate(flat):
+            while next(pause):
+                tvalid.value = 0
+                await edge
+                cycle += 1
+            tdata.value = v
+            u, la = users[i], lasts[i]
+            if u != prev_user:
+                tuser.value = u
+                prev_user = u
+            if la != prev_last:
+                tlast.value = la
+                prev_last = la
+            tvalid.value = 1
+            await edge
+            cycle += 1
+            while not tready.value:
+                await edge
+                cycle += 1
+            if self.first_cycle is None:
+                self.first_cycle = cycle
+            self.last_cycle = cycle
+        tvalid.value = 0
+        tuser.value = 0
+        tlast.value = 0
+        self.cycle = cycle
+        self.beats_sent += len(flat)
+
+
+@dataclass
+class ReceivedFrame:
+    """Beats of one output frame as the sink saw them."""
+
+    data: list[int] = field(default_factory=list)
+    cycles: list[int] = field(default_factory=list)   # clock count at each beat
+    lasts: list[int] = field(default_factory=list)     # indices of beats with tlast
+
+
+class AxisVideoSink(BusMonitor):
+    """Drives ``<name>_tready`` from a pause generator and collects frames (split on tuser).
+
+    Each finished frame goes to the callback (the scoreboard) when the next start of frame or
+    ``flush()`` arrives; ``beats`` counts everything received.
+    """
+
+    _signals = ["tdata", "tvalid", "tready", "tuser", "tlast"]
+
+    def __init__(self, entity, name: str, clock, pause: PauseGen | None = None,
+                 callback: Callable[[ReceivedFrame], None] | None = None, signed: bool = True):
+        self.pause = pause if pause is not None else never()
+        self.signed = signed
+        self.current: ReceivedFrame | None = None
+        self.beats = 0
+        self.orphans = 0            # beats before any start of frame
+        self.cycle = 0
+        self.last_cycle: int | None = None
+        super().__init__(entity, name, clock, callback=callback)
+
+    async def _monitor_recv(self) -> None:
+        tdata, tvalid, tready = self.bus.tdata, self.bus.tvalid, self.bus.tready
+        tuser, tlast = self.bus.tuser, self.bus.tlast
+        edge = RisingEdge(self.clock)
+        pause = self.pause
+        ready = 0
+        tready.value = 0
+        cycle = 0
+        while True:
+            r = 0 if next(pause) else 1
+            if r != ready:
+                tready.value = r
+                ready = r
+            await edge
+            cycle += 1
+            self.cycle = cycle
+            if ready and tvalid.value:
+                v = tdata.value.to_unsigned() if not self.signed else tdata.value.to_signed()
+                if tuser.value:
+                    if self.current is not None:
+                        self._recv(self.current)
+                    self.current = ReceivedFrame()
+                cur = self.current
+                self.beats += 1
+                self.last_cycle = cycle
+                if cur is None:
+                    self.orphans += 1
+                    continue
+                cur.data.append(v)
+                cur.cycles.append(cycle)
+                if tlast.value:
+                    cur.lasts.append(len(cur.data) - 1)
+
+    def flush(self) -> None:
+        """Hand over the frame in progress (call at the end of a test)."""
+        if self.current is not None:
+            self._recv(self.current)
+            self.current = None

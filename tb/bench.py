@@ -1,0 +1,78 @@
+"""The testbench of stereo_bm_core: a TB class that owns clock, reset, source, sink and scoreboard."""
+from __future__ import annotations
+
+import logging
+import time
+
+import cocotb
+import numpy as np
+from cocotb.clock import Clock
+from cocotb.triggers import ClockCycles, RisingEdge
+
+from . import pause
+from .axis_video import AxisVideoSource, AxisVideoSink
+from .checker import FrameChecker
+
+
+def pack_pair(left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """Beat values {right, left} of a frame."""
+    return (right.astype(np.int64) << 8) | left.astype(np.int64)
+
+
+class StereoCoreTB:
+    def __init__(self, dut, expected: list[np.ndarray], source_pause: str = "none", sink_pause: str = "none",
+                 seed: int = 1, period_ns: float = 10.0):
+        self.dut = dut
+        self.log = logging.getLogger("cocotb.tb")
+        self.log.setLevel(logging.INFO)
+        self.period_ns = period_ns
+        self.log.info("seed=%d source_pause=%s sink_pause=%s", seed, source_pause, sink_pause)
+        dut.rst.value = 1
+        dut.err_clear.value = 0
+        dut.m_axis_tready.value = 0
+        cocotb.start_soon(Clock(dut.clk, period_ns, unit="ns").start())
+        self.checker = FrameChecker(expected, period_ns, self.log)
+        self.source = AxisVideoSource(dut, "s_axis", dut.clk, pause.make(source_pause, seed))
+        self._sink_pause = pause.make(sink_pause, seed + 1)
+        self.sink: AxisVideoSink | None = None
+        self.expected_pixels = sum(e.size for e in expected)
+
+    async def reset(self) -> None:
+        self.dut.rst.value = 1
+        await ClockCycles(self.dut.clk, 4)
+        self.dut.rst.value = 0
+        await ClockCycles(self.dut.clk, 2)
+        if self.sink is None:   # the sink samples only once the outputs are out of reset (no X)
+            self.sink = AxisVideoSink(self.dut, "m_axis", self.dut.clk, self._sink_pause,
+                                      callback=self.checker.on_frame)
+
+    def set_config(self, width: int, height: int, cap: int, texture: int, uniqueness: int) -> None:
+        d = self.dut
+        d.cfg_width.value = width
+        d.cfg_height.value = height
+        d.cfg_cap.value = cap
+        d.cfg_texture.value = texture
+        d.cfg_uniqueness.value = uniqueness
+
+    async def wait_output(self, pixels: int, timeout_cycles: int, progress: bool = False) -> bool:
+        """Wait until ``pixels`` output beats arrived; False on timeout (never hangs)."""
+        step = 4096
+        waited = 0
+        t0 = time.time()
+        last_report = t0
+        while self.sink.beats < pixels:
+            if waited >= timeout_cycles:
+                return False
+            await ClockCycles(self.dut.clk, step)
+            waited += step
+            if progress and time.time() - last_report > 5:
+                last_report = time.time()
+                rate = self.sink.beats / (last_report - t0)
+                left = (pixels - self.sink.beats) / rate if rate else float("nan")
+                self.log.info("progress: %d / %d output pixels (%.0f px/s), about %.0f s left",
+                              self.sink.beats, pixels, rate, left)
+        return True
+
+    async def settle(self, cycles: int = 64) -> None:
+        await ClockCycles(self.dut.clk, cycles)
+        await RisingEdge(self.dut.clk)

@@ -1,0 +1,73 @@
+"""Scoreboard: compares every received output frame with the model's, pixel for pixel.
+
+It never ends the test by itself (unlike cocotb-bus' Scoreboard.result): it records, and the test asserts
+at the end, so that one run reports every frame's mismatch count and the first mismatch in detail.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .axis_video import ReceivedFrame
+
+
+@dataclass
+class FrameReport:
+    index: int
+    shape: tuple[int, int]
+    framing_ok: bool
+    mismatches: int
+    first: str | None = None
+
+
+@dataclass
+class FrameChecker:
+    """Callback for AxisVideoSink: frame k is compared with ``expected[k]`` (int arrays of H x W)."""
+
+    expected: list[np.ndarray]
+    period_ns: float
+    log: logging.Logger
+    name: str = "disparity"
+    received: list[np.ndarray] = field(default_factory=list)
+    reports: list[FrameReport] = field(default_factory=list)
+    errors: list[str] = field(default_factory=list)
+
+    def on_frame(self, frame: ReceivedFrame) -> None:
+        k = len(self.reports)
+        if k >= len(self.expected):
+            self.errors.append(f"{self.name}: unexpected extra frame #{k} of {len(frame.data)} beats")
+            self.reports.append(FrameReport(k, (0, 0), False, len(frame.data)))
+            return
+        exp = self.expected[k]
+        h, w = exp.shape
+        framing_ok = len(frame.data) == h * w and frame.lasts == list(range(w - 1, h * w, w))
+        if not framing_ok:
+            self.errors.append(
+                f"{self.name} frame {k}: framing wrong: {len(frame.data)} beats (expected {h * w} = {w} x {h}), "
+                f"{len(frame.lasts)} tlast (expected {h}); first tlast at beat {frame.lasts[:1]}"
+            )
+            self.reports.append(FrameReport(k, (h, w), False, h * w))
+            self.received.append(np.array(frame.data))
+            return
+        got = np.array(frame.data, dtype=np.int64).reshape(h, w)
+        self.received.append(got)
+        bad = np.argwhere(got != exp)
+        first = None
+        if len(bad):
+            y, x = (int(v) for v in bad[0])
+            beat = y * w + x
+            t_ns = frame.cycles[beat] * self.period_ns
+            first = (f"{self.name} frame {k}: first mismatch at (x={x}, y={y}): expected {int(exp[y, x])}, "
+                     f"received {int(got[y, x])}, output beat at {t_ns:.0f} ns (cycle {frame.cycles[beat]})")
+            self.errors.append(f"{first}; {len(bad)} mismatching pixels in this frame")
+            self.log.error(self.errors[-1])
+        self.reports.append(FrameReport(k, (h, w), True, len(bad), first))
+
+    def missing(self) -> int:
+        return len(self.expected) - len(self.reports)
+
+    def summary(self) -> str:
+        total = sum(r.mismatches for r in self.reports)
+        return f"{self.name}: {len(self.reports)}/{len(self.expected)} frames, {total} mismatching pixels"
