@@ -30,6 +30,7 @@ class FrameChecker:
     period_ns: float
     log: logging.Logger
     name: str = "disparity"
+    size_only: set[int] = field(default_factory=set)   # frames checked for size and framing only
     received: list[np.ndarray] = field(default_factory=list)
     reports: list[FrameReport] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
@@ -53,6 +54,9 @@ class FrameChecker:
             return
         got = np.array(frame.data, dtype=np.int64).reshape(h, w)
         self.received.append(got)
+        if k in self.size_only:
+            self.reports.append(FrameReport(k, (h, w), True, 0))
+            return
         bad = np.argwhere(got != exp)
         first = None
         if len(bad):

@@ -1,6 +1,7 @@
 """Build and run the RTL under cocotb_tools.runner: one build directory per simulator and parameter set."""
 from __future__ import annotations
 
+import fcntl
 import hashlib
 import json
 import os
@@ -52,6 +53,23 @@ def build_dir_for(sim: str, params: dict, waves: bool) -> Path:
     return BUILD_ROOT / f"{sim}-{tag}-{'w' if waves else 'n'}-{hashlib.sha1(key.encode()).hexdigest()[:6]}"
 
 
+PUBLIC_PORTS_VLT = Path(__file__).with_name("public_ports.vlt")
+
+
+def _lean_verilator():
+    """cocotb's Verilator runner with --public-flat-rw replaced by a control file that makes only the
+    top-level ports public (the whole-design flag costs 12x in simulation speed on this core)."""
+    from cocotb_tools.runner import Verilator
+
+    class LeanVerilator(Verilator):
+        def _build_command(self):
+            cmds = super()._build_command()
+            cmds[0] = [c for c in cmds[0] if c != "--public-flat-rw"] + [str(PUBLIC_PORTS_VLT)]
+            return cmds
+
+    return LeanVerilator()
+
+
 def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False,
         testcase: str | None = None, test_dir: Path | None = None) -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed."""
@@ -59,7 +77,7 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
 
     check_simulator(sim)
     bdir = build_dir_for(sim, params, waves)
-    runner = get_runner(sim)
+    runner = _lean_verilator() if sim == "verilator" and not waves else get_runner(sim)
     build_args = []
     if sim == "verilator":
         build_args = ["-Wno-fatal", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
@@ -69,10 +87,13 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     if fixes and fixes not in os.environ.get("MAKEFLAGS", ""):
         os.environ["MAKEFLAGS"] = (os.environ.get("MAKEFLAGS", "") + " " + fixes).strip()
     t0 = time.time()
-    runner.build(
-        sources=rtl_sources(), hdl_toplevel=TOPLEVEL, parameters=params, build_dir=bdir,
-        build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
-    )
+    bdir.mkdir(parents=True, exist_ok=True)
+    with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        runner.build(
+            sources=rtl_sources(), hdl_toplevel=TOPLEVEL, parameters=params, build_dir=bdir,
+            build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
+        )
     build_s = time.time() - t0
     t1 = time.time()
     results = runner.test(

@@ -1,0 +1,142 @@
+"""Directed framing-fault tests of stereo_bm_core: every fault has a defined outcome (README, "Framing
+faults"), never a hang, never an output frame of the wrong size, and clean frames after it are bit-exact.
+
+Core parameters come from SBM_PARAMS (JSON: NDISP, BLOCK, MAX_WIDTH, PREFILTER), set by the pytest side."""
+from __future__ import annotations
+
+import json
+import os
+
+import cocotb
+import numpy as np
+from cocotb.triggers import ClockCycles
+
+from models.stereobm import BMConfig, block_match
+from models.synthetic import random_dot_pair
+
+from .axis_video import Beat
+from .bench import StereoCoreTB, pack_pair
+
+PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 64, "PREFILTER": 1}'))
+CFG = BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter="xsobel" if PARAMS["PREFILTER"] else "none")
+W = CFG.ndisp - 1 + 2 * CFG.radius + 21
+H = CFG.block + 7
+ERR_CFG, ERR_SHORT, ERR_LONG, ERR_SOF, ERR_ORPHAN = 1, 2, 4, 8, 16
+
+
+def make_frame(seed: int, w: int = W, h: int = H):
+    pair = random_dot_pair(w, h, max_disp=CFG.ndisp - 1, seed=seed, dot_levels=64)
+    return pair.left, pair.right, block_match(pair.left, pair.right, CFG)
+
+
+def beats(left: np.ndarray, right: np.ndarray) -> list[list[Beat]]:
+    """Beats of a frame, one list per line."""
+    v = pack_pair(left, right)
+    h, w = v.shape
+    return [[Beat(int(v[y, x]), user=(x == 0 and y == 0), last=(x == w - 1)) for x in range(w)] for y in range(h)]
+
+
+def flat(lines: list[list[Beat]]) -> list[Beat]:
+    return [b for line in lines for b in line]
+
+
+async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycles=0):
+    """segments: list of (width, height, beats) sent back to back with cfg set to (width, height)."""
+    tb = StereoCoreTB(dut, expected, seed=1)
+    tb.checker.size_only = set(size_only)
+    tb.set_config(segments[0][0], segments[0][1], CFG.cap, CFG.texture, CFG.uniqueness)
+    await tb.reset()
+    for w, h, bs in segments:
+        tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness)
+        await tb.source.send(bs)
+        if gap_cycles:
+            await ClockCycles(dut.clk, gap_cycles)
+    pixels = sum(e.size for e in expected)
+    done = await tb.wait_output(pixels, 20 * pixels + 5000)
+    await ClockCycles(dut.clk, 4 * W + 200)   # any extra (wrong) output would arrive by now
+    tb.sink.flush()
+    assert done, f"timeout: {tb.sink.beats} of {pixels} output pixels"
+    assert not tb.checker.errors, "\n".join(tb.checker.errors)
+    assert tb.checker.missing() == 0
+    assert tb.sink.beats == pixels, f"{tb.sink.beats} output beats, expected {pixels}"
+    assert int(dut.busy.value) == 0, "core still busy after the stream ended"
+    err = int(dut.status_err.value)
+    assert err == expect_err, f"status_err = {err:#07b}, expected {expect_err:#07b}"
+    return tb
+
+
+@cocotb.test()
+async def clean_frames_with_idle_gap(dut):
+    """Reference: clean frames, with a gap long enough that the core flushes on its own."""
+    a, b = make_frame(1), make_frame(2)
+    await run_case(dut, [(W, H, flat(beats(*a[:2]))), (W, H, flat(beats(*b[:2])))], [a[2], b[2]],
+                   gap_cycles=300)
+
+
+@cocotb.test()
+async def short_line(dut):
+    a, b, c = make_frame(3), make_frame(4), make_frame(5)
+    lines = beats(*b[:2])
+    lines[3] = lines[3][:-6]
+    lines[3][-1].last = True
+    await run_case(dut, [(W, H, flat(beats(*a[:2]))), (W, H, flat(lines)), (W, H, flat(beats(*c[:2])))],
+                   [a[2], b[2], c[2]], size_only={1}, expect_err=ERR_SHORT)
+
+
+@cocotb.test()
+async def long_line(dut):
+    a, b = make_frame(6), make_frame(7)
+    lines = beats(*a[:2])
+    lines[2][-1].last = False
+    lines[2] += [Beat(0x1234), Beat(0x55AA), Beat(7, last=True)]
+    await run_case(dut, [(W, H, flat(lines)), (W, H, flat(beats(*b[:2])))], [a[2], b[2]],
+                   size_only={0}, expect_err=ERR_LONG)
+
+
+@cocotb.test()
+async def long_last_line_then_next_frame(dut):
+    """Extra pixels after the last line: dropped up to tlast; the frame itself stays bit-exact."""
+    a, b = make_frame(8), make_frame(9)
+    lines = beats(*a[:2])
+    lines[-1][-1].last = False
+    lines[-1] += [Beat(1), Beat(2, last=True)]
+    await run_case(dut, [(W, H, flat(lines)), (W, H, flat(beats(*b[:2])))], [a[2], b[2]], expect_err=ERR_LONG)
+
+
+@cocotb.test()
+async def start_of_frame_inside_a_frame(dut):
+    a, b = make_frame(10), make_frame(11, w=W - 3)
+    cut = flat(beats(*a[:2]))[: 4 * W + 7]
+    await run_case(dut, [(W, H, cut), (W - 3, H, flat(beats(*b[:2])))], [a[2], b[2]],
+                   size_only={0}, expect_err=ERR_SOF)
+
+
+@cocotb.test()
+async def pixels_before_start_of_frame(dut):
+    a = make_frame(12)
+    orphans = [Beat(i * 3) for i in range(9)] + [Beat(5, last=True)]
+    await run_case(dut, [(W, H, orphans + flat(beats(*a[:2])))], [a[2]], expect_err=ERR_ORPHAN)
+
+
+@cocotb.test()
+async def configuration_out_of_range(dut):
+    """A frame wider than MAX_WIDTH, and one lower than BLOCK+1 rows: dropped, no output, flagged."""
+    rng = np.random.default_rng(13)
+    wide_w = PARAMS["MAX_WIDTH"] + 5
+    wide = rng.integers(0, 256, (2, 6, wide_w), dtype=np.uint8)
+    low = rng.integers(0, 256, (2, CFG.block, W), dtype=np.uint8)
+    a = make_frame(15)
+    await run_case(dut, [(wide_w, 6, flat(beats(*wide))), (W, CFG.block, flat(beats(*low))),
+                         (W, H, flat(beats(*a[:2])))], [a[2]], expect_err=ERR_CFG)
+
+
+@cocotb.test()
+async def err_clear_resets_the_flags(dut):
+    a = make_frame(16)
+    tb = await run_case(dut, [(W, H, [Beat(1, last=True)] + flat(beats(*a[:2])))], [a[2]], expect_err=ERR_ORPHAN)
+    dut.err_clear.value = 1
+    await ClockCycles(dut.clk, 1)
+    dut.err_clear.value = 0
+    await ClockCycles(dut.clk, 1)
+    assert int(dut.status_err.value) == 0
+    del tb

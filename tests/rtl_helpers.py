@@ -1,0 +1,51 @@
+"""Helpers for the RTL tests: build a job from pairs and configurations, run it, return what came back."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from models.images import StereoPair
+from models.stereobm import BMConfig, block_match
+from tb import runner
+from tb.job import FrameSpec, JobSettings, read_result, write_job
+
+SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilator", marks=pytest.mark.verilator)]
+
+
+def need_sim(sim: str) -> None:
+    try:
+        runner.check_simulator(sim)
+    except runner.SimulatorMissing as e:
+        if sim == "icarus" and not shutil.which("iverilog"):
+            pytest.skip(str(e))
+        raise
+
+
+def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True) -> dict:
+    return {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
+            "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "SUBPIXEL": int(subpixel)}
+
+
+def frame(pair: StereoPair, cfg: BMConfig) -> FrameSpec:
+    return FrameSpec(pair.left, pair.right, block_match(pair.left, pair.right, cfg), cfg.cap, cfg.texture,
+                     cfg.uniqueness)
+
+
+def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
+               source_pause: str = "none", sink_pause: str = "none", seed: int = 1) -> dict:
+    """Stream the frames back to back through the RTL; fail with the scoreboard's report on a mismatch."""
+    need_sim(sim)
+    print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} params={params}")
+    job, result = tmp_path / "job.npz", tmp_path / "result.npz"
+    write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
+    run = runner.run(sim, params, "tb.test_core", {"SBM_JOB": str(job), "SBM_RESULT": str(result)},
+                     test_dir=tmp_path)
+    assert result.exists(), f"no result written; simulator log in {tmp_path}"
+    received, stats = read_result(result)
+    assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])
+    assert len(received) == len(frames)
+    for got, f in zip(received, frames):
+        assert (got == f.expected).all()
+    return stats

@@ -1,0 +1,126 @@
+"""The RTL against the model, pixel for pixel, on both simulators: parameter sweep, stalls on both sides,
+back-to-back frames of different sizes and run-time settings, both prefilters, real pairs."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from models.pairs import motorcycle
+from models.stereobm import BMConfig
+from models.synthetic import random_dot_pair
+
+from .conftest import require_shared
+from .rtl_helpers import SIMS, core_params, frame, run_frames
+
+
+def synthetic_frames(cfg: BMConfig, sizes, seed: int, settings=None):
+    """Random-dot frames of the given (w, h), with per-frame (cap, texture, uniqueness) changes."""
+    settings = settings or [(cfg.cap, cfg.texture, cfg.uniqueness)] * len(sizes)
+    frames = []
+    for i, ((w, h), (cap, tex, uq)) in enumerate(zip(sizes, settings)):
+        c = BMConfig(cfg.ndisp, cfg.block, cfg.prefilter, cap, tex, uq, cfg.subpixel)
+        pair = random_dot_pair(w, h, max_disp=min(cfg.ndisp - 1, w - 1), seed=seed + i, dot_levels=64)
+        frames.append(frame(pair, c))
+    return frames
+
+
+def sweep_width(cfg: BMConfig) -> int:
+    """A width that is not a power of two and leaves about 24 valid columns."""
+    return cfg.ndisp - 1 + 2 * cfg.radius + 25
+
+
+# (ndisp, block) per simulator: the full 3 x 3 sweep under Verilator, the affordable part under Icarus
+# (an event-driven simulator pays for every adder of the NDISP x BLOCK array on every clock).
+SWEEP = [(n, b) for n in (16, 32, 64) for b in (5, 9, 15)]
+ICARUS_SWEEP = [(16, 5), (16, 9), (32, 5), (16, 15), (64, 5)]
+
+
+@pytest.mark.parametrize("ndisp,block", SWEEP, ids=[f"nd{n}-bs{b}" for n, b in SWEEP])
+@pytest.mark.verilator
+def test_sweep_verilator(ndisp, block, tmp_path):
+    _sweep("verilator", ndisp, block, tmp_path)
+
+
+@pytest.mark.parametrize("ndisp,block", ICARUS_SWEEP, ids=[f"nd{n}-bs{b}" for n, b in ICARUS_SWEEP])
+@pytest.mark.icarus
+def test_sweep_icarus(ndisp, block, tmp_path):
+    _sweep("icarus", ndisp, block, tmp_path)
+
+
+def _sweep(sim, ndisp, block, tmp_path):
+    cfg = BMConfig(ndisp=ndisp, block=block)
+    w = sweep_width(cfg)
+    h = block + 6
+    frames = synthetic_frames(cfg, [(w, h), (w, h + 1)], seed=100 + ndisp + block)
+    assert any((f.expected >= 0).sum() > 20 for f in frames)
+    run_frames(sim, core_params(cfg), frames, tmp_path)
+
+
+FLOW = [("none", "none"), ("random", "none"), ("none", "random"), ("random", "random"), ("bursts", "heavy"),
+        ("heavy", "bursts")]
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("source_pause,sink_pause", FLOW, ids=[f"src-{a}-sink-{b}" for a, b in FLOW])
+def test_stalls_and_back_to_back(sim, source_pause, sink_pause, tmp_path):
+    """Idle cycles on the input and backpressure on the output, over four frames: two of one width (the
+    flush overlaps the next frame), then narrower and odd-height ones, each with other run-time settings."""
+    cfg = BMConfig(ndisp=16, block=5)
+    sizes = [(53, 14), (53, 17), (41, 12), (60, 9)]
+    settings = [(31, 10, 15), (9, 0, 0), (63, 80, 40), (1, 0, 5)]
+    seed = 7 + FLOW.index((source_pause, sink_pause))
+    frames = synthetic_frames(cfg, sizes, seed=seed, settings=settings)
+    stats = run_frames(sim, core_params(cfg), frames, tmp_path, source_pause, sink_pause, seed)
+    if source_pause == sink_pause == "none":
+        assert stats["input_pixels_per_clock"] > 0.9
+
+
+@pytest.mark.parametrize("sim", SIMS)
+def test_prefilter_none_plain_sad(sim, tmp_path):
+    cfg = BMConfig(ndisp=16, block=7, prefilter="none", uniqueness=10)
+    frames = synthetic_frames(cfg, [(50, 15), (50, 16)], seed=21, settings=[(31, 0, 10), (31, 0, 0)])
+    run_frames(sim, core_params(cfg), frames, tmp_path, "random", "random", seed=21)
+
+
+@pytest.mark.parametrize("sim", SIMS)
+def test_integer_disparity_without_subpixel(sim, tmp_path):
+    cfg = BMConfig(ndisp=16, block=5, subpixel=False)
+    frames = synthetic_frames(cfg, [(45, 12)], seed=31)
+    assert (frames[0].expected[frames[0].expected >= 0] % 16 == 0).all()
+    run_frames(sim, core_params(cfg, subpixel=False), frames, tmp_path)
+
+
+@pytest.mark.parametrize("sim", SIMS)
+def test_frames_without_valid_pixels(sim, tmp_path):
+    """Frames narrower than the disparity range: every output is invalid, and nothing hangs."""
+    cfg = BMConfig(ndisp=32, block=5)
+    frames = synthetic_frames(cfg, [(20, 8), (34, 7), (20, 8)], seed=41)
+    assert all((f.expected == -16).all() for f in frames)
+    run_frames(sim, core_params(cfg), frames, tmp_path, "none", "random", seed=41)
+
+
+@pytest.mark.parametrize("sim", SIMS)
+def test_real_crop_motorcycle(sim, tmp_path):
+    """A window of a real pair (scikit-image's Middlebury motorcycle, on every machine)."""
+    cfg = BMConfig(ndisp=32, block=9)
+    pair = motorcycle().crop(96, 24, x=300, y=200)
+    f = frame(pair, cfg)
+    assert (f.expected >= 0).sum() > 100
+    run_frames(sim, core_params(cfg), [f], tmp_path, "random", "random", seed=51)
+
+
+@pytest.mark.slow
+@pytest.mark.verilator
+@pytest.mark.parametrize("name,ndisp,block", [("teddy", 64, 9), ("tsukuba", 16, 5)])
+def test_full_size_shared_pair(name, ndisp, block, tmp_path):
+    """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV)."""
+    require_shared()
+    from models.pairs import shared_pair
+    from models.stereobm import opencv_block_match
+
+    pair = shared_pair(name)
+    cfg = BMConfig(ndisp=ndisp, block=block)
+    f = frame(pair, cfg)
+    assert np.array_equal(f.expected, opencv_block_match(pair.left, pair.right, cfg))
+    stats = run_frames("verilator", core_params(cfg, max_width=512), [f], tmp_path)
+    assert stats["pixels"] == pair.width * pair.height

@@ -1,0 +1,20 @@
+"""Framing faults (short / long lines, start of frame inside a frame, orphan pixels, configuration out of
+range) on both simulators: defined behaviour, right-sized output frames, clean frames after them exact."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tb import runner
+
+from .rtl_helpers import SIMS, need_sim
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("prefilter", [1, 0], ids=["xsobel", "none"])
+def test_framing_faults(sim, prefilter, tmp_path):
+    need_sim(sim)
+    params = {"MAX_WIDTH": 64, "NDISP": 16, "BLOCK": 5, "PREFILTER": prefilter, "SUBPIXEL": 1}
+    run = runner.run(sim, params, "tb.test_framing", {"SBM_PARAMS": json.dumps(params)}, test_dir=tmp_path)
+    assert run.passed, f"framing tests failed; log and results.xml in {tmp_path}"
