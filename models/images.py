@@ -79,7 +79,7 @@ class StereoPair:
     def height(self) -> int:
         return self.left.shape[0]
 
-    def crop(self, width: int, height: int, x: int = 0, y: int = 0) -> "StereoPair":
+    def crop(self, width: int, height: int, x: int = 0, y: int = 0) -> StereoPair:
         """A window of the pair (same window in both views and the ground truth)."""
         s = np.s_[y : y + height, x : x + width]
         return StereoPair(

@@ -23,7 +23,7 @@ module sbm_cost #(
     output wire [NDISP*SW-1:0] sad,
     output wire [TW-1:0]       tex
 );
-    localparam integer TCW = TW;    // texture column sums use the window width (small)
+    localparam integer TCW = $clog2(BLOCK * 63 + 1);   // texture column-sum width
 
     // Right-view column stacks c-1 .. c-(NDISP-1).
     reg [BLOCK*PW-1:0] rsr [1:NDISP-1];
@@ -33,7 +33,6 @@ module sbm_cost #(
         for (k = 2; k < NDISP; k = k + 1) rsr[k] <= rsr[k-1];
     end
 
-    wire [TW:0] tex_full;
     genvar d, j, t;
     generate
         for (d = 0; d < NDISP; d = d + 1) begin : g_disp
@@ -69,7 +68,9 @@ module sbm_cost #(
         for (j = 0; j < BLOCK; j = j + 1) begin : g_td
             wire [PW-1:0] a = lp[j*PW +: PW];
             wire [PW-1:0] c = {{(PW-6){1'b0}}, cap};
-            wire [PW-1:0] diff = (a > c) ? a - c : c - a;
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire [PW-1:0] diff = (a > c) ? a - c : c - a;   // <= cap <= 63 for xsobel (unused for none)
+            /* verilator lint_on UNUSEDSIGNAL */
             assign td[j*6 +: 6] = diff[5:0];
         end
         wire [TCW-1:0] tcol;
@@ -82,9 +83,8 @@ module sbm_cost #(
             always @(posedge clk) if (en) q <= ttaps[(t-1)*TCW +: TCW];
             assign ttaps[t*TCW +: TCW] = q;
         end
-        sbm_adder_tree #(.N(BLOCK), .IN_W(TCW), .OUT_W(TW + 1)) u_twin (
-            .clk(clk), .en(en), .in(ttaps), .sum(tex_full));
+        sbm_adder_tree #(.N(BLOCK), .IN_W(TCW), .OUT_W(TW)) u_twin (
+            .clk(clk), .en(en), .in(ttaps), .sum(tex));
     endgenerate
-    assign tex = tex_full[TW-1:0];
 endmodule
 `default_nettype wire

@@ -26,6 +26,8 @@ module sbm_decide #(
     output reg  [15:0]        disp
 );
     localparam integer LA = (NDISP <= 2) ? 1 : $clog2(NDISP);
+    localparam integer LAST_I = NDISP - 1;
+    localparam [IW-1:0] LAST = LAST_I[IW-1:0];
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
     localparam integer DIV100_S = 37;
 
@@ -48,14 +50,14 @@ module sbm_decide #(
     reg                inside1, texfail1, uon1;
     reg [SW+7:0]       prod1;
     wire [IW-1:0] bm1 = (best0 == 0) ? best0 : best0 - 1'b1;
-    wire [IW-1:0] bp1 = (best0 == NDISP - 1) ? best0 : best0 + 1'b1;
+    wire [IW-1:0] bp1 = (best0 == LAST) ? best0 : best0 + 1'b1;
     always @(posedge clk) if (en) begin
         sadv1    <= sadv0;
         minsad1  <= minsad0;
         best1    <= best0;
         p1       <= sadv0[bm1*SW +: SW];
         n1       <= sadv0[bp1*SW +: SW];
-        inside1  <= (best0 != 0) && (best0 != NDISP - 1);
+        inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
         texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < ctex0);
         uon1     <= (cuniq0 != 8'd0);
         prod1    <= minsad0 * cuniq0;
@@ -67,7 +69,9 @@ module sbm_decide #(
     reg [IW-1:0]       best2;
     reg                inside2, texfail2, uon2, neg2, bzero2;
     reg [SW-1:0]       a2, b2;
-    wire [SW+38:0] prod_m = prod1 * DIV100_M;
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [SW+38:0] prod_m = prod1 * DIV100_M;   // the low 37 bits are the discarded fraction
+    /* verilator lint_on UNUSEDSIGNAL */
     wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
     always @(posedge clk) if (en) begin
         sadv2    <= sadv1;
@@ -83,15 +87,22 @@ module sbm_decide #(
     end
 
     // ---- D3: uniqueness compare over all disparities; divider stage 0 (quotient bit 7)
-    reg uniqfail;
-    integer dd;
-    always @* begin
-        uniqfail = 1'b0;
-        for (dd = 0; dd < NDISP; dd = dd + 1)
-            if ({2'b0, sadv2[dd*SW +: SW]} <= thr2 &&
-                (dd + 1 < best2 || dd > best2 + 1))
-                uniqfail = 1'b1;
-    end
+    wire [NDISP-1:0] undercut;   // SAD(D) <= thr for a D at least two steps from the winner
+    genvar gd;
+    generate
+        for (gd = 0; gd < NDISP; gd = gd + 1) begin : g_uniq
+            localparam [IW+1:0] DV  = gd;
+            localparam [IW+1:0] TWO = 2;
+            wire [IW+1:0] b = {2'b0, best2};
+            wire below_thr = {2'b0, sadv2[gd*SW +: SW]} <= thr2;
+            if (gd < 2) begin : g_lo       // D >= best + 2 is impossible
+                assign undercut[gd] = below_thr && (b >= DV + TWO);
+            end else begin : g_any
+                assign undercut[gd] = below_thr && (b >= DV + TWO || DV >= b + TWO);
+            end
+        end
+    endgenerate
+    wire uniqfail = |undercut;
 
     // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
     reg [SW-1:0] dr   [0:7];
@@ -130,7 +141,9 @@ module sbm_decide #(
     // ---- output: (best * 256 + q + 15) >> 4, or 16 * best, or -16
     wire [IW+8:0] base = {1'b0, dbest[7], 8'd0};
     wire [IW+8:0] qext = {{(IW+1){1'b0}}, dq[7]};
-    wire [IW+8:0] num  = dneg[7] ? base - qext + 15 : base + qext + 15;
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [IW+8:0] num  = dneg[7] ? base - qext + 15 : base + qext + 15;   // >> 4 drops num[3:0]
+    /* verilator lint_on UNUSEDSIGNAL */
     always @(posedge clk) if (en) begin
         if (dinv[7])      disp <= 16'hFFF0;
         else if (dsub[7]) disp <= {{(16-(IW+5)){1'b0}}, num[IW+8:4]};

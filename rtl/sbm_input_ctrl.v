@@ -75,6 +75,18 @@ module sbm_input_ctrl #(
     localparam integer YW  = DIM_W + 1;     // extended rows up to H + 2
     localparam integer CWD = DIM_W + 3;     // comparison width
 
+    localparam integer MIN_DIM_I = BLOCK + 1;
+    localparam integer LAGX0_I   = LAG + X0;
+    localparam integer LAGR_I    = LAG + R;
+    localparam [DIM_W-1:0] MIN_DIM  = MIN_DIM_I[DIM_W-1:0];
+    localparam [DIM_W-1:0] MAX_W    = MAX_WIDTH[DIM_W-1:0];
+    localparam [7:0]       WAIT_MAX = FLUSH_WAIT[7:0];
+    localparam [CWD-1:0]   C_LAG    = LAG[CWD-1:0];
+    localparam [CWD-1:0]   C_R      = R[CWD-1:0];
+    localparam [CWD-1:0]   C_LAGX0  = LAGX0_I[CWD-1:0];
+    localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
+    localparam [CWD-1:0]   C_BLOCK  = BLOCK[CWD-1:0];
+
     localparam [2:0] S_IDLE = 3'd0, S_RUN = 3'd1, S_PADL = 3'd2, S_PADF = 3'd3,
                      S_END = 3'd4, S_FLUSH = 3'd5, S_DROP = 3'd6;
 
@@ -89,8 +101,8 @@ module sbm_input_ctrl #(
     reg [7:0]       timer;
     reg [IFW-1:0]   inflight;
 
-    wire cfg_ok = (cfg_width >= BLOCK + 1) && (cfg_width <= MAX_WIDTH) &&
-                  (cfg_height >= BLOCK + 1) && (cfg_cap != 6'd0);
+    wire cfg_ok = (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) &&
+                  (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0);
 
     // ---- what the step (if any) is
     reg start_idle, start_merge, pad, err_set_cfg, err_set_sof, err_set_orphan, clr_discard, go_flush, go_idle, go_drop;
@@ -134,7 +146,7 @@ module sbm_input_ctrl #(
                     if (discard) clr_discard = s_tlast;
                     else err_set_orphan = 1'b1;
                 end
-                if (timer >= FLUSH_WAIT && !start_merge) go_flush = 1'b1;
+                if (timer >= WAIT_MAX && !start_merge) go_flush = 1'b1;
             end
             S_DROP: begin
                 if (s_tvalid && !s_tuser) s_tready = 1'b1;
@@ -157,15 +169,15 @@ module sbm_input_ctrl #(
     wire [CWD-1:0] y_e = {{(CWD-YW){1'b0}}, cy};
     wire [CWD-1:0] w_e = {{(CWD-DIM_W){1'b0}}, cw};
     wire [CWD-1:0] h_e = {{(CWD-DIM_W){1'b0}}, ch};
-    wire valid_lag  = (x_e >= LAG + X0) && (x_e + R < w_e + LAG) && (y_e >= LAG + R) && (y_e + R < h_e + LAG);
-    wire valid_wrap = (x_e == 0) && (w_e >= LAG + X0) && (y_e >= LAG + R + 1) && (y_e + R < h_e + LAG + 1);
+    wire valid_lag  = (x_e >= C_LAGX0) && (x_e + C_R < w_e + C_LAG) && (y_e >= C_LAGR) && (y_e + C_R < h_e + C_LAG);
+    wire valid_wrap = (x_e == 0) && (w_e >= C_LAGX0) && (y_e > C_LAGR) && (y_e + C_R <= h_e + C_LAG);
 
     assign st_xi    = sx;
     assign st_pix   = pad ? 16'd0 : s_tdata;
-    assign st_top   = (y_e == BLOCK);
+    assign st_top   = (y_e == C_BLOCK);
     assign st_bot   = (y_e == h_e);
     assign st_botc  = st_bot && ch[0];
-    assign st_valid = (x_e >= LAG) ? valid_lag : valid_wrap;
+    assign st_valid = (x_e >= C_LAG) ? valid_lag : valid_wrap;
     assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
     assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
     assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;
@@ -176,7 +188,7 @@ module sbm_input_ctrl #(
     assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}});
 
     // ---- position after this step
-    wire last_col = (sx == cw - 1'b1);
+    wire last_col = ({{(DIM_W-XW){1'b0}}, sx} == cw - 1'b1);
     wire [YW-1:0] row_now = (start_idle || start_merge) ? {YW{1'b0}} : yi;
     wire last_row = (row_now == {1'b0, (start_idle || start_merge) ? cfg_height : fh} - 1'b1);
     wire input_step = step && !pad;

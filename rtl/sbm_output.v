@@ -29,10 +29,14 @@ module sbm_output #(
 );
     localparam integer R  = BLOCK / 2;
     localparam integer X0 = NDISP - 1 + R;
+    localparam [DIM_W:0] X0_E = X0[DIM_W:0];
+    localparam [DIM_W:0] R_E  = R[DIM_W:0];
 
     wire [2*DIM_W-1:0] desc_q;
     wire               desc_empty;
-    wire [1:0]         desc_count;
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [1:0]         desc_count;   // not needed: full/empty suffice
+    /* verilator lint_on UNUSEDSIGNAL */
     reg                active;
     wire               desc_pop = !active && !desc_empty;
     sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(2), .AW(1)) u_desc (
@@ -43,7 +47,7 @@ module sbm_output #(
 
     reg [DIM_W-1:0] xo, yo, ow, oh;
     wire [DIM_W:0] xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
-    wire interior = (xo_e >= X0) && (xo_e + R < {1'b0, ow}) && (yo_e >= R) && (yo_e + R < {1'b0, oh});
+    wire interior = (xo_e >= X0_E) && (xo_e + R_E < {1'b0, ow}) && (yo_e >= R_E) && (yo_e + R_E < {1'b0, oh});
     wire load     = !m_tvalid || m_tready;
     wire emit     = active && load && (!interior || !res_empty);
     assign res_pop = emit && interior;

@@ -45,7 +45,6 @@ module stereo_bm_core #(
     output wire [4:0]       status_err,     // sticky: {orphan, sof, long, short, cfg}
     output wire             busy
 );
-    localparam integer R      = BLOCK / 2;
     localparam integer XW     = (MAX_WIDTH <= 2) ? 1 : $clog2(MAX_WIDTH);
     localparam integer PW     = (PREFILTER != 0) ? 7 : 8;
     localparam integer PMAX   = (PREFILTER != 0) ? 126 : 255;
@@ -60,6 +59,7 @@ module stereo_bm_core #(
     localparam integer LAT_D  = LA + 11;           // sbm_decide
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
+    localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
 
     // ---- framing and steps
     wire             step, st_top, st_bot, st_botc, st_valid, desc_push, desc_full, space, push;
@@ -119,12 +119,14 @@ module stereo_bm_core #(
         if (rst) warm <= 0;
         else if (step && warm != 8'hFF) warm <= warm + 1'b1;
     end
-    assign push = step && valid_out && (warm > LAT_PIPE);
+    assign push = step && valid_out && (warm > LAT_PIPE_8);
 
     // ---- results and the output raster
     wire [15:0]   res_data;
     wire          res_empty, res_full, res_pop;
-    wire [FAW:0]  res_count;
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [FAW:0]  res_count;   // full/empty suffice
+    /* verilator lint_on UNUSEDSIGNAL */
     sbm_fifo #(.WIDTH(16), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst),
         .wr_en(push), .wr_data(disp),

@@ -5,8 +5,8 @@ line. The hot per-clock loops touch only pre-fetched handles and plain ints.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 from cocotb.triggers import RisingEdge

@@ -10,7 +10,7 @@ from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, RisingEdge
 
 from . import pause
-from .axis_video import AxisVideoSource, AxisVideoSink
+from .axis_video import AxisVideoSink, AxisVideoSource
 from .checker import FrameChecker
 
 

@@ -30,7 +30,7 @@ async def stream_job(dut):
 
     cocotb.start_soon(feed())
     slow = 1.0
-    for kind, p in ((settings.source_pause, 1), (settings.sink_pause, 1)):
+    for kind in (settings.source_pause, settings.sink_pause):
         slow *= {"none": 1, "random": 2, "heavy": 5, "bursts": 2}.get(kind, 5)
     timeout = int(tb.expected_pixels * slow * 2 + 20000 + 50 * max(f.left.shape[1] for f in frames))
     done = await tb.wait_output(tb.expected_pixels, timeout, settings.progress)

@@ -46,6 +46,6 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     received, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])
     assert len(received) == len(frames)
-    for got, f in zip(received, frames):
+    for got, f in zip(received, frames, strict=True):
         assert (got == f.expected).all()
     return stats

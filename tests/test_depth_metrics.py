@@ -34,7 +34,7 @@ def test_depth_random_against_fractions():
     d = rng.integers(-16, 2**15, 5000)
     fb = int(rng.integers(0, 2**FB_BITS))
     got = depth_from_disparity(d, fb)
-    assert all(int(g) == exact_depth(int(x), fb) for g, x in zip(got, d))
+    assert all(int(g) == exact_depth(int(x), fb) for g, x in zip(got, d, strict=True))
 
 
 def test_depth_saturates_and_rejects_bad_fb():

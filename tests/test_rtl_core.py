@@ -17,7 +17,7 @@ def synthetic_frames(cfg: BMConfig, sizes, seed: int, settings=None):
     """Random-dot frames of the given (w, h), with per-frame (cap, texture, uniqueness) changes."""
     settings = settings or [(cfg.cap, cfg.texture, cfg.uniqueness)] * len(sizes)
     frames = []
-    for i, ((w, h), (cap, tex, uq)) in enumerate(zip(sizes, settings)):
+    for i, ((w, h), (cap, tex, uq)) in enumerate(zip(sizes, settings, strict=True)):
         c = BMConfig(cfg.ndisp, cfg.block, cfg.prefilter, cap, tex, uq, cfg.subpixel)
         pair = random_dot_pair(w, h, max_disp=min(cfg.ndisp - 1, w - 1), seed=seed + i, dot_levels=64)
         frames.append(frame(pair, c))
