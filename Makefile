@@ -29,7 +29,7 @@ SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) \
   $(if $(PAIR),--pair $(PAIR)) $(if $(NDISP),--ndisp $(NDISP)) $(if $(BLOCK),--block $(BLOCK)) \
   $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES))
 
-.PHONY: help venv sim test lint clean check-sims
+.PHONY: help venv sim point test lint bench clean check-sims
 
 help:
 	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
@@ -53,6 +53,16 @@ sim: $(STAMP) check-sims
 
 # Two workers (the machine has two cores); builds shared between tests are serialised by a lock.
 PYTEST_ARGS ?=
+# make point OUT=out/sim X=400 Y=250: disparity, depth and 3D point of one pixel of a finished run
+X ?=
+Y ?=
+point: $(STAMP)
+	@test -n "$(X)" -a -n "$(Y)" || { echo "usage: make point X=<column> Y=<row> [OUT=$(OUT)]"; exit 2; }
+	$(VENV)/bin/python -m tb.point --out $(OUT) --x $(X) --y $(Y)
+
+bench: $(STAMP)
+	$(VENV)/bin/python -m bench.bench_model
+
 test: $(STAMP) check-sims
 	$(VENV)/bin/python -m pytest -n 2 $(PYTEST_ARGS)
 

@@ -61,6 +61,8 @@ class StereoPair:
     gt: np.ndarray | None = None
     mask: np.ndarray | None = None  # True = evaluated (non-occluded), where the pair has a mask
     meta: dict = field(default_factory=dict)
+    left_rgb: np.ndarray | None = None  # the left view in colour (RGB), for coloured point clouds
+    folder: Path | None = None
 
     def __post_init__(self) -> None:
         if self.left.shape != self.right.shape:
@@ -89,6 +91,7 @@ class StereoPair:
             None if self.gt is None else self.gt[s],
             None if self.mask is None else self.mask[s],
             dict(self.meta),
+            None if self.left_rgb is None else self.left_rgb[s],
         )
 
 
@@ -104,6 +107,10 @@ def load_pair(folder: str | Path) -> StereoPair:
     if (folder / "pair.json").is_file():
         meta = json.loads((folder / "pair.json").read_text())
     left, right = (read_gray(folder / n) for n in VIEW_NAMES)
+    left_rgb = None
+    raw_left = cv2.imread(str(folder / VIEW_NAMES[0]), cv2.IMREAD_COLOR)
+    if raw_left is not None and raw_left.dtype == np.uint8:
+        left_rgb = raw_left[:, :, ::-1].copy()
     gt = mask = None
     gt_path = folder / "gt_left.png"
     if gt_path.is_file():
@@ -120,4 +127,4 @@ def load_pair(folder: str | Path) -> StereoPair:
     if mask_path.is_file():
         m = cv2.imread(str(mask_path), cv2.IMREAD_UNCHANGED)
         mask = (m if m.ndim == 2 else m[:, :, 0]) == 255
-    return StereoPair(meta.get("name", folder.name), left, right, gt, mask, meta)
+    return StereoPair(meta.get("name", folder.name), left, right, gt, mask, meta, left_rgb, folder)

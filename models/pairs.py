@@ -29,8 +29,11 @@ def motorcycle() -> StereoPair:
     left, right, disp = data.stereo_motorcycle()
     gt = disp.astype(np.float64)
     gt[~np.isfinite(gt)] = np.nan
-    meta = {"name": "motorcycle", "source": "scikit-image data.stereo_motorcycle()", "suggested_num_disparities": 60}
-    return StereoPair("motorcycle", to_gray(left, "rgb"), to_gray(right, "rgb"), gt, None, meta)
+    from .camera import MOTORCYCLE
+
+    meta = {"name": "motorcycle", "source": "scikit-image data.stereo_motorcycle()", "suggested_num_disparities": 60,
+            "camera": dict(MOTORCYCLE)}
+    return StereoPair("motorcycle", to_gray(left, "rgb"), to_gray(right, "rgb"), gt, None, meta, left)
 
 
 def resolve_pair(spec: str | None) -> StereoPair:

@@ -45,6 +45,7 @@ module sbm_input_ctrl #(
     input  wire [5:0]       cfg_cap,
     input  wire [15:0]      cfg_tex,
     input  wire [7:0]       cfg_uniq,
+    input  wire [23:0]      cfg_fb,
     // flow control from the back end
     input  wire             space,      // result FIFO not full
     input  wire             push,       // a valid centre's result left the pipeline
@@ -60,6 +61,7 @@ module sbm_input_ctrl #(
     output wire [5:0]       st_cap,
     output wire [15:0]      st_tex,
     output wire [7:0]       st_uniq,
+    output wire [23:0]      st_fb,
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
@@ -97,6 +99,7 @@ module sbm_input_ctrl #(
     reg [5:0]       cap_c, cap_p;
     reg [15:0]      tex_c, tex_p;
     reg [7:0]       uq_c, uq_p;
+    reg [23:0]      fb_c, fb_p;
     reg             merged, discard, tail_done;
     reg [7:0]       timer;
     reg [IFW-1:0]   inflight;
@@ -181,6 +184,7 @@ module sbm_input_ctrl #(
     assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
     assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
     assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;
+    assign st_fb    = start_idle ? cfg_fb   : (old && !start_merge) ? fb_p  : fb_c;
 
     assign desc_push = start_idle || start_merge;
     assign desc_w    = cfg_width;
@@ -198,7 +202,7 @@ module sbm_input_ctrl #(
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
             timer <= 0; inflight <= 0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev <= 0;
-            cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0;
+            cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0; fb_c <= 0; fb_p <= 0;
         end else begin
             inflight <= inflight + {{(IFW-1){1'b0}}, step && st_valid} - {{(IFW-1){1'b0}}, push};
             if (err_clear) err <= 5'd0;
@@ -212,8 +216,8 @@ module sbm_input_ctrl #(
             if (go_flush) begin state <= S_FLUSH; tail_done <= 1'b0; end
 
             if (start_idle || start_merge) begin
-                fh <= cfg_height; cap_c <= cfg_cap; tex_c <= cfg_tex; uq_c <= cfg_uniq;
-                fh_prev <= fh; cap_p <= cap_c; tex_p <= tex_c; uq_p <= uq_c;
+                fh <= cfg_height; cap_c <= cfg_cap; tex_c <= cfg_tex; uq_c <= cfg_uniq; fb_c <= cfg_fb;
+                fh_prev <= fh; cap_p <= cap_c; tex_p <= tex_c; uq_p <= uq_c; fb_p <= fb_c;
                 fw <= cfg_width;
                 merged <= start_merge;
                 discard <= 1'b0;

@@ -5,11 +5,13 @@
 // In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
 //      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame.
 // Out: AXI4-Stream video, one beat per input pixel with the same width x height framing:
-//      tdata = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid.
+//      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid;
+//      tdata[31:16] = depth Z = round(16 * cfg_fb / disparity), unsigned 16 bits, saturating at 65535,
+//                     0 = no depth (invalid or zero disparity), from a pipelined divider (sbm_depth).
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
 //      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width.
-// Latency: LAT_PIPE = 17 + 2*clog2(BLOCK) + clog2(NDISP) steps from the input pixel that completes a
+// Latency: LAT_PIPE = 34 + 2*clog2(BLOCK) + clog2(NDISP) steps from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
 // Faults: see sbm_input_ctrl (status bits); every started frame yields exactly width x height outputs.
@@ -31,7 +33,7 @@ module stereo_bm_core #(
     output wire             s_axis_tready,
     input  wire             s_axis_tuser,
     input  wire             s_axis_tlast,
-    output wire [15:0]      m_axis_tdata,
+    output wire [31:0]      m_axis_tdata,
     output wire             m_axis_tvalid,
     input  wire             m_axis_tready,
     output wire             m_axis_tuser,
@@ -41,6 +43,7 @@ module stereo_bm_core #(
     input  wire [5:0]       cfg_cap,        // 1 .. 63 (xsobel clamp)
     input  wire [15:0]      cfg_texture,    // texture threshold (xsobel only)
     input  wire [7:0]       cfg_uniqueness, // uniqueness ratio in percent, 0 = off
+    input  wire [23:0]      cfg_fb,         // focal length (px) x baseline (depth unit), for depth
     input  wire             err_clear,
     output wire [4:0]       status_err,     // sticky: {orphan, sof, long, short, cfg}
     output wire             busy
@@ -57,7 +60,8 @@ module stereo_bm_core #(
     localparam integer LAT_W  = 3;                 // sbm_window
     localparam integer LAT_C  = 2 * LC;            // sbm_cost
     localparam integer LAT_D  = LA + 11;           // sbm_decide
-    localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D;
+    localparam integer LAT_Z  = 17;                // sbm_depth
+    localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
 
@@ -67,6 +71,7 @@ module stereo_bm_core #(
     wire [15:0]      st_pix, st_tex;
     wire [5:0]       st_cap;
     wire [7:0]       st_uniq;
+    wire [23:0]      st_fb;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire             in_busy, out_busy;
 
@@ -78,10 +83,10 @@ module stereo_bm_core #(
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
         .s_tuser(s_axis_tuser), .s_tlast(s_axis_tlast),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
-        .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness),
+        .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
         .space(space), .push(push), .desc_full(desc_full),
         .step(step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
-        .st_valid(st_valid), .st_cap(st_cap), .st_tex(st_tex), .st_uniq(st_uniq),
+        .st_valid(st_valid), .st_cap(st_cap), .st_tex(st_tex), .st_uniq(st_uniq), .st_fb(st_fb),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -105,10 +110,16 @@ module stereo_bm_core #(
     wire [7:0]  uniq_c;
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
         .clk(clk), .en(step), .d({st_tex, st_uniq}), .q({tex_c, uniq_c}));
+    wire [23:0] fb_d;
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D)) u_dfb (
+        .clk(clk), .en(step), .d(st_fb), .q(fb_d));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL)) u_dec (
         .clk(clk), .en(step), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
+
+    wire [31:0] result;
+    sbm_depth u_depth (.clk(clk), .en(step), .disp(disp), .fb(fb_d), .result(result));
 
     wire valid_out;
     sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(step), .d(st_valid), .q(valid_out));
@@ -122,19 +133,19 @@ module stereo_bm_core #(
     assign push = step && valid_out && (warm > LAT_PIPE_8);
 
     // ---- results and the output raster
-    wire [15:0]   res_data;
+    wire [31:0]   res_data;
     wire          res_empty, res_full, res_pop;
     /* verilator lint_off UNUSEDSIGNAL */
     wire [FAW:0]  res_count;   // full/empty suffice
     /* verilator lint_on UNUSEDSIGNAL */
-    sbm_fifo #(.WIDTH(16), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
+    sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst),
-        .wr_en(push), .wr_data(disp),
+        .wr_en(push), .wr_data(result),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
     assign space = !res_full;
 
-    sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(16), .INVALID(16'hFFF0)) u_out (
+    sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .INVALID(32'h0000FFF0)) u_out (
         .clk(clk), .rst(rst),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_full(desc_full),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),

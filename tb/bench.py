@@ -44,10 +44,12 @@ class StereoCoreTB:
         await ClockCycles(self.dut.clk, 2)
         if self.sink is None:   # the sink samples only once the outputs are out of reset (no X)
             self.sink = AxisVideoSink(self.dut, "m_axis", self.dut.clk, self._sink_pause,
-                                      callback=self.checker.on_frame)
+                                      callback=self.checker.on_frame, signed=False)
 
-    def set_config(self, width: int, height: int, cap: int, texture: int, uniqueness: int) -> None:
+    def set_config(self, width: int, height: int, cap: int, texture: int, uniqueness: int,
+                   fb: int = 160_000) -> None:
         d = self.dut
+        d.cfg_fb.value = fb
         d.cfg_width.value = width
         d.cfg_height.value = height
         d.cfg_cap.value = cap

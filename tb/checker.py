@@ -29,7 +29,7 @@ class FrameChecker:
     expected: list[np.ndarray]
     period_ns: float
     log: logging.Logger
-    name: str = "disparity"
+    name: str = "output"
     size_only: set[int] = field(default_factory=set)   # frames checked for size and framing only
     received: list[np.ndarray] = field(default_factory=list)
     reports: list[FrameReport] = field(default_factory=list)
@@ -63,11 +63,18 @@ class FrameChecker:
             y, x = (int(v) for v in bad[0])
             beat = y * w + x
             t_ns = frame.cycles[beat] * self.period_ns
-            first = (f"{self.name} frame {k}: first mismatch at (x={x}, y={y}): expected {int(exp[y, x])}, "
-                     f"received {int(got[y, x])}, output beat at {t_ns:.0f} ns (cycle {frame.cycles[beat]})")
+            first = (f"{self.name} frame {k}: first mismatch at (x={x}, y={y}): expected {self.describe(exp[y, x])}, "
+                     f"received {self.describe(got[y, x])}, output beat at {t_ns:.0f} ns (cycle {frame.cycles[beat]})")
             self.errors.append(f"{first}; {len(bad)} mismatching pixels in this frame")
             self.log.error(self.errors[-1])
         self.reports.append(FrameReport(k, (h, w), True, len(bad), first))
+
+    @staticmethod
+    def describe(beat) -> str:
+        """An output beat {depth, disparity} in words."""
+        b = int(beat)
+        d = (b & 0xFFFF) - ((b & 0x8000) << 1)
+        return f"disparity {d} ({d / 16:g} px), depth {(b >> 16) & 0xFFFF}"
 
     def missing(self) -> int:
         return len(self.expected) - len(self.reports)

@@ -13,6 +13,18 @@ def disparity_image(disp16: np.ndarray, ndisp: int) -> np.ndarray:
     return np.where(disp16 < 0, 0, np.round(img)).astype(np.uint8)
 
 
+def depth_image(depth: np.ndarray) -> np.ndarray:
+    """8-bit gray: 0 = no depth, else brightness proportional to 1/Z (near = bright), the nearest
+    1 % of the pixels saturated at 255."""
+    valid = depth > 0
+    out = np.zeros(depth.shape, np.uint8)
+    if valid.any():
+        inv = 1.0 / depth[valid].astype(np.float64)
+        top = np.percentile(inv, 99)
+        out[valid] = np.round(1 + 254 * np.clip(inv / top, 0, 1)).astype(np.uint8)
+    return out
+
+
 def difference_image(rtl: np.ndarray, model: np.ndarray, background: np.ndarray) -> np.ndarray:
     """BGR: the left view dimmed, mismatching pixels in red (RTL larger) or blue (RTL smaller)."""
     base = (background.astype(np.float64) * 0.4).astype(np.uint8)

@@ -8,6 +8,10 @@ from pathlib import Path
 
 import numpy as np
 
+from models.depth import depth_from_disparity
+
+DEFAULT_FB = 160_000   # focal length 1000 px x baseline 160 mm: depth in mm
+
 
 @dataclass
 class FrameSpec:
@@ -17,6 +21,24 @@ class FrameSpec:
     cap: int = 31
     texture: int = 10
     uniqueness: int = 15
+    fb: int = DEFAULT_FB            # focal length x baseline, for the depth output
+
+    def expected_depth(self) -> np.ndarray:
+        return depth_from_disparity(self.expected, self.fb)
+
+    def expected_beats(self) -> np.ndarray:
+        """The output beats the core must produce: {depth, disparity} as uint32."""
+        return pack(self.expected, self.expected_depth())
+
+
+def pack(disp: np.ndarray, depth: np.ndarray) -> np.ndarray:
+    return (depth.astype(np.int64) << 16) | (disp.astype(np.int64) & 0xFFFF)
+
+
+def unpack(beats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(int16 disparity, uint16 depth) from output beats."""
+    b = np.asarray(beats, dtype=np.int64)
+    return (b & 0xFFFF).astype(np.uint16).view(np.int16), ((b >> 16) & 0xFFFF).astype(np.uint16)
 
 
 @dataclass
@@ -37,7 +59,7 @@ def write_job(path: Path, frames: list[FrameSpec], settings: JobSettings) -> Non
         arrays[f"left_{i}"] = f.left
         arrays[f"right_{i}"] = f.right
         arrays[f"expected_{i}"] = f.expected
-        meta.append({"cap": f.cap, "texture": f.texture, "uniqueness": f.uniqueness})
+        meta.append({"cap": f.cap, "texture": f.texture, "uniqueness": f.uniqueness, "fb": f.fb})
     arrays["meta"] = np.array(json.dumps({"frames": meta, "settings": asdict(settings)}))
     np.savez(path, **arrays)
 
@@ -52,13 +74,17 @@ def read_job(path: Path) -> tuple[list[FrameSpec], JobSettings]:
 
 
 def write_result(path: Path, received: list[np.ndarray], stats: dict) -> None:
-    arrays = {f"disparity_{i}": r for i, r in enumerate(received)}
+    """Received frames are packed output beats; stored as disparity_i (int16) and depth_i (uint16)."""
+    arrays = {}
+    for i, r in enumerate(received):
+        arrays[f"disparity_{i}"], arrays[f"depth_{i}"] = unpack(r)
     arrays["stats"] = np.array(json.dumps(stats))
     np.savez(path, **arrays)
 
 
-def read_result(path: Path) -> tuple[list[np.ndarray], dict]:
+def read_result(path: Path) -> tuple[list[np.ndarray], list[np.ndarray], dict]:
+    """(disparity maps, depth maps, statistics)."""
     z = np.load(path)
     stats = json.loads(str(z["stats"]))
     n = sum(1 for k in z.files if k.startswith("disparity_"))
-    return [z[f"disparity_{i}"] for i in range(n)], stats
+    return [z[f"disparity_{i}"] for i in range(n)], [z[f"depth_{i}"] for i in range(n)], stats

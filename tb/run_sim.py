@@ -16,13 +16,15 @@ from pathlib import Path
 
 import numpy as np
 
+from models.camera import write_ply
 from models.images import PairError
 from models.metrics import mismatches, score
 from models.pairs import resolve_pair
 from models.stereobm import BMConfig, block_match, opencv_block_match
 
 from . import runner
-from .images_out import difference_image, disparity_image, write_png
+from .camera_args import add_camera_args, camera_from_args
+from .images_out import depth_image, difference_image, disparity_image, write_png
 from .job import FrameSpec, JobSettings, read_result, write_job
 
 
@@ -43,6 +45,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
     p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write an FST waveform")
     p.add_argument("--out", default="out/sim")
+    add_camera_args(p)
     return p.parse_args(argv)
 
 
@@ -78,6 +81,11 @@ def main(argv: list[str] | None = None) -> int:
     if a.frames < 1:
         return fail("--frames must be >= 1")
     try:
+        cam = camera_from_args(a, pair)
+        fb = cam.fb
+    except (ValueError, OSError) as e:
+        return fail(str(e))
+    try:
         runner.check_simulator(a.sim)
     except runner.SimulatorMissing as e:
         return fail(str(e))
@@ -87,7 +95,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"pair {pair.name}: {w} x {h}; {a.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
           f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {a.frames} frame(s)")
     expected = block_match(pair.left, pair.right, cfg)
-    frames = [FrameSpec(pair.left, pair.right, expected, cfg.cap, cfg.texture, cfg.uniqueness)] * a.frames
+    frames = [FrameSpec(pair.left, pair.right, expected, cfg.cap, cfg.texture, cfg.uniqueness, fb)] * a.frames
+    expected_depth = frames[0].expected_depth()
     job, result = out / "job.npz", out / "result.npz"
     write_job(job, frames, JobSettings(progress=True, name=pair.name))
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
@@ -98,8 +107,10 @@ def main(argv: list[str] | None = None) -> int:
     total_s = time.time() - t0
     if not result.exists():
         return fail(f"the simulation produced no result (see the log above); build dir {run.build_dir}")
-    received, stats = read_result(result)
-    rtl = received[0] if received and received[0].shape == expected.shape else None
+    received, received_depth, stats = read_result(result)
+    ok_shape = bool(received) and received[0].shape == expected.shape
+    rtl = received[0] if ok_shape else None
+    rtl_depth = received_depth[0] if ok_shape else None
 
     report: dict = {
         "pair": pair.name, "sim": a.sim, "width": w, "height": h, "ndisp": cfg.ndisp, "block": cfg.block,
@@ -109,6 +120,8 @@ def main(argv: list[str] | None = None) -> int:
         "input_pixels_per_clock": stats["input_pixels_per_clock"],
         "mismatches_vs_model": int(sum(stats["mismatches"])) if rtl is not None else None,
         "mismatches_vs_opencv": None, "status_err": stats["status_err"],
+        "mismatches_depth_vs_model": int(sum(stats["mismatches_depth"])) if rtl is not None else None,
+        "camera": cam.as_dict(),
         "build_s": round(run.build_s, 2), "sim_s": round(run.sim_s, 2), "total_s": round(total_s, 2),
         "sim_pixels_per_s": round(stats["sim_pixels_per_s"]),
         "passed": run.passed, "errors": stats["errors"][:5],
@@ -123,7 +136,12 @@ def main(argv: list[str] | None = None) -> int:
         np.save(out / "disparity.npy", rtl.astype(np.int16))
         write_png(out / "disparity.png", disparity_image(rtl, cfg.ndisp))
         write_png(out / "difference.png", difference_image(rtl, expected, pair.left))
+        np.save(out / "depth.npy", rtl_depth)
+        write_png(out / "depth.png", depth_image(rtl_depth))
+        colors = pair.left_rgb if pair.left_rgb is not None else np.stack([pair.left] * 3, axis=-1)
+        report["points"] = write_ply(out / "points.ply", cam.points(rtl_depth), colors, rtl_depth > 0)
     np.save(out / "model_disparity.npy", expected)
+    np.save(out / "model_depth.npy", expected_depth)
     write_png(out / "model_disparity.png", disparity_image(expected, cfg.ndisp))
     write_png(out / "left_gray.png", pair.left)
     write_png(out / "right_gray.png", pair.right)
@@ -134,13 +152,17 @@ def main(argv: list[str] | None = None) -> int:
         return "n/a" if v is None else f"{100 * v:.2f} %"
 
     print(f"\n== {pair.name} on {a.sim}: {'PASS' if run.passed else 'FAIL'} ==")
-    print(f"mismatches vs model  : {report['mismatches_vs_model']}   vs OpenCV: {report['mismatches_vs_opencv']}")
+    print(f"mismatches vs model  : {report['mismatches_vs_model']}   vs OpenCV: {report['mismatches_vs_opencv']}"
+          f"   depth vs model: {report['mismatches_depth_vs_model']}")
     print(f"bad pixels > 1 px    : {pct(report.get('bad_1px'))}   density: {pct(report.get('density'))}")
     print(f"pixels per clock     : {report['pixels_per_clock']:.4f} ({report['pixels']} px in {report['cycles']} cycles)")
     print(f"build {report['build_s']} s, simulation {report['sim_s']} s ({report['sim_pixels_per_s']} px/s)")
     if report["waves"]:
         print(f"waveform             : {report['waves']}")
-    print(f"results in           : {out}")
+    if report.get("points") is not None:
+        print(f"point cloud          : {out / 'points.ply'} ({report['points']} points; f={cam.f:g} px, "
+              f"B={cam.baseline:g}, depth unit = the baseline's)")
+    print(f"results in           : {out}   (a pixel: make point OUT={a.out} X=.. Y=..)")
     for e in report["errors"]:
         print(f"  {e}")
     return 0 if run.passed else 1

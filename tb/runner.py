@@ -56,7 +56,7 @@ def build_dir_for(sim: str, params: dict, waves: bool) -> Path:
 PUBLIC_PORTS_VLT = Path(__file__).with_name("public_ports.vlt")
 
 
-def _lean_verilator():
+def _lean_verilator(toplevel: str):
     """cocotb's Verilator runner with --public-flat-rw replaced by a control file that makes only the
     top-level ports public (the whole-design flag costs 12x in simulation speed on this core)."""
     from cocotb_tools.runner import Verilator
@@ -64,20 +64,23 @@ def _lean_verilator():
     class LeanVerilator(Verilator):
         def _build_command(self):
             cmds = super()._build_command()
-            cmds[0] = [c for c in cmds[0] if c != "--public-flat-rw"] + [str(PUBLIC_PORTS_VLT)]
+            vlt = self.build_dir / "public_ports.vlt"
+            vlt.write_text(PUBLIC_PORTS_VLT.read_text().replace("stereo_bm_core", toplevel))
+            cmds[0] = [c for c in cmds[0] if c != "--public-flat-rw"] + [str(vlt)]
             return cmds
 
     return LeanVerilator()
 
 
 def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False,
-        testcase: str | None = None, test_dir: Path | None = None) -> RunResult:
+        testcase: str | None = None, test_dir: Path | None = None, toplevel: str = TOPLEVEL,
+        sources: list[Path] | None = None) -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed."""
     from cocotb_tools.runner import get_runner
 
     check_simulator(sim)
-    bdir = build_dir_for(sim, params, waves)
-    runner = _lean_verilator() if sim == "verilator" and not waves else get_runner(sim)
+    bdir = build_dir_for(sim, {"top": toplevel, **params}, waves)
+    runner = _lean_verilator(toplevel) if sim == "verilator" else get_runner(sim)
     build_args = []
     if sim == "verilator":
         build_args = ["-Wno-fatal", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
@@ -91,20 +94,20 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
         fcntl.flock(lock, fcntl.LOCK_EX)
         runner.build(
-            sources=rtl_sources(), hdl_toplevel=TOPLEVEL, parameters=params, build_dir=bdir,
+            sources=sources or rtl_sources(), hdl_toplevel=toplevel, parameters=params, build_dir=bdir,
             build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
         )
     build_s = time.time() - t0
     t1 = time.time()
     results = runner.test(
-        test_module=test_module, hdl_toplevel=TOPLEVEL, build_dir=bdir, test_dir=test_dir or bdir,
+        test_module=test_module, hdl_toplevel=toplevel, build_dir=bdir, test_dir=test_dir or bdir,
         extra_env=env, waves=waves, testcase=testcase,
     )
     sim_s = time.time() - t1
     passed = _all_passed(Path(results))
     wave = None
     if waves:
-        for cand in [(test_dir or bdir) / "dump.fst", bdir / f"{TOPLEVEL}.fst", bdir / "dump.fst"]:
+        for cand in [(test_dir or bdir) / "dump.fst", bdir / f"{toplevel}.fst", bdir / "dump.fst"]:
             if cand.exists():
                 wave = cand
                 break

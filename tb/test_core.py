@@ -7,25 +7,26 @@ import time
 from pathlib import Path
 
 import cocotb
+import numpy as np
 
 from .bench import StereoCoreTB, pack_pair
-from .job import read_job, write_result
+from .job import read_job, unpack, write_result
 
 
 @cocotb.test()
 async def stream_job(dut):
     frames, settings = read_job(Path(os.environ["SBM_JOB"]))
-    tb = StereoCoreTB(dut, [f.expected for f in frames], settings.source_pause, settings.sink_pause,
+    tb = StereoCoreTB(dut, [f.expected_beats() for f in frames], settings.source_pause, settings.sink_pause,
                       settings.seed, settings.period_ns)
     f0 = frames[0]
-    tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness)
+    tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb)
     await tb.reset()
     t0 = time.time()
 
     async def feed():
         for f in frames:
             h, w = f.left.shape
-            tb.set_config(w, h, f.cap, f.texture, f.uniqueness)
+            tb.set_config(w, h, f.cap, f.texture, f.uniqueness, f.fb)
             await tb.source.send(pack_pair(f.left, f.right))
 
     cocotb.start_soon(feed())
@@ -53,7 +54,11 @@ async def stream_job(dut):
         "status_err": int(dut.status_err.value),
         "sim_wall_s": wall,
         "sim_pixels_per_s": tb.expected_pixels / wall if wall else 0.0,
-        "mismatches": [r.mismatches for r in tb.checker.reports],
+        "mismatches": [int(np.count_nonzero(unpack(r)[0] != f.expected)) if r.shape == f.expected.shape
+                       else int(f.expected.size) for r, f in zip(tb.checker.received, frames)],
+        "mismatches_depth": [int(np.count_nonzero(unpack(r)[1] != f.expected_depth()))
+                             if r.shape == f.expected.shape else int(f.expected.size)
+                             for r, f in zip(tb.checker.received, frames)],
         "errors": tb.checker.errors,
         "timed_out": not done,
     }

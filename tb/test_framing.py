@@ -11,11 +11,13 @@ import cocotb
 import numpy as np
 from cocotb.triggers import ClockCycles
 
+from models.depth import depth_from_disparity
 from models.stereobm import BMConfig, block_match
 from models.synthetic import random_dot_pair
 
 from .axis_video import Beat
 from .bench import StereoCoreTB, pack_pair
+from .job import DEFAULT_FB, pack
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 64, "PREFILTER": 1}'))
 CFG = BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter="xsobel" if PARAMS["PREFILTER"] else "none")
@@ -26,7 +28,8 @@ ERR_CFG, ERR_SHORT, ERR_LONG, ERR_SOF, ERR_ORPHAN = 1, 2, 4, 8, 16
 
 def make_frame(seed: int, w: int = W, h: int = H):
     pair = random_dot_pair(w, h, max_disp=CFG.ndisp - 1, seed=seed, dot_levels=64)
-    return pair.left, pair.right, block_match(pair.left, pair.right, CFG)
+    disp = block_match(pair.left, pair.right, CFG)
+    return pair.left, pair.right, pack(disp, depth_from_disparity(disp, DEFAULT_FB))
 
 
 def beats(left: np.ndarray, right: np.ndarray) -> list[list[Beat]]:

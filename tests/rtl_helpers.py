@@ -9,7 +9,7 @@ import pytest
 from models.images import StereoPair
 from models.stereobm import BMConfig, block_match
 from tb import runner
-from tb.job import FrameSpec, JobSettings, read_result, write_job
+from tb.job import DEFAULT_FB, FrameSpec, JobSettings, read_result, write_job
 
 SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilator", marks=pytest.mark.verilator)]
 
@@ -28,9 +28,9 @@ def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True) -> d
             "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "SUBPIXEL": int(subpixel)}
 
 
-def frame(pair: StereoPair, cfg: BMConfig) -> FrameSpec:
+def frame(pair: StereoPair, cfg: BMConfig, fb: int = DEFAULT_FB) -> FrameSpec:
     return FrameSpec(pair.left, pair.right, block_match(pair.left, pair.right, cfg), cfg.cap, cfg.texture,
-                     cfg.uniqueness)
+                     cfg.uniqueness, fb)
 
 
 def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
@@ -43,9 +43,10 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     run = runner.run(sim, params, "tb.test_core", {"SBM_JOB": str(job), "SBM_RESULT": str(result)},
                      test_dir=tmp_path)
     assert result.exists(), f"no result written; simulator log in {tmp_path}"
-    received, stats = read_result(result)
+    disparity, depth, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])
-    assert len(received) == len(frames)
-    for got, f in zip(received, frames, strict=True):
+    assert len(disparity) == len(frames)
+    for got, z, f in zip(disparity, depth, frames, strict=True):
         assert (got == f.expected).all()
+        assert (z == f.expected_depth()).all()
     return stats

@@ -12,6 +12,9 @@ from models.synthetic import random_dot_pair
 from .conftest import require_shared
 from .rtl_helpers import SIMS, core_params, frame, run_frames
 
+# f x B values: typical, tiny (depths round to 0 and 1), the largest (saturates), odd ones
+DEPTH_FB = [160_000, 3, 2**24 - 1, 77_777, 1000]
+
 
 def synthetic_frames(cfg: BMConfig, sizes, seed: int, settings=None):
     """Random-dot frames of the given (w, h), with per-frame (cap, texture, uniqueness) changes."""
@@ -20,7 +23,7 @@ def synthetic_frames(cfg: BMConfig, sizes, seed: int, settings=None):
     for i, ((w, h), (cap, tex, uq)) in enumerate(zip(sizes, settings, strict=True)):
         c = BMConfig(cfg.ndisp, cfg.block, cfg.prefilter, cap, tex, uq, cfg.subpixel)
         pair = random_dot_pair(w, h, max_disp=min(cfg.ndisp - 1, w - 1), seed=seed + i, dot_levels=64)
-        frames.append(frame(pair, c))
+        frames.append(frame(pair, c, fb=DEPTH_FB[(seed + i) % len(DEPTH_FB)]))
     return frames
 
 

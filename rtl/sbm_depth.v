@@ -1,0 +1,24 @@
+// sbm_depth: depth from disparity, Z = round(16 * fb / d) for the int16 disparity d in 1/16 pixel:
+//   Z = floor((32 * fb + d) / (2 * d)) for d > 0 (16 * fb / d rounded to nearest, halves up),
+//   saturating at 65535; d <= 0 (invalid, or zero disparity) gives Z = 0 (no depth).
+// fb = focal length in pixels x baseline in the depth unit, 24-bit unsigned. One sbm_divider
+// (30-bit dividend, 17-bit divisor, 16-bit quotient). Output: {Z[15:0], d[15:0]}.
+// Latency: 17 enabled clocks; one result per enabled clock.
+`default_nettype none
+module sbm_depth (
+    input  wire        clk,
+    input  wire        en,
+    input  wire [15:0] disp,
+    input  wire [23:0] fb,
+    output wire [31:0] result
+);
+    wire        pos = !disp[15] && (disp != 16'd0);
+    wire [29:0] num = {1'b0, fb, 5'd0} + {15'd0, disp[14:0]};
+    wire [16:0] den = {1'b0, disp[14:0], 1'b0};
+    wire [15:0] quo;
+    wire [16:0] tag;
+    sbm_divider #(.NW(30), .DW(17), .QW(16), .TW(17)) u_div (
+        .clk(clk), .en(en), .num(num), .den(den), .tag_in({pos, disp}), .quo(quo), .tag_out(tag));
+    assign result = {tag[16] ? quo : 16'd0, tag[15:0]};
+endmodule
+`default_nettype wire

@@ -1,0 +1,69 @@
+"""`make point`: disparity, depth and 3D point of one pixel of a finished `make sim` run.
+
+    python -m tb.point --out out/sim --x 400 --y 250 [--focal F --baseline B --cx CX --cy CY | --camera FILE]
+
+The camera defaults to the one the run used (report.json); depth is the core's own output (depth.npy).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from models.camera import Camera
+from models.depth import depth_scalar
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="make point", description=__doc__.splitlines()[0])
+    p.add_argument("--out", default="out/sim", help="the folder of a make sim run")
+    p.add_argument("--x", type=int, required=True)
+    p.add_argument("--y", type=int, required=True)
+    p.add_argument("--camera", default=None)
+    p.add_argument("--focal", type=float, default=None)
+    p.add_argument("--baseline", type=float, default=None)
+    p.add_argument("--cx", type=float, default=None)
+    p.add_argument("--cy", type=float, default=None)
+    a = p.parse_args(argv)
+    out = Path(a.out)
+    try:
+        report = json.loads((out / "report.json").read_text())
+        disp = np.load(out / "disparity.npy")
+        depth = np.load(out / "depth.npy")
+    except (OSError, ValueError) as e:
+        print(f"make point: error: no finished run in {out} ({e}); run 'make sim OUT={a.out}' first", file=sys.stderr)
+        return 2
+    h, w = disp.shape
+    if not (0 <= a.x < w and 0 <= a.y < h):
+        print(f"make point: error: ({a.x}, {a.y}) is outside the {w} x {h} frame", file=sys.stderr)
+        return 2
+    cam_d = dict(report["camera"])
+    if a.camera:
+        cam_d.update(json.loads(Path(a.camera).read_text()))
+    for key, val in (("f", a.focal), ("baseline", a.baseline), ("cx", a.cx), ("cy", a.cy)):
+        if val is not None:
+            cam_d[key] = val
+    cam = Camera(float(cam_d["f"]), float(cam_d["baseline"]), float(cam_d["cx"]), float(cam_d["cy"]))
+    d16 = int(disp[a.y, a.x])
+    z_run = int(depth[a.y, a.x])
+    z = depth_scalar(d16, cam.fb) if cam.fb != report["camera"]["fb"] else z_run
+    print(f"pixel ({a.x}, {a.y}) of {report['pair']} ({w} x {h})")
+    if d16 < 0:
+        print("disparity: invalid (no match: border, texture or uniqueness check); no depth, no point")
+        return 0
+    print(f"disparity: {d16} / 16 = {d16 / 16:.4f} px")
+    if z == 0:
+        print("depth    : none (zero disparity or a depth below half a unit)")
+        return 0
+    sat = "  (saturated: farther than the 16-bit range)" if z == 0xFFFF else ""
+    print(f"depth    : Z = {z} (unit of the baseline; f = {cam.f:g} px, B = {cam.baseline:g}){sat}")
+    x, y = (a.x - cam.cx) * z / cam.f, (a.y - cam.cy) * z / cam.f
+    print(f"3D point : X = {x:.1f}, Y = {y:.1f}, Z = {z}   (principal point {cam.cx:g}, {cam.cy:g})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

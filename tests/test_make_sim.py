@@ -1,0 +1,85 @@
+"""`make sim` (tb.run_sim) and `make point` (tb.point) as a user runs them: outputs, report, errors."""
+from __future__ import annotations
+
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from models.synthetic import random_dot_pair
+from tb import point, run_sim
+
+from .rtl_helpers import need_sim
+from .test_camera import read_ply
+
+
+def write_pair_folder(folder, width=72, height=20, seed=5):
+    pair = random_dot_pair(width, height, max_disp=12, seed=seed, dot_levels=64)
+    folder.mkdir(parents=True, exist_ok=True)
+    cv2.imwrite(str(folder / "left.png"), cv2.cvtColor(pair.left, cv2.COLOR_GRAY2BGR))
+    cv2.imwrite(str(folder / "right.png"), pair.right)
+    cv2.imwrite(str(folder / "gt_left.png"), (pair.gt * 4).astype(np.uint8))
+    (folder / "pair.json").write_text(json.dumps({"name": "dots", "gt_scale": 4}))
+    return pair
+
+
+@pytest.mark.verilator
+def test_make_sim_on_a_user_folder(tmp_path, capsys):
+    need_sim("verilator")
+    folder = tmp_path / "dots"
+    pair = write_pair_folder(folder)
+    out = tmp_path / "out"
+    rc = run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--out", str(out), "--frames", "2",
+                       "--focal", "500", "--baseline", "60"])
+    assert rc == 0
+    for name in ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "left_gray.png",
+                 "right_gray.png", "report.json", "depth.png", "depth.npy", "points.ply"):
+        assert (out / name).is_file(), name
+    rep = json.loads((out / "report.json").read_text())
+    for key in ("pair", "sim", "width", "height", "ndisp", "block", "prefilter", "cap", "texture", "uniqueness",
+                "pixels", "cycles", "pixels_per_clock", "mismatches_vs_model", "mismatches_vs_opencv", "bad_1px",
+                "density", "build_s", "sim_s", "mismatches_depth_vs_model"):
+        assert key in rep, key
+    assert rep["mismatches_vs_model"] == 0 and rep["mismatches_vs_opencv"] == 0
+    assert rep["mismatches_depth_vs_model"] == 0
+    assert rep["pixels"] == 2 * 72 * 20 and 0 < rep["pixels_per_clock"] <= 1
+    assert rep["bad_1px"] is not None and 0 <= rep["bad_1px"] <= 1
+    assert rep["camera"]["fb"] == 30000
+    assert np.array_equal(cv2.imread(str(out / "left_gray.png"), cv2.IMREAD_UNCHANGED), pair.left)
+    disp = np.load(out / "disparity.npy")
+    assert disp.dtype == np.int16 and disp.shape == (20, 72)
+    _, n, rec = read_ply(out / "points.ply")
+    assert n == int((np.load(out / "depth.npy") > 0).sum()) > 0
+
+    # make point on a valid pixel and on a border pixel
+    ys, xs = np.argwhere(disp > 0)[0]
+    capsys.readouterr()
+    assert point.main(["--out", str(out), "--x", str(xs), "--y", str(ys)]) == 0
+    text = capsys.readouterr().out
+    z = int(np.load(out / "depth.npy")[ys, xs])
+    assert f"Z = {z}" in text and "3D point" in text
+    assert point.main(["--out", str(out), "--x", "0", "--y", "0"]) == 0
+    assert "invalid" in capsys.readouterr().out
+    assert point.main(["--out", str(out), "--x", "500", "--y", "0"]) == 2
+
+
+@pytest.mark.parametrize("case", ["missing", "sizes", "unreadable", "too_wide", "block"])
+def test_make_sim_errors_name_the_problem(case, tmp_path, capsys):
+    folder = tmp_path / "p"
+    args = ["--pair", str(folder), "--out", str(tmp_path / "o")]
+    if case != "missing":
+        write_pair_folder(folder)
+    if case == "sizes":
+        cv2.imwrite(str(folder / "right.png"), np.zeros((20, 70), np.uint8))
+    if case == "unreadable":
+        (folder / "left.png").write_bytes(b"not a png")
+    if case == "too_wide":
+        args += ["--max-width", "64"]
+    if case == "block":
+        args += ["--block", "8"]
+    assert run_sim.main(args) == 2
+    err = capsys.readouterr().err
+    expected = {"missing": "not found", "sizes": "same size", "unreadable": "cannot read image",
+                "too_wide": "compiled for at most 64", "block": "block must be odd"}[case]
+    assert expected in err, err
