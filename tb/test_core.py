@@ -13,6 +13,20 @@ from .bench import StereoCoreTB, pack_pair
 from .job import read_job, unpack, write_result
 
 
+def component_mismatches(received: list[np.ndarray], frames: list, depth: bool) -> list[int]:
+    """Per frame: pixels whose disparity (or depth) differs from the model; a frame that is missing or of
+    the wrong size counts as all wrong."""
+    counts = []
+    for i, f in enumerate(frames):
+        r = received[i] if i < len(received) else None
+        if r is None or r.shape != f.expected.shape:
+            counts.append(int(f.expected.size))
+            continue
+        got = unpack(r)[1 if depth else 0]
+        counts.append(int(np.count_nonzero(got != (f.expected_depth() if depth else f.expected))))
+    return counts
+
+
 @cocotb.test()
 async def stream_job(dut):
     frames, settings = read_job(Path(os.environ["SBM_JOB"]))
@@ -54,11 +68,8 @@ async def stream_job(dut):
         "status_err": int(dut.status_err.value),
         "sim_wall_s": wall,
         "sim_pixels_per_s": tb.expected_pixels / wall if wall else 0.0,
-        "mismatches": [int(np.count_nonzero(unpack(r)[0] != f.expected)) if r.shape == f.expected.shape
-                       else int(f.expected.size) for r, f in zip(tb.checker.received, frames)],
-        "mismatches_depth": [int(np.count_nonzero(unpack(r)[1] != f.expected_depth()))
-                             if r.shape == f.expected.shape else int(f.expected.size)
-                             for r, f in zip(tb.checker.received, frames)],
+        "mismatches": component_mismatches(tb.checker.received, frames, depth=False),
+        "mismatches_depth": component_mismatches(tb.checker.received, frames, depth=True),
         "errors": tb.checker.errors,
         "timed_out": not done,
     }
