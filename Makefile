@@ -1,9 +1,10 @@
 # Stereo depth core: every target runs from the project's own virtual environment (.venv), created on
 # first use and re-installed only when pyproject.toml (or the Verilator shim) changes.
-#
-#   make sim     run the RTL on a stereo pair and print the score (see `make help`)
-#   make test    the full regression (pytest): model, RTL on both simulators, real pairs
-#   make lint    Verilator -Wall on every RTL module
+#   make sim     run the RTL on a stereo pair and print the score (variables below)
+#   make test    the full regression (pytest, two workers)
+#   make point   X=.. Y=.. disparity, depth and 3D point of one pixel of the last make sim run
+#   make lint    Verilator -Wall on every RTL module, ruff on the Python
+#   make synth   CONFIG=A|B|smoke|all: Yosys + nextpnr-ecp5 figures; make bench: speed figures
 #   make clean   remove build products (keeps .venv)
 
 PYTHON ?= python3
@@ -24,16 +25,17 @@ PREFILTER ?=
 WAVES ?= 0
 OUT   ?= out/sim
 FRAMES ?=
+CROP  ?=
 
 SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) \
   $(if $(PAIR),--pair $(PAIR)) $(if $(NDISP),--ndisp $(NDISP)) $(if $(BLOCK),--block $(BLOCK)) \
-  $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES))
+  $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES)) $(if $(CROP),--crop $(CROP))
 
-.PHONY: help venv sim point test lint bench clean check-sims
+.PHONY: help venv sim point test lint bench synth clean check-sims
 
 help:
 	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
-	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n>"
+	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH>"
 
 venv: $(STAMP)
 
@@ -62,6 +64,12 @@ point: $(STAMP)
 
 bench: $(STAMP)
 	$(VENV)/bin/python -m bench.bench_model
+	$(VENV)/bin/python -m bench.bench_sim
+
+# make synth CONFIG=A|B|smoke|all (default all = A and B): Yosys + nextpnr-ecp5, build/synth/<config>.json
+CONFIG ?= all
+synth: $(STAMP)
+	$(VENV)/bin/python -m bench.synth --config $(CONFIG)
 
 test: $(STAMP) check-sims
 	$(VENV)/bin/python -m pytest -n 2 $(PYTEST_ARGS)

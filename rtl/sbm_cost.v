@@ -5,7 +5,8 @@
 // The right view's last NDISP-1 column stacks are kept in a shift register; each disparity has BLOCK
 // absolute differences, a registered column-sum adder tree and a registered tree over the last BLOCK
 // column sums.
-// Latency: 2 * max(1, clog2(BLOCK)) enabled clocks. Throughput: one window per enabled clock.
+// Latency: 1 + 2 * max(1, clog2(BLOCK)) enabled clocks (absolute differences registered, then the two
+// trees). Throughput: one window per enabled clock.
 `default_nettype none
 module sbm_cost #(
     parameter integer NDISP = 64,
@@ -42,11 +43,11 @@ module sbm_cost #(
             end else begin : g_dn
                 assign rcol = rsr[d];
             end
-            wire [BLOCK*PW-1:0] ad;
+            reg [BLOCK*PW-1:0] ad;
             for (j = 0; j < BLOCK; j = j + 1) begin : g_ad
                 wire [PW-1:0] a = lp[j*PW +: PW];
                 wire [PW-1:0] b = rcol[j*PW +: PW];
-                assign ad[j*PW +: PW] = (a > b) ? a - b : b - a;
+                always @(posedge clk) if (en) ad[j*PW +: PW] <= (a > b) ? a - b : b - a;
             end
             wire [CW-1:0] colsum;
             sbm_adder_tree #(.N(BLOCK), .IN_W(PW), .OUT_W(CW)) u_col (
@@ -64,14 +65,14 @@ module sbm_cost #(
         end
 
         // Texture: |Lp - cap| over the same window.
-        wire [BLOCK*6-1:0] td;
+        reg [BLOCK*6-1:0] td;
         for (j = 0; j < BLOCK; j = j + 1) begin : g_td
             wire [PW-1:0] a = lp[j*PW +: PW];
             wire [PW-1:0] c = {{(PW-6){1'b0}}, cap};
             /* verilator lint_off UNUSEDSIGNAL */
             wire [PW-1:0] diff = (a > c) ? a - c : c - a;   // <= cap <= 63 for xsobel (unused for none)
             /* verilator lint_on UNUSEDSIGNAL */
-            assign td[j*6 +: 6] = diff[5:0];
+            always @(posedge clk) if (en) td[j*6 +: 6] <= diff[5:0];
         end
         wire [TCW-1:0] tcol;
         sbm_adder_tree #(.N(BLOCK), .IN_W(6), .OUT_W(TCW)) u_tcol (

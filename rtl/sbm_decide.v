@@ -7,7 +7,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 11 enabled clocks.
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 12 enabled clocks.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -63,27 +63,48 @@ module sbm_decide #(
         prod1    <= minsad0 * cuniq0;
     end
 
-    // ---- D2: uniqueness threshold; sub-pixel operands
-    reg [NDISP*SW-1:0] sadv2;
-    reg [SW+1:0]       thr2;
-    reg [IW-1:0]       best2;
-    reg                inside2, texfail2, uon2, neg2, bzero2;
-    reg [SW-1:0]       a2, b2;
+    // ---- D2a: the constant multiply of floor(x / 100); sub-pixel operands
+    reg [NDISP*SW-1:0] sadv1b;
+    reg [SW+1:0]       frac1b;
+    reg [SW-1:0]       minsad1b;
+    reg [IW-1:0]       best1b;
+    reg                inside1b, texfail1b, uon1b, neg1b, bzero1b;
+    reg [SW-1:0]       a1b, b1b;
     /* verilator lint_off UNUSEDSIGNAL */
     wire [SW+38:0] prod_m = prod1 * DIV100_M;   // the low 37 bits are the discarded fraction
     /* verilator lint_on UNUSEDSIGNAL */
     wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
     always @(posedge clk) if (en) begin
-        sadv2    <= sadv1;
-        thr2     <= {2'b0, minsad1} + prod_m[DIV100_S +: SW+2];
-        best2    <= best1;
-        inside2  <= inside1;
-        texfail2 <= texfail1;
-        uon2     <= uon1;
-        neg2     <= p1 < n1;
-        a2       <= (p1 > n1) ? p1 - n1 : n1 - p1;
-        b2       <= pmax - minsad1;
-        bzero2   <= (pmax == minsad1);
+        sadv1b    <= sadv1;
+        frac1b    <= prod_m[DIV100_S +: SW+2];
+        minsad1b  <= minsad1;
+        best1b    <= best1;
+        inside1b  <= inside1;
+        texfail1b <= texfail1;
+        uon1b     <= uon1;
+        neg1b     <= p1 < n1;
+        a1b       <= (p1 > n1) ? p1 - n1 : n1 - p1;
+        b1b       <= pmax - minsad1;
+        bzero1b   <= (pmax == minsad1);
+    end
+
+    // ---- D2b: uniqueness threshold
+    reg [NDISP*SW-1:0] sadv2;
+    reg [SW+1:0]       thr2;
+    reg [IW-1:0]       best2;
+    reg                inside2, texfail2, uon2, neg2, bzero2;
+    reg [SW-1:0]       a2, b2;
+    always @(posedge clk) if (en) begin
+        sadv2    <= sadv1b;
+        thr2     <= {2'b0, minsad1b} + frac1b;
+        best2    <= best1b;
+        inside2  <= inside1b;
+        texfail2 <= texfail1b;
+        uon2     <= uon1b;
+        neg2     <= neg1b;
+        a2       <= a1b;
+        b2       <= b1b;
+        bzero2   <= bzero1b;
     end
 
     // ---- D3: uniqueness compare over all disparities; divider stage 0 (quotient bit 7)
@@ -102,7 +123,9 @@ module sbm_decide #(
             end
         end
     endgenerate
-    wire uniqfail = |undercut;
+    reg [NDISP-1:0] undercut_r;   // registered here, OR-reduced in divider stage 1
+    always @(posedge clk) if (en) undercut_r <= undercut;
+    wire uniqfail = |undercut_r;
 
     // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
     reg [SW-1:0] dr   [0:7];
@@ -112,6 +135,7 @@ module sbm_decide #(
     reg          dinv [0:7];
     reg          dsub [0:7];
     reg          dneg [0:7];
+    reg          uon_d;
     integer st;
     always @(posedge clk) if (en) begin
         // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
@@ -119,7 +143,8 @@ module sbm_decide #(
         dq[0]    <= {(a2 >= b2) && !bzero2, 7'd0};
         db[0]    <= b2;
         dbest[0] <= best2;
-        dinv[0]  <= texfail2 || (uon2 && uniqfail);
+        dinv[0]  <= texfail2;
+        uon_d    <= uon2;
         dsub[0]  <= (SUBPIXEL != 0) && inside2 && !bzero2;
         dneg[0]  <= neg2;
         for (st = 1; st < 8; st = st + 1) begin
@@ -132,7 +157,7 @@ module sbm_decide #(
             end
             db[st]    <= db[st-1];
             dbest[st] <= dbest[st-1];
-            dinv[st]  <= dinv[st-1];
+            dinv[st]  <= (st == 1) ? (dinv[0] || (uon_d && uniqfail)) : dinv[st-1];
             dsub[st]  <= dsub[st-1];
             dneg[st]  <= dneg[st-1];
         end

@@ -10,7 +10,8 @@
 // is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
 // PREFILTER = 0 (none): the raw 8-bit pixels.
 //
-// Latency: 3 enabled clocks from a step to lp/rp. Throughput: one column per enabled clock.
+// Latency: 4 enabled clocks from a step to lp/rp (the Sobel sum and its clamp are registered apart).
+// Throughput: one column per enabled clock.
 `default_nettype none
 module sbm_window #(
     parameter integer MAX_WIDTH = 640,
@@ -61,45 +62,68 @@ module sbm_window #(
         colc2 <= (xi1 < 2);
     end
 
-    // ---- stage 3: the prefilter on column xi-1
-    function [PW-1:0] xsobel(input [7:0] a0, input [7:0] a2, input [7:0] c0, input [7:0] c2,
-                             input [7:0] b0, input [7:0] b2, input [5:0] cap);
-        reg signed [11:0] g, lim;
+    // ---- stage 3: horizontal Sobel sums on column xi-1 (xsobel), or the raw centre pixels (none)
+    function signed [11:0] sobel(input [7:0] a0, input [7:0] a2, input [7:0] c0, input [7:0] c2,
+                                 input [7:0] b0, input [7:0] b2);
         begin
             // a = row above, c = centre, b = below; *0 = column x+1, *2 = column x-1
-            g = $signed({4'd0, a0}) - $signed({4'd0, a2})
-              + (($signed({4'd0, c0}) - $signed({4'd0, c2})) <<< 1)
-              + $signed({4'd0, b0}) - $signed({4'd0, b2});
+            sobel = $signed({4'd0, a0}) - $signed({4'd0, a2})
+                  + (($signed({4'd0, c0}) - $signed({4'd0, c2})) <<< 1)
+                  + $signed({4'd0, b0}) - $signed({4'd0, b2});
+        end
+    endfunction
+
+    reg [2*BLOCK*12-1:0] g_n;     // {right, left} x BLOCK rows of 12-bit signed sums (or raw pixels)
+    integer j, s, ka, kb;
+    always @* begin
+        g_n = {2*BLOCK*12{1'b0}};
+        for (j = 0; j < BLOCK; j = j + 1) begin
+            ka = (j == BLOCK - 1 && top2) ? j : j + 2;   // row above (reflect row -1 -> row 1)
+            kb = (j == 0 && bot2) ? 2 : j;               // row below (reflect row H -> row H-2)
+            for (s = 0; s < 2; s = s + 1) begin          // s = 0: left view (bits 7:0), 1: right (15:8)
+                if (PREFILTER == 0)
+                    g_n[(s*BLOCK + j)*12 +: 12] = {4'd0, h1[(j+1)*16 + 8*s +: 8]};
+                else
+                    g_n[(s*BLOCK + j)*12 +: 12] =
+                        sobel(h0[ka*16 + 8*s +: 8], h2[ka*16 + 8*s +: 8], h0[(j+1)*16 + 8*s +: 8],
+                              h2[(j+1)*16 + 8*s +: 8], h0[kb*16 + 8*s +: 8], h2[kb*16 + 8*s +: 8]);
+            end
+        end
+    end
+
+    reg [2*BLOCK*12-1:0] g3;
+    reg                  colc3, botc3;
+    reg [5:0]            cap3;
+    always @(posedge clk) if (en) begin
+        g3 <= g_n; colc3 <= colc2; botc3 <= botc2; cap3 <= cap2;
+    end
+
+    // ---- stage 4: clamp(g, -cap, cap) + cap, and the constant borders
+    function [PW-1:0] clampcap(input signed [11:0] g, input [5:0] cap);
+        reg signed [11:0] lim, v;
+        begin
             lim = $signed({6'd0, cap});
-            if (g > lim) g = lim;
-            if (g < -lim) g = -lim;
-            g = g + lim;
-            xsobel = g[PW-1:0];
+            v = g;
+            if (v > lim) v = lim;
+            if (v < -lim) v = -lim;
+            v = v + lim;
+            clampcap = v[PW-1:0];
         end
     endfunction
 
     reg [BLOCK*PW-1:0] lp_n, rp_n;
-    integer j, s, ka, kb;
+    integer m;
     always @* begin
-        lp_n = {BLOCK*PW{1'b0}};
-        rp_n = {BLOCK*PW{1'b0}};
-        for (j = 0; j < BLOCK; j = j + 1) begin
-            for (s = 0; s < 2; s = s + 1) begin   // s = 0: left view (bits 7:0), 1: right view (15:8)
-                ka = (j == BLOCK - 1 && top2) ? j : j + 2;   // row above (reflect row -1 -> row 1)
-                kb = (j == 0 && bot2) ? 2 : j;               // row below (reflect row H -> row H-2)
-                if (PREFILTER == 0) begin
-                    if (s == 0) lp_n[j*PW +: PW] = h1[(j+1)*16 + 0 +: PW];
-                    else        rp_n[j*PW +: PW] = h1[(j+1)*16 + 8 +: PW];
-                end else begin
-                    if (s == 0)
-                        lp_n[j*PW +: PW] = (colc2 || (j == 0 && botc2)) ? {{(PW-6){1'b0}}, cap2} :
-                            xsobel(h0[ka*16 +: 8], h2[ka*16 +: 8], h0[(j+1)*16 +: 8], h2[(j+1)*16 +: 8],
-                                   h0[kb*16 +: 8], h2[kb*16 +: 8], cap2);
-                    else
-                        rp_n[j*PW +: PW] = (colc2 || (j == 0 && botc2)) ? {{(PW-6){1'b0}}, cap2} :
-                            xsobel(h0[ka*16+8 +: 8], h2[ka*16+8 +: 8], h0[(j+1)*16+8 +: 8], h2[(j+1)*16+8 +: 8],
-                                   h0[kb*16+8 +: 8], h2[kb*16+8 +: 8], cap2);
-                end
+        for (m = 0; m < BLOCK; m = m + 1) begin
+            if (PREFILTER == 0) begin
+                lp_n[m*PW +: PW] = g3[m*12 +: PW];
+                rp_n[m*PW +: PW] = g3[(BLOCK + m)*12 +: PW];
+            end else if (colc3 || (m == 0 && botc3)) begin
+                lp_n[m*PW +: PW] = {{(PW-6){1'b0}}, cap3};
+                rp_n[m*PW +: PW] = {{(PW-6){1'b0}}, cap3};
+            end else begin
+                lp_n[m*PW +: PW] = clampcap(g3[m*12 +: 12], cap3);
+                rp_n[m*PW +: PW] = clampcap(g3[(BLOCK + m)*12 +: 12], cap3);
             end
         end
     end

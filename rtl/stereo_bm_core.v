@@ -11,7 +11,8 @@
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
 //      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width.
-// Latency: LAT_PIPE = 34 + 2*clog2(BLOCK) + clog2(NDISP) steps from the input pixel that completes a
+// Latency: LAT_PIPE = 37 + 2*clog2(BLOCK) + clog2(NDISP) steps (plus one clock, the registered step)
+//      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
 // Faults: see sbm_input_ctrl (status bits); every started frame yields exactly width x height outputs.
@@ -57,9 +58,9 @@ module stereo_bm_core #(
     localparam integer IW     = (NDISP <= 2) ? 1 : $clog2(NDISP);
     localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
     localparam integer LA     = IW;
-    localparam integer LAT_W  = 3;                 // sbm_window
-    localparam integer LAT_C  = 2 * LC;            // sbm_cost
-    localparam integer LAT_D  = LA + 11;           // sbm_decide
+    localparam integer LAT_W  = 4;                 // sbm_window
+    localparam integer LAT_C  = 2 * LC + 1;        // sbm_cost
+    localparam integer LAT_D  = LA + 12;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
@@ -91,59 +92,79 @@ module stereo_bm_core #(
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
 
-    // ---- datapath: every stage advances on a step
+    // ---- the step, registered: the datapath enable `en` is a flip-flop, not the input handshake
+    reg              en;
+    reg [XW-1:0]     r_xi;
+    reg [15:0]       r_pix, r_tex;
+    reg              r_top, r_bot, r_botc, r_valid;
+    reg [5:0]        r_cap;
+    reg [7:0]        r_uniq;
+    reg [23:0]       r_fb;
+    always @(posedge clk) begin
+        en <= step && !rst;
+        if (step) begin
+            r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
+            r_valid <= st_valid; r_cap <= st_cap; r_tex <= st_tex; r_uniq <= st_uniq; r_fb <= st_fb;
+        end
+    end
+
+    // ---- datapath: every stage advances on en
     wire [BLOCK*PW-1:0] lp, rp;
     sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-        .clk(clk), .en(step), .st_xi(st_xi), .st_pix(st_pix),
-        .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc), .st_cap(st_cap),
+        .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
+        .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
         .lp(lp), .rp(rp));
 
     wire [5:0] cap_w;
-    sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(step), .d(st_cap), .q(cap_w));
+    sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(r_cap), .q(cap_w));
 
     wire [NDISP*SW-1:0] sad;
     wire [TW-1:0]       tex;
     sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
-        .clk(clk), .en(step), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
+        .clk(clk), .en(en), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
 
     wire [15:0] tex_c;
     wire [7:0]  uniq_c;
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
-        .clk(clk), .en(step), .d({st_tex, st_uniq}), .q({tex_c, uniq_c}));
+        .clk(clk), .en(en), .d({r_tex, r_uniq}), .q({tex_c, uniq_c}));
     wire [23:0] fb_d;
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D)) u_dfb (
-        .clk(clk), .en(step), .d(st_fb), .q(fb_d));
+        .clk(clk), .en(en), .d(r_fb), .q(fb_d));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL)) u_dec (
-        .clk(clk), .en(step), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
+        .clk(clk), .en(en), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
 
     wire [31:0] result;
-    sbm_depth u_depth (.clk(clk), .en(step), .disp(disp), .fb(fb_d), .result(result));
+    sbm_depth u_depth (.clk(clk), .en(en), .disp(disp), .fb(fb_d), .result(result));
 
     wire valid_out;
-    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(step), .d(st_valid), .q(valid_out));
+    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(en), .d(r_valid), .q(valid_out));
 
     // valid_out must not be X after reset (Icarus): the delay line is cleared by running it
     reg [7:0] warm;
     always @(posedge clk) begin
         if (rst) warm <= 0;
-        else if (step && warm != 8'hFF) warm <= warm + 1'b1;
+        else if (en && warm != 8'hFF) warm <= warm + 1'b1;
     end
-    assign push = step && valid_out && (warm > LAT_PIPE_8);
+    assign push = en && valid_out && (warm > LAT_PIPE_8);
 
     // ---- results and the output raster
     wire [31:0]   res_data;
     wire          res_empty, res_full, res_pop;
+    wire [FAW:0]  res_count;
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [FAW:0]  res_count;   // full/empty suffice
+    wire          res_full_unused = res_full;   // the step reserve (space) replaces full
     /* verilator lint_on UNUSEDSIGNAL */
     sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst),
         .wr_en(push), .wr_data(result),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
-    assign space = !res_full;
+    // A step now pushes (at most) two clocks later: keep one entry in reserve for the step in flight.
+    localparam integer SPACE_I = FIFO_DEPTH - 1;
+    localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
+    assign space = (res_count < SPACE_LIMIT);
 
     sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .INVALID(32'h0000FFF0)) u_out (
         .clk(clk), .rst(rst),

@@ -43,6 +43,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
                    "frame width rounded up to 256 when wider)")
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
+    p.add_argument("--crop", default=None, help="WxH: simulate the centred W x H window of the pair only "
+                   "(Icarus runs about 100 pixels per second at the default sizes)")
     p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write an FST waveform")
     p.add_argument("--out", default="out/sim")
     add_camera_args(p)
@@ -60,6 +62,14 @@ def main(argv: list[str] | None = None) -> int:
         pair = resolve_pair(a.pair)
     except PairError as e:
         return fail(str(e))
+    if a.crop:
+        try:
+            cw, ch = (int(v) for v in a.crop.lower().split("x"))
+        except ValueError:
+            return fail(f"--crop takes WxH, e.g. 160x64, got {a.crop!r}")
+        if not (0 < cw <= pair.width and 0 < ch <= pair.height):
+            return fail(f"--crop {cw}x{ch} does not fit the {pair.width} x {pair.height} pair")
+        pair = pair.crop(cw, ch, (pair.width - cw) // 2, (pair.height - ch) // 2)
     h, w = pair.left.shape
     ndisp = a.ndisp
     if ndisp is None:
@@ -94,6 +104,10 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     print(f"pair {pair.name}: {w} x {h}; {a.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
           f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {a.frames} frame(s)")
+    if a.sim == "icarus" and w * h * a.frames * cfg.ndisp * cfg.block > 2e7:
+        est = w * h * a.frames * cfg.ndisp * cfg.block / 50_000 / 60
+        print(f"note: Icarus simulates this configuration at roughly {50_000 // (cfg.ndisp * cfg.block)} pixels "
+              f"per second: expect about {est:.0f} minutes (CROP=160x64 or SIM=verilator are faster)")
     expected = block_match(pair.left, pair.right, cfg)
     frames = [FrameSpec(pair.left, pair.right, expected, cfg.cap, cfg.texture, cfg.uniqueness, fb)] * a.frames
     expected_depth = frames[0].expected_depth()

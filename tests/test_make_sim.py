@@ -64,7 +64,7 @@ def test_make_sim_on_a_user_folder(tmp_path, capsys):
     assert point.main(["--out", str(out), "--x", "500", "--y", "0"]) == 2
 
 
-@pytest.mark.parametrize("case", ["missing", "sizes", "unreadable", "too_wide", "block"])
+@pytest.mark.parametrize("case", ["missing", "sizes", "unreadable", "too_wide", "block", "crop"])
 def test_make_sim_errors_name_the_problem(case, tmp_path, capsys):
     folder = tmp_path / "p"
     args = ["--pair", str(folder), "--out", str(tmp_path / "o")]
@@ -78,8 +78,11 @@ def test_make_sim_errors_name_the_problem(case, tmp_path, capsys):
         args += ["--max-width", "64"]
     if case == "block":
         args += ["--block", "8"]
+    if case == "crop":
+        args += ["--crop", "999x5"]
     assert run_sim.main(args) == 2
     err = capsys.readouterr().err
     expected = {"missing": "not found", "sizes": "same size", "unreadable": "cannot read image",
-                "too_wide": "compiled for at most 64", "block": "block must be odd"}[case]
+                "too_wide": "compiled for at most 64", "block": "block must be odd",
+                "crop": "does not fit"}[case]
     assert expected in err, err
