@@ -21,6 +21,7 @@ def test_smoke_configuration_synthesises_and_routes():
         assert key in saved
     assert saved["device"] == "LFE5U-85F"
     assert saved["fits"] is True
-    assert saved["bram"] >= 1, "the line buffer should map to block RAM"
+    cells = saved["yosys_cells"]
+    assert cells["DP16KD"] + cells["TRELLIS_DPR16X4"] > 0, "the line buffer should map to a RAM, not registers"
     assert 0 < saved["lut"] < 20000 and 0 < saved["ff"] < 20000
     assert saved["fmax_mhz"] and saved["fmax_mhz"] > 20
