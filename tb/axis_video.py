@@ -64,9 +64,12 @@ class AxisVideoSource(BusDriver):
         pause = self.pause
         cycle = self.cycle
         prev_user = prev_last = False
+        valid = False
         for i, v in enumerate(flat):
             while next(pause):
-                tvalid.value = 0
+                if valid:
+                    tvalid.value = 0
+                    valid = False
                 await edge
                 cycle += 1
             tdata.value = v
@@ -77,7 +80,9 @@ class AxisVideoSource(BusDriver):
             if la != prev_last:
                 tlast.value = la
                 prev_last = la
-            tvalid.value = 1
+            if not valid:
+                tvalid.value = 1
+                valid = True
             await edge
             cycle += 1
             while not tready.value:
