@@ -26,16 +26,18 @@ WAVES ?= 0
 OUT   ?= out/sim
 FRAMES ?=
 CROP  ?=
+MODE  ?=
 
 SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) \
   $(if $(PAIR),--pair $(PAIR)) $(if $(NDISP),--ndisp $(NDISP)) $(if $(BLOCK),--block $(BLOCK)) \
-  $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES)) $(if $(CROP),--crop $(CROP))
+  $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES)) $(if $(CROP),--crop $(CROP)) \
+  $(if $(MODE),--mode $(MODE))
 
 .PHONY: help venv sim point test lint bench synth clean check-sims
 
 help:
 	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
-	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH>"
+	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH> MODE=beat|stream"
 
 venv: $(STAMP)
 

@@ -30,7 +30,7 @@ def build_harness(params: dict, out: Path) -> tuple[Path, float]:
     exe = out / "harness"
     cmd = ["verilator", "--cc", "--exe", "--build", "-O3", "--x-assign", "fast", "--x-initial", "fast",
            "-Wno-fatal", "-Wno-lint", f"-I{runner.RTL_DIR}", "--top-module", runner.TOPLEVEL, "-Mdir", str(out),
-           "-CFLAGS", "-O2", "-o", "harness"]
+           "-o", "harness"]   # the C++ flags of the cocotb builds (verilated.mk's -Os), for a fair ratio
     fixes = runner.verilator_make_fixes()
     if fixes:
         cmd += ["-MAKEFLAGS", fixes]
@@ -51,10 +51,15 @@ def run_harness(exe: Path, left: np.ndarray, right: np.ndarray, tmp: Path) -> tu
     return rate, np.fromfile(out, dtype="<i2").reshape(h, w)
 
 
-def run_cocotb(sim: str, params: dict, spec: FrameSpec, tmp: Path) -> tuple[float, float, bool]:
-    job, res = tmp / f"{sim}.npz", tmp / f"{sim}_res.npz"
+def run_cocotb(sim: str, params: dict, spec: FrameSpec, tmp: Path, mode: str = "beat") -> tuple[float, float, bool]:
+    job, res = tmp / f"{sim}-{mode}.npz", tmp / f"{sim}-{mode}_res.npz"
     write_job(job, [spec], JobSettings())
-    r = runner.run(sim, params, "tb.test_core", {"SBM_JOB": str(job), "SBM_RESULT": str(res)}, test_dir=tmp)
+    env = {"SBM_JOB": str(job), "SBM_RESULT": str(res)}
+    if mode == "stream":
+        r = runner.run(sim, runner.stream_params(sim, params, spec.left.size), "tb.test_stream", env, test_dir=tmp,
+                       toplevel=runner.STREAM_TOPLEVEL, sources=runner.stream_sources())
+    else:
+        r = runner.run(sim, params, "tb.test_core", env, test_dir=tmp)
     disp, _, stats = read_result(res)
     exact = bool(disp) and np.array_equal(disp[0], spec.expected)
     return stats["sim_pixels_per_s"], r.build_s, exact and r.passed
@@ -84,16 +89,20 @@ def main() -> None:
             h_rate, h_out = run_harness(exe, p.left, p.right, tmp)
             rows.append((label, "plain Verilator C++ harness", h_rate, None, np.array_equal(h_out, spec.expected)))
             v_rate, v_build, v_ok = run_cocotb("verilator", params, spec, tmp)
-            rows.append((label, "cocotb + Verilator", v_rate, v_build, v_ok))
+            rows.append((label, "cocotb beat mode + Verilator", v_rate, v_build, v_ok))
+            s_rate, s_build, s_ok = run_cocotb("verilator", params, spec, tmp, "stream")
+            rows.append((label, "cocotb stream mode + Verilator", s_rate, s_build, s_ok))
             if not a.no_icarus and p is crop:
-                i_rate, i_build, i_ok = run_cocotb("icarus", params, spec, tmp)
-                rows.append((label, "cocotb + Icarus", i_rate, i_build, i_ok))
-            print(f"{label}: cocotb/plain under Verilator = {v_rate / h_rate:.3f}", flush=True)
+                for mode in ("beat", "stream"):
+                    i_rate, i_build, i_ok = run_cocotb("icarus", params, spec, tmp, mode)
+                    rows.append((label, f"cocotb {mode} mode + Icarus", i_rate, i_build, i_ok))
+            print(f"{label}: cocotb/plain under Verilator: beat mode {v_rate / h_rate:.3f}, "
+                  f"stream mode {s_rate / h_rate:.3f}", flush=True)
     print(f"\n{pair.name}, ndisp {cfg.ndisp}, block {cfg.block}; machine: {os.cpu_count()} cores")
-    print(f"{'frame':18} {'simulation':30} {'px/s':>10} {'build s':>8} {'bit-exact':>9}")
+    print(f"{'frame':18} {'simulation':32} {'px/s':>10} {'build s':>8} {'bit-exact':>9}")
     for label, what, rate, build, ok in rows:
         b = "-" if build is None else f"{build:.1f}"
-        print(f"{label:18} {what:30} {rate:10.0f} {b:>8} {str(ok):>9}")
+        print(f"{label:18} {what:32} {rate:10.0f} {b:>8} {str(ok):>9}")
 
 
 if __name__ == "__main__":

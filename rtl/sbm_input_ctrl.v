@@ -162,25 +162,29 @@ module sbm_input_ctrl #(
     // ---- the step's position and the frame its centre belongs to
     wire            old  = merged && (yi == 0 || (yi == 1 && xi == 0));
     wire [XW-1:0]   sx   = (start_idle || start_merge) ? {XW{1'b0}} : xi;
-    wire [YW-1:0]   cy   = start_idle  ? {YW{1'b0}} :
-                           start_merge ? {1'b0, fh} :
-                           old         ? {1'b0, fh_prev} + yi : yi;
-    wire [DIM_W-1:0] ch  = start_idle ? cfg_height : (old && !start_merge) ? fh_prev : fh;
-    wire [DIM_W-1:0] cw  = start_idle ? cfg_width : fw;
 
-    wire [CWD-1:0] x_e = {{(CWD-XW){1'b0}}, sx};
-    wire [CWD-1:0] y_e = {{(CWD-YW){1'b0}}, cy};
-    wire [CWD-1:0] w_e = {{(CWD-DIM_W){1'b0}}, cw};
-    wire [CWD-1:0] h_e = {{(CWD-DIM_W){1'b0}}, ch};
+    // The flags of the step's centre. For speed they are computed from registers only (the position of a
+    // running frame, or the first step of a merged frame, whose centre is row fh of the frame before) and
+    // selected by the step decision at the end; the first step of a frame from idle has no centre.
+    wire           start = start_idle || start_merge;
+    wire [YW-1:0]  ry    = old ? {1'b0, fh_prev} + yi : yi;
+    wire [DIM_W-1:0] rh  = old ? fh_prev : fh;
+    wire [CWD-1:0] x_e = {{(CWD-XW){1'b0}}, xi};
+    wire [CWD-1:0] y_e = {{(CWD-YW){1'b0}}, ry};
+    wire [CWD-1:0] w_e = {{(CWD-DIM_W){1'b0}}, fw};
+    wire [CWD-1:0] h_e = {{(CWD-DIM_W){1'b0}}, rh};
     wire valid_lag  = (x_e >= C_LAGX0) && (x_e + C_R < w_e + C_LAG) && (y_e >= C_LAGR) && (y_e + C_R < h_e + C_LAG);
     wire valid_wrap = (x_e == 0) && (w_e >= C_LAGX0) && (y_e > C_LAGR) && (y_e + C_R <= h_e + C_LAG);
+    wire run_valid  = (x_e >= C_LAG) ? valid_lag : valid_wrap;
+    wire [CWD-1:0] fh_e = {{(CWD-DIM_W){1'b0}}, fh};
+    wire merge_valid = (w_e >= C_LAGX0) && (fh_e > C_LAGR);   // centre (0, fh): the wrap rule at x = 0
 
     assign st_xi    = sx;
     assign st_pix   = pad ? 16'd0 : s_tdata;
-    assign st_top   = (y_e == C_BLOCK);
-    assign st_bot   = (y_e == h_e);
-    assign st_botc  = st_bot && ch[0];
-    assign st_valid = (x_e >= C_LAG) ? valid_lag : valid_wrap;
+    assign st_top   = start_idle ? 1'b0 : start_merge ? (fh_e == C_BLOCK) : (y_e == C_BLOCK);
+    assign st_bot   = start_idle ? 1'b0 : start_merge ? 1'b1 : (y_e == h_e);
+    assign st_botc  = start_idle ? 1'b0 : start_merge ? fh[0] : (y_e == h_e) && rh[0];
+    assign st_valid = start_idle ? 1'b0 : start_merge ? merge_valid : run_valid;
     assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
     assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
     assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;
@@ -192,9 +196,12 @@ module sbm_input_ctrl #(
     assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}});
 
     // ---- position after this step
-    wire last_col = ({{(DIM_W-XW){1'b0}}, sx} == cw - 1'b1);
-    wire [YW-1:0] row_now = (start_idle || start_merge) ? {YW{1'b0}} : yi;
-    wire last_row = (row_now == {1'b0, (start_idle || start_merge) ? cfg_height : fh} - 1'b1);
+    // (a frame that starts has cfg_width, cfg_height >= BLOCK + 1: its first step is neither)
+    wire run_last_col = ({{(DIM_W-XW){1'b0}}, xi} == fw - 1'b1);
+    wire run_last_row = (yi == {1'b0, fh} - 1'b1);
+    wire last_col = !start && run_last_col;
+    wire [YW-1:0] row_now = start ? {YW{1'b0}} : yi;
+    wire last_row = !start && run_last_row;
     wire input_step = step && !pad;
 
     always @(posedge clk) begin

@@ -161,10 +161,13 @@ module stereo_bm_core #(
         .wr_en(push), .wr_data(result),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
-    // A step now pushes (at most) two clocks later: keep one entry in reserve for the step in flight.
-    localparam integer SPACE_I = FIFO_DEPTH - 1;
+    // A step now pushes (at most) two clocks later: one entry in reserve for the step in flight, and one
+    // more because `space` is registered (it sees the count one clock late; the count grows by <= 1 a clock).
+    localparam integer SPACE_I = FIFO_DEPTH - 2;
     localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
-    assign space = (res_count < SPACE_LIMIT);
+    reg space_r;
+    always @(posedge clk) space_r <= !rst && (res_count < SPACE_LIMIT);
+    assign space = space_r;
 
     sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .INVALID(32'h0000FFF0)) u_out (
         .clk(clk), .rst(rst),

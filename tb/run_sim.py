@@ -46,6 +46,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--crop", default=None, help="WxH: simulate the centred W x H window of the pair only "
                    "(Icarus runs about 100 pixels per second at the default sizes)")
     p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write an FST waveform")
+    p.add_argument("--mode", default="beat", choices=("beat", "stream"), help="beat: every beat driven and "
+                   "checked from Python (cocotb-bus source and sink); stream: the HDL stream harness feeds the "
+                   "frame from memory (no Python per clock, several times faster), same scoring")
     p.add_argument("--out", default="out/sim")
     add_camera_args(p)
     return p.parse_args(argv)
@@ -90,6 +93,9 @@ def main(argv: list[str] | None = None) -> int:
                     f"(--max-width / MAX_WIDTH)")
     if a.frames < 1:
         return fail("--frames must be >= 1")
+    if a.mode == "stream" and w * h * a.frames > runner.STREAM_MAX_BEATS:
+        return fail(f"stream mode holds at most {runner.STREAM_MAX_BEATS} pixels per run; "
+                    f"{w} x {h} x {a.frames} frames is more (fewer FRAMES, or MODE=beat)")
     try:
         cam = camera_from_args(a, pair)
         fb = cam.fb
@@ -116,8 +122,13 @@ def main(argv: list[str] | None = None) -> int:
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
               "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0}
     t0 = time.time()
-    run = runner.run(a.sim, params, "tb.test_core", {"SBM_JOB": str(job), "SBM_RESULT": str(result)},
-                     waves=bool(a.waves), test_dir=out)
+    env = {"SBM_JOB": str(job), "SBM_RESULT": str(result)}
+    if a.mode == "stream":
+        run = runner.run(a.sim, runner.stream_params(a.sim, params, w * h * a.frames), "tb.test_stream", env,
+                         waves=bool(a.waves), test_dir=out, toplevel=runner.STREAM_TOPLEVEL,
+                         sources=runner.stream_sources())
+    else:
+        run = runner.run(a.sim, params, "tb.test_core", env, waves=bool(a.waves), test_dir=out)
     total_s = time.time() - t0
     if not result.exists():
         return fail(f"the simulation produced no result (see the log above); build dir {run.build_dir}")
@@ -127,7 +138,7 @@ def main(argv: list[str] | None = None) -> int:
     rtl_depth = received_depth[0] if ok_shape else None
 
     report: dict = {
-        "pair": pair.name, "sim": a.sim, "width": w, "height": h, "ndisp": cfg.ndisp, "block": cfg.block,
+        "pair": pair.name, "sim": a.sim, "mode": a.mode, "width": w, "height": h, "ndisp": cfg.ndisp, "block": cfg.block,
         "prefilter": cfg.prefilter, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
         "frames": a.frames, "max_width": max_width,
         "pixels": stats["pixels"], "cycles": stats["cycles"], "pixels_per_clock": stats["pixels_per_clock"],
@@ -161,11 +172,13 @@ def main(argv: list[str] | None = None) -> int:
     write_png(out / "right_gray.png", pair.right)
     (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     job.unlink(missing_ok=True)
+    for scratch in ("sbm_in.hex", "sbm_out.hex"):          # the stream harness's memory images
+        (out / scratch).unlink(missing_ok=True)
 
     def pct(v):
         return "n/a" if v is None else f"{100 * v:.2f} %"
 
-    print(f"\n== {pair.name} on {a.sim}: {'PASS' if run.passed else 'FAIL'} ==")
+    print(f"\n== {pair.name} on {a.sim} ({a.mode} mode): {'PASS' if run.passed else 'FAIL'} ==")
     print(f"mismatches vs model  : {report['mismatches_vs_model']}   vs OpenCV: {report['mismatches_vs_opencv']}"
           f"   depth vs model: {report['mismatches_depth_vs_model']}")
     print(f"bad pixels > 1 px    : {pct(report.get('bad_1px'))}   density: {pct(report.get('density'))}")

@@ -16,6 +16,9 @@ from models.pairs import PROJECT_ROOT
 RTL_DIR = PROJECT_ROOT / "rtl"
 BUILD_ROOT = PROJECT_ROOT / "build" / "sim"
 TOPLEVEL = "stereo_bm_core"
+STREAM_TOPLEVEL = "stream_harness"        # simulation-only wrapper for the stream mode (tb/test_stream.py)
+STREAM_HARNESS = Path(__file__).with_name("hdl") / "stream_harness.v"
+STREAM_MAX_BEATS = 1 << 21                 # the harness memory (its AW parameter, 21 under Verilator)
 SIMULATORS = ("icarus", "verilator")
 
 
@@ -25,6 +28,17 @@ class SimulatorMissing(RuntimeError):
 
 def rtl_sources() -> list[Path]:
     return sorted(RTL_DIR.glob("*.v"))
+
+
+def stream_sources() -> list[Path]:
+    return [*rtl_sources(), STREAM_HARNESS]
+
+
+def stream_params(sim: str, params: dict, beats: int) -> dict:
+    """Core parameters plus the stream harness's memory size. Icarus initialises every word of its memories
+    (seconds for 2^21), so it gets just enough; Verilator keeps the largest (one build for every job)."""
+    aw = 21 if sim == "verilator" else max(10, (beats - 1).bit_length())
+    return {**params, "AW": aw}
 
 
 def check_simulator(sim: str) -> None:
@@ -99,12 +113,18 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
         )
     build_s = time.time() - t0
     t1 = time.time()
-    results = runner.test(
-        test_module=test_module, hdl_toplevel=toplevel, build_dir=bdir, test_dir=test_dir or bdir,
-        extra_env=env, waves=waves, testcase=testcase,
-    )
+    xml = Path(test_dir or bdir).resolve() / "results.xml"
+    try:
+        runner.test(
+            test_module=test_module, hdl_toplevel=toplevel, build_dir=bdir, test_dir=test_dir or bdir,
+            extra_env=env, waves=waves, testcase=testcase, results_xml=str(xml),
+        )
+    except SystemExit:
+        # Under pytest the cocotb runner exits on a failing test; the caller reports the scoreboard's
+        # findings from the result file instead of a bare "SystemExit: 1".
+        pass
     sim_s = time.time() - t1
-    passed = _all_passed(Path(results))
+    passed = xml.exists() and _all_passed(xml)
     wave = None
     if waves:
         for cand in [(test_dir or bdir) / "dump.fst", bdir / f"{toplevel}.fst", bdir / "dump.fst"]:

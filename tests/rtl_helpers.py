@@ -34,14 +34,21 @@ def frame(pair: StereoPair, cfg: BMConfig, fb: int = DEFAULT_FB) -> FrameSpec:
 
 
 def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
-               source_pause: str = "none", sink_pause: str = "none", seed: int = 1) -> dict:
-    """Stream the frames back to back through the RTL; fail with the scoreboard's report on a mismatch."""
+               source_pause: str = "none", sink_pause: str = "none", seed: int = 1, mode: str = "beat") -> dict:
+    """Stream the frames back to back through the RTL; fail with the scoreboard's report on a mismatch.
+    mode "beat": every beat driven from Python (tb.test_core); "stream": the HDL stream harness
+    (tb.test_stream, same scoring, no Python on each clock)."""
     need_sim(sim)
-    print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} params={params}")
+    print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} mode={mode} params={params}")
     job, result = tmp_path / "job.npz", tmp_path / "result.npz"
     write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
-    run = runner.run(sim, params, "tb.test_core", {"SBM_JOB": str(job), "SBM_RESULT": str(result)},
-                     test_dir=tmp_path)
+    env = {"SBM_JOB": str(job), "SBM_RESULT": str(result)}
+    if mode == "stream":
+        beats = sum(f.left.size for f in frames)
+        run = runner.run(sim, runner.stream_params(sim, params, beats), "tb.test_stream", env, test_dir=tmp_path, toplevel=runner.STREAM_TOPLEVEL,
+                         sources=runner.stream_sources())
+    else:
+        run = runner.run(sim, params, "tb.test_core", env, test_dir=tmp_path)
     assert result.exists(), f"no result written; simulator log in {tmp_path}"
     disparity, depth, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])

@@ -114,9 +114,10 @@ def test_real_crop_motorcycle(sim, tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.verilator
-@pytest.mark.parametrize("name,ndisp,block", [("teddy", 64, 9), ("tsukuba", 16, 5)])
-def test_full_size_shared_pair(name, ndisp, block, tmp_path):
-    """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV)."""
+@pytest.mark.parametrize("name,ndisp,block,mode", [("teddy", 64, 9, "stream"), ("tsukuba", 16, 5, "beat")])
+def test_full_size_shared_pair(name, ndisp, block, mode, tmp_path):
+    """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV); one
+    through the beat-level testbench, one through the stream harness."""
     require_shared()
     from models.pairs import shared_pair
     from models.stereobm import opencv_block_match
@@ -125,5 +126,34 @@ def test_full_size_shared_pair(name, ndisp, block, tmp_path):
     cfg = BMConfig(ndisp=ndisp, block=block)
     f = frame(pair, cfg)
     assert np.array_equal(f.expected, opencv_block_match(pair.left, pair.right, cfg))
-    stats = run_frames("verilator", core_params(cfg, max_width=512), [f], tmp_path)
+    stats = run_frames("verilator", core_params(cfg, max_width=512), [f], tmp_path, mode=mode)
     assert stats["pixels"] == pair.width * pair.height
+
+
+STREAM_FLOW = [("none", "none"), ("random", "heavy"), ("heavy", "random")]
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("source_pause,sink_pause", STREAM_FLOW, ids=[f"src-{a}-sink-{b}" for a, b in STREAM_FLOW])
+def test_stream_mode(sim, source_pause, sink_pause, tmp_path):
+    """The stream harness (HDL-driven stimulus, LFSR stalls) on three back-to-back frames of one size."""
+    cfg = BMConfig(ndisp=16, block=5)
+    seed = 61 + STREAM_FLOW.index((source_pause, sink_pause))
+    pairs = [random_dot_pair(57, 13, max_disp=15, seed=seed + i, dot_levels=64) for i in range(3)]
+    frames = [frame(p, cfg, fb=DEPTH_FB[seed % len(DEPTH_FB)]) for p in pairs]
+    stats = run_frames(sim, core_params(cfg), frames, tmp_path, source_pause, sink_pause, seed, mode="stream")
+    if source_pause == sink_pause == "none":
+        assert stats["input_pixels_per_clock"] > 0.99
+
+
+@pytest.mark.verilator
+def test_stream_mode_reports_a_wrong_pixel(tmp_path):
+    """The stream path can fail: one expected pixel altered, and the scoreboard names it."""
+    cfg = BMConfig(ndisp=16, block=5)
+    f = frame(random_dot_pair(57, 13, max_disp=15, seed=71, dot_levels=64), cfg)
+    ys, xs = np.nonzero(f.expected >= 0)
+    y, x = int(ys[0]), int(xs[0])
+    f.expected = f.expected.copy()
+    f.expected[y, x] += 16
+    with pytest.raises(AssertionError, match=rf"first mismatch at \(x={x}, y={y}\)"):
+        run_frames("verilator", core_params(cfg), [f], tmp_path, mode="stream")

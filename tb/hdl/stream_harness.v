@@ -1,0 +1,107 @@
+// stream_harness: simulation-only wrapper (tb/, never synthesised) that streams whole frames through
+// stereo_bm_core from memory, so that the cocotb test (tb/test_stream.py) runs no Python on each clock.
+//
+// On a `load` pulse the input beats are read with $readmemh from the file named by +SBM_IN=<file>
+// (default sbm_in.hex): one {tlast, tuser, right, left} word of 18 bits per beat. After `start` the
+// harness streams n_in beats into the core and stores every output beat as
+// {cycle[31:0], tlast, tuser, depth, disparity} (66 bits). Once all n_in beats are in, at least n_out
+// beats are out and the core has been idle for 8 clocks (so extra beats are caught too), or on a `dump`
+// pulse (the cocotb test's timeout), it writes the `got` beats received with $writememh to
+// +SBM_OUT=<file> (default sbm_out.hex) and raises `done`. The cocotb test waits on `done` and scores
+// the file.
+// Idle cycles on the input and backpressure on the output come from two 32-bit LFSRs seeded from `seed`:
+// a clock is held when the LFSR's low byte is below src_hold / snk_hold (0 = never, 64 = a quarter).
+`default_nettype none
+module stream_harness #(
+    parameter integer MAX_WIDTH = 1024,
+    parameter integer NDISP     = 64,
+    parameter integer BLOCK     = 9,
+    parameter integer PREFILTER = 1,
+    parameter integer SUBPIXEL  = 1,
+    parameter integer AW        = 21             // memory address bits: up to 2^AW beats in, and out
+) (
+    input  wire        clk,
+    input  wire        rst,
+    input  wire        load,
+    input  wire        start,
+    input  wire        dump,
+    input  wire [31:0] n_in,
+    input  wire [31:0] n_out,
+    input  wire [31:0] seed,
+    input  wire [7:0]  src_hold,
+    input  wire [7:0]  snk_hold,
+    input  wire [11:0] cfg_width,
+    input  wire [11:0] cfg_height,
+    input  wire [5:0]  cfg_cap,
+    input  wire [15:0] cfg_texture,
+    input  wire [7:0]  cfg_uniqueness,
+    input  wire [23:0] cfg_fb,
+    output reg         done,
+    output reg  [31:0] cycles,
+    output reg  [31:0] sent,
+    output reg  [31:0] got,
+    output reg  [31:0] in_cycles,                // clocks until the last input beat was accepted
+    output wire [4:0]  status_err
+);
+    localparam integer WORDS = 1 << AW;
+    reg [17:0] in_mem  [0:WORDS-1];
+    reg [65:0] out_mem [0:WORDS-1];
+    reg [8*256-1:0] in_file, out_file;
+    initial begin
+        if (!$value$plusargs("SBM_IN=%s", in_file)) in_file = "sbm_in.hex";
+        if (!$value$plusargs("SBM_OUT=%s", out_file)) out_file = "sbm_out.hex";
+    end
+    always @(posedge clk) if (load) $readmemh(in_file, in_mem, 0, n_in - 1);
+
+    reg        running;
+    reg [3:0]  idle;
+    reg [31:0] lfsr_s, lfsr_k;
+    wire hold_s = lfsr_s[7:0] < src_hold;
+    wire hold_k = lfsr_k[7:0] < snk_hold;
+
+    wire [17:0] beat = in_mem[sent[AW-1:0]];
+    wire        s_valid = running && (sent < n_in) && !hold_s;
+    wire        s_ready;
+    wire [31:0] m_data;
+    wire        m_valid, m_user, m_last;
+    wire        m_ready = running && !hold_k;
+    wire        busy;
+
+    stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+                     .SUBPIXEL(SUBPIXEL)) dut (
+        .clk(clk), .rst(rst),
+        .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
+        .s_axis_tuser(beat[16]), .s_axis_tlast(beat[17]),
+        .m_axis_tdata(m_data), .m_axis_tvalid(m_valid), .m_axis_tready(m_ready),
+        .m_axis_tuser(m_user), .m_axis_tlast(m_last),
+        .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
+        .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(1'b0), .status_err(status_err),
+        .busy(busy));
+
+    always @(posedge clk) begin
+        if (rst) begin
+            running <= 1'b0; done <= 1'b0; sent <= 0; got <= 0; cycles <= 0; idle <= 0; in_cycles <= 0;
+            lfsr_s <= seed | 32'd1; lfsr_k <= ~seed | 32'd1;
+        end else begin
+            lfsr_s <= {lfsr_s[30:0], lfsr_s[31] ^ lfsr_s[21] ^ lfsr_s[1] ^ lfsr_s[0]};
+            lfsr_k <= {lfsr_k[30:0], lfsr_k[31] ^ lfsr_k[21] ^ lfsr_k[1] ^ lfsr_k[0]};
+            if (start && !running && !done) running <= 1'b1;
+            if (running) cycles <= cycles + 1;
+            if (s_valid && s_ready) begin
+                sent <= sent + 1;
+                in_cycles <= cycles + 1;
+            end
+            if (m_valid && m_ready && got < WORDS) begin
+                out_mem[got[AW-1:0]] <= {cycles, m_last, m_user, m_data};
+                got <= got + 1;
+            end
+            idle <= (running && sent >= n_in && got >= n_out && !busy && !m_valid) ? idle + 1 : 4'd0;
+            if ((idle == 4'd8 || dump) && running) begin
+                done <= 1'b1;
+                running <= 1'b0;
+                if (got != 0) $writememh(out_file, out_mem, 0, got - 1);
+            end
+        end
+    end
+endmodule
+`default_nettype wire

@@ -1,0 +1,154 @@
+"""cocotb test of stereo_bm_core in stream mode (toplevel tb/hdl/stream_harness.v): the whole job is
+loaded into a simulation-only memory, streamed through the core by HDL (idle cycles and backpressure from
+seeded LFSRs), and the output beats come back in one file. No Python runs on each clock, so this is the
+fast path for full-size frames; the scoring (tb/checker.py) and the result file are the same as in
+tb/test_core.py, which drives every beat from Python through the cocotb-bus source and sink.
+
+Limits: every frame of a job has the same size and run-time configuration (the harness has one set of
+cfg_* inputs); pause kinds none, random (30 %) and heavy (70 %)."""
+from __future__ import annotations
+
+import os
+import time
+from pathlib import Path
+
+import cocotb
+import numpy as np
+from cocotb.clock import Clock
+from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
+
+from .axis_video import ReceivedFrame
+from .bench import pack_pair
+from .checker import FrameChecker
+from .job import FrameSpec, read_job, write_result
+from .test_core import component_mismatches
+
+HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
+MAX_BEATS = 1 << 21                                # the harness memory (AW <= 21)
+IN_FILE, OUT_FILE = "sbm_in.hex", "sbm_out.hex"
+
+
+def input_words(frames: list[FrameSpec]) -> np.ndarray:
+    """{tlast, tuser, right, left} per beat, all frames back to back."""
+    words = []
+    for f in frames:
+        h, w = f.left.shape
+        beat = pack_pair(f.left, f.right)
+        beat[:, w - 1] |= 1 << 17
+        beat[0, 0] |= 1 << 16
+        words.append(beat.ravel())
+    return np.concatenate(words)
+
+
+def read_output(path: Path) -> np.ndarray:
+    """The $writememh file as rows of (cycle, tlast, tuser, data)."""
+    lines = [ln.split("//")[0].strip() for ln in path.read_text().splitlines()]
+    vals = [int(v, 16) for v in lines if v]
+    out = np.zeros((len(vals), 4), dtype=np.int64)
+    for i, v in enumerate(vals):
+        out[i] = (v >> 34, (v >> 33) & 1, (v >> 32) & 1, v & 0xFFFF_FFFF)
+    return out
+
+
+def split_frames(rows: np.ndarray) -> tuple[list[ReceivedFrame], int]:
+    """Output beats split on tuser into frames (as the beat-level sink does); beats before the first
+    start of frame are orphans."""
+    starts = np.flatnonzero(rows[:, 2])
+    orphans = int(starts[0]) if len(starts) else len(rows)
+    frames = []
+    for a, b in zip(starts, [*starts[1:], len(rows)], strict=True):
+        seg = rows[a:b]
+        frames.append(ReceivedFrame(seg[:, 3].tolist(), seg[:, 0].tolist(), np.flatnonzero(seg[:, 1]).tolist()))
+    return frames, orphans
+
+
+def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str) -> None:
+    f0 = frames[0]
+    for i, f in enumerate(frames):
+        same = (f.left.shape, f.cap, f.texture, f.uniqueness, f.fb) == (f0.left.shape, f0.cap, f0.texture,
+                                                                       f0.uniqueness, f0.fb)
+        if not same:
+            raise ValueError(f"stream mode: frame {i} differs from frame 0 in size or configuration; "
+                             "use the beat-level test (tb.test_core) for mixed jobs")
+    for kind in (source_pause, sink_pause):
+        if kind not in HOLD:
+            raise ValueError(f"stream mode supports pause kinds {sorted(HOLD)}, not {kind!r}")
+    if f0.left.size * len(frames) > MAX_BEATS:
+        raise ValueError(f"stream mode holds at most {MAX_BEATS} beats per job")
+
+
+@cocotb.test()
+async def stream_job(dut):
+    frames, settings = read_job(Path(os.environ["SBM_JOB"]))
+    check_job(frames, settings.source_pause, settings.sink_pause)
+    log = dut._log
+    log.info("stream mode: seed=%d source_pause=%s sink_pause=%s", settings.seed, settings.source_pause,
+             settings.sink_pause)
+    words = input_words(frames)
+    np.savetxt(IN_FILE, words, fmt="%05x")
+    f0 = frames[0]
+    h, w = f0.left.shape
+    for name, value in (("cfg_width", w), ("cfg_height", h), ("cfg_cap", f0.cap), ("cfg_texture", f0.texture),
+                        ("cfg_uniqueness", f0.uniqueness), ("cfg_fb", f0.fb), ("n_in", len(words)),
+                        ("n_out", len(words)), ("seed", settings.seed & 0xFFFF_FFFF),
+                        ("src_hold", HOLD[settings.source_pause]), ("snk_hold", HOLD[settings.sink_pause]),
+                        ("load", 0), ("start", 0), ("dump", 0), ("rst", 1)):
+        getattr(dut, name).value = value
+    cocotb.start_soon(Clock(dut.clk, settings.period_ns, unit="ns").start())
+    await ClockCycles(dut.clk, 4)
+    dut.rst.value = 0
+    dut.load.value = 1
+    await RisingEdge(dut.clk)
+    dut.load.value = 0
+    dut.start.value = 1
+    t0 = time.time()
+
+    slow = (1 + 3 * HOLD[settings.source_pause] / 256) * (1 + 3 * HOLD[settings.sink_pause] / 256)
+    limit = int(len(words) * slow * 2 + 20000 + 50 * w)
+    step = max(4096, min(limit, 200_000))
+    waited, last_report = 0, t0
+    done = RisingEdge(dut.done)
+    while not dut.done.value and waited < limit:
+        await First(done, Timer(step * settings.period_ns, "ns"))   # one callback, not one per clock
+        waited += step
+        if settings.progress and time.time() - last_report > 5:
+            last_report = time.time()
+            got = int(dut.got.value)
+            rate = got / (last_report - t0)
+            log.info("progress: %d / %d output pixels (%.0f px/s), about %.0f s left", got, len(words), rate,
+                     (len(words) - got) / rate if rate else float("nan"))
+    timed_out = not dut.done.value
+    if timed_out:
+        dut.dump.value = 1
+        await RisingEdge(dut.clk)
+        await RisingEdge(dut.clk)
+    wall = time.time() - t0
+    await Timer(1, "ns")
+
+    rows = read_output(Path(OUT_FILE)) if int(dut.got.value) else np.zeros((0, 4), dtype=np.int64)
+    received, orphans = split_frames(rows)
+    checker = FrameChecker([f.expected_beats() for f in frames], settings.period_ns, log)
+    for rf in received:
+        checker.on_frame(rf)
+    span = int(rows[-1, 0]) + 1 if len(rows) else 0     # clocks from the first input beat to the last output
+    in_cycles = int(dut.in_cycles.value)
+    status = int(dut.status_err.value)
+    stats = {
+        "frames": len(frames), "pixels": len(words), "output_beats": len(rows), "cycles": span,
+        "input_cycles": in_cycles, "pixels_per_clock": len(words) / span if span else 0.0,
+        "input_pixels_per_clock": len(words) / in_cycles if in_cycles else 0.0, "status_err": status, "sim_wall_s": wall,
+        "sim_pixels_per_s": len(words) / wall if wall else 0.0,
+        "mismatches": component_mismatches(checker.received, frames, depth=False),
+        "mismatches_depth": component_mismatches(checker.received, frames, depth=True),
+        "errors": checker.errors, "timed_out": timed_out, "mode": "stream",
+    }
+    if os.environ.get("SBM_RESULT"):
+        write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats)
+    log.info("%s; %.3f px/clk; %.0f simulated px/s", checker.summary(), stats["pixels_per_clock"],
+             stats["sim_pixels_per_s"])
+    assert not timed_out, (f"timeout: {len(rows)} of {len(words)} output pixels after {waited} cycles "
+                           f"(sent {int(dut.sent.value)}, status_err={status:#x})")
+    assert not checker.errors, "\n".join(checker.errors)
+    assert checker.missing() == 0, f"{checker.missing()} frames missing"
+    assert orphans == 0, f"{orphans} output beats before the first start of frame"
+    assert status == 0, f"status_err = {status:#07b} on a clean stream"
