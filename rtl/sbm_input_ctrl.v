@@ -102,7 +102,8 @@ module sbm_input_ctrl #(
     reg [23:0]      fb_c, fb_p;
     reg             merged, discard, tail_done;
     reg [7:0]       timer;
-    reg [IFW-1:0]   inflight;
+    reg [IFW-1:0]   inflight;           // valid centres stepped but not yet pushed into the result FIFO
+    reg             inc;                // a valid centre stepped last clock (registered: off the step path)
 
     wire cfg_ok = (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) &&
                   (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0);
@@ -135,7 +136,7 @@ module sbm_input_ctrl #(
             end
             S_PADL, S_PADF: step = space;
             S_FLUSH: begin
-                if (tail_done && inflight == {IFW{1'b0}}) go_idle = 1'b1;
+                if (tail_done && inflight == {IFW{1'b0}} && !inc) go_idle = 1'b1;
                 else step = space;
             end
             S_END: begin
@@ -193,7 +194,7 @@ module sbm_input_ctrl #(
     assign desc_push = start_idle || start_merge;
     assign desc_w    = cfg_width;
     assign desc_h    = cfg_height;
-    assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}});
+    assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}}) || inc;
 
     // ---- position after this step
     // (a frame that starts has cfg_width, cfg_height >= BLOCK + 1: its first step is neither)
@@ -207,11 +208,12 @@ module sbm_input_ctrl #(
     always @(posedge clk) begin
         if (rst) begin
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
-            timer <= 0; inflight <= 0; err <= 5'd0;
+            timer <= 0; inflight <= 0; inc <= 1'b0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev <= 0;
             cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0; fb_c <= 0; fb_p <= 0;
         end else begin
-            inflight <= inflight + {{(IFW-1){1'b0}}, step && st_valid} - {{(IFW-1){1'b0}}, push};
+            inc <= step && st_valid;
+            inflight <= inflight + {{(IFW-1){1'b0}}, inc} - {{(IFW-1){1'b0}}, push};
             if (err_clear) err <= 5'd0;
             else err <= err | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
                               {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};
