@@ -45,9 +45,14 @@ module sbm_output #(
         .rd_en(desc_pop), .rd_data(desc_q),
         .empty(desc_empty), .full(desc_full), .count(desc_count));
 
+    // Whether (xo, yo) is inside the valid region, kept as two registered flags (column, row) that are
+    // computed for the next position, so the FIFO pop does not wait for adders and comparators.
     reg [DIM_W-1:0] xo, yo, ow, oh;
-    wire [DIM_W:0] xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
-    wire interior = (xo_e >= X0_E) && (xo_e + R_E < {1'b0, ow}) && (yo_e >= R_E) && (yo_e + R_E < {1'b0, oh});
+    reg             xin, yin;
+    wire [DIM_W:0]  xn_e = {1'b0, xo} + 1'b1, yn_e = {1'b0, yo} + 1'b1;
+    wire xin_next = (xn_e >= X0_E) && (xn_e + R_E < {1'b0, ow});
+    wire yin_next = (yn_e >= R_E) && (yn_e + R_E < {1'b0, oh});
+    wire interior = xin && yin;
     wire load     = !m_tvalid || m_tready;
     wire emit     = active && load && (!interior || !res_empty);
     assign res_pop = emit && interior;
@@ -59,10 +64,11 @@ module sbm_output #(
     always @(posedge clk) begin
         if (rst) begin
             active <= 1'b0; m_tvalid <= 1'b0; m_tuser <= 1'b0; m_tlast <= 1'b0; m_tdata <= {DW{1'b0}};
-            xo <= 0; yo <= 0; ow <= 0; oh <= 0;
+            xo <= 0; yo <= 0; ow <= 0; oh <= 0; xin <= 1'b0; yin <= 1'b0;
         end else begin
             if (desc_pop) begin
                 active <= 1'b1; xo <= 0; yo <= 0;
+                xin <= 1'b0; yin <= 1'b0;                 // column 0 < X0 and row 0 < R
                 ow <= desc_q[DIM_W-1:0]; oh <= desc_q[2*DIM_W-1:DIM_W];
             end
             if (load) m_tvalid <= emit;
@@ -73,9 +79,12 @@ module sbm_output #(
                 if (last_x) begin
                     xo <= 0;
                     yo <= yo + 1'b1;
+                    xin <= 1'b0;
+                    yin <= yin_next;
                     if (last_y) active <= 1'b0;
                 end else begin
                     xo <= xo + 1'b1;
+                    xin <= xin_next;
                 end
             end
         end

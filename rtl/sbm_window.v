@@ -94,20 +94,22 @@ module sbm_window #(
     reg [2*BLOCK*12-1:0] g3;
     reg                  colc3, botc3;
     reg [5:0]            cap3;
+    reg signed [11:0]    lim3, nlim3;      // cap and -cap
+    reg [PW-1:0]         cap2x3;           // 2 * cap
     always @(posedge clk) if (en) begin
         g3 <= g_n; colc3 <= colc2; botc3 <= botc2; cap3 <= cap2;
+        lim3 <= $signed({6'd0, cap2}); nlim3 <= -$signed({6'd0, cap2});
+        cap2x3 <= {{(PW-6){1'b0}}, cap2} << 1;
     end
 
-    // ---- stage 4: clamp(g, -cap, cap) + cap, and the constant borders
-    function [PW-1:0] clampcap(input signed [11:0] g, input [5:0] cap);
-        reg signed [11:0] lim, v;
+    // ---- stage 4: clamp(g, -cap, cap) + cap, and the constant borders. For speed the two comparisons
+    // and g + cap run side by side on registered operands, and one multiplexer picks 2 cap, 0 or g + cap.
+    function [PW-1:0] clampcap(input signed [11:0] g, input signed [11:0] lim, input signed [11:0] nlim,
+                               input [PW-1:0] cap2x);
         begin
-            lim = $signed({6'd0, cap});
-            v = g;
-            if (v > lim) v = lim;
-            if (v < -lim) v = -lim;
-            v = v + lim;
-            clampcap = v[PW-1:0];
+            if (g > lim) clampcap = cap2x;
+            else if (g < nlim) clampcap = {PW{1'b0}};
+            else clampcap = g[PW-1:0] + lim[PW-1:0];   // in [0, 2 cap]: PW bits hold it
         end
     endfunction
 
@@ -122,8 +124,8 @@ module sbm_window #(
                 lp_n[m*PW +: PW] = {{(PW-6){1'b0}}, cap3};
                 rp_n[m*PW +: PW] = {{(PW-6){1'b0}}, cap3};
             end else begin
-                lp_n[m*PW +: PW] = clampcap(g3[m*12 +: 12], cap3);
-                rp_n[m*PW +: PW] = clampcap(g3[(BLOCK + m)*12 +: 12], cap3);
+                lp_n[m*PW +: PW] = clampcap(g3[m*12 +: 12], lim3, nlim3, cap2x3);
+                rp_n[m*PW +: PW] = clampcap(g3[(BLOCK + m)*12 +: 12], lim3, nlim3, cap2x3);
             end
         end
     end
