@@ -7,7 +7,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 12 enabled clocks.
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 13 enabled clocks.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -63,7 +63,32 @@ module sbm_decide #(
         prod1    <= minsad0 * cuniq0;
     end
 
-    // ---- D2a: the constant multiply of floor(x / 100); sub-pixel operands
+    // ---- D2a: the constant multiply of floor(x / 100), as two registered partial products (the 31-bit
+    // constant split at bit 16); sub-pixel operands
+    reg [NDISP*SW-1:0] sadv1a;
+    reg [SW+22:0]      pph1a;               // prod1 * DIV100_M[30:16]
+    reg [SW+23:0]      ppl1a;               // prod1 * DIV100_M[15:0]
+    reg [SW-1:0]       minsad1a;
+    reg [IW-1:0]       best1a;
+    reg                inside1a, texfail1a, uon1a, neg1a, bzero1a;
+    reg [SW-1:0]       a1a, b1a;
+    wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
+    always @(posedge clk) if (en) begin
+        sadv1a    <= sadv1;
+        pph1a     <= prod1 * DIV100_M[30:16];
+        ppl1a     <= prod1 * DIV100_M[15:0];
+        minsad1a  <= minsad1;
+        best1a    <= best1;
+        inside1a  <= inside1;
+        texfail1a <= texfail1;
+        uon1a     <= uon1;
+        neg1a     <= p1 < n1;
+        a1a       <= (p1 > n1) ? p1 - n1 : n1 - p1;
+        b1a       <= pmax - minsad1;
+        bzero1a   <= (pmax == minsad1);
+    end
+
+    // ---- D2c: the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
     reg [NDISP*SW-1:0] sadv1b;
     reg [SW+1:0]       frac1b;
     reg [SW-1:0]       minsad1b;
@@ -71,21 +96,20 @@ module sbm_decide #(
     reg                inside1b, texfail1b, uon1b, neg1b, bzero1b;
     reg [SW-1:0]       a1b, b1b;
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [SW+38:0] prod_m = prod1 * DIV100_M;   // the low 37 bits are the discarded fraction
+    wire [SW+38:0] prod_m = {pph1a, 16'd0} + {{15{1'b0}}, ppl1a};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
-    wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
     always @(posedge clk) if (en) begin
-        sadv1b    <= sadv1;
+        sadv1b    <= sadv1a;
         frac1b    <= prod_m[DIV100_S +: SW+2];
-        minsad1b  <= minsad1;
-        best1b    <= best1;
-        inside1b  <= inside1;
-        texfail1b <= texfail1;
-        uon1b     <= uon1;
-        neg1b     <= p1 < n1;
-        a1b       <= (p1 > n1) ? p1 - n1 : n1 - p1;
-        b1b       <= pmax - minsad1;
-        bzero1b   <= (pmax == minsad1);
+        minsad1b  <= minsad1a;
+        best1b    <= best1a;
+        inside1b  <= inside1a;
+        texfail1b <= texfail1a;
+        uon1b     <= uon1a;
+        neg1b     <= neg1a;
+        a1b       <= a1a;
+        b1b       <= b1a;
+        bzero1b   <= bzero1a;
     end
 
     // ---- D2b: uniqueness threshold

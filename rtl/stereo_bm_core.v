@@ -11,7 +11,7 @@
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
 //      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width.
-// Latency: LAT_PIPE = 37 + 2*clog2(BLOCK) + clog2(NDISP) steps (plus one clock, the registered step)
+// Latency: LAT_PIPE = 35 + 2*clog2(BLOCK) + clog2(NDISP) steps (plus one clock, the registered step)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
@@ -60,7 +60,7 @@ module stereo_bm_core #(
     localparam integer LA     = IW;
     localparam integer LAT_W  = 4;                 // sbm_window
     localparam integer LAT_C  = 2 * LC + 1;        // sbm_cost
-    localparam integer LAT_D  = LA + 12;           // sbm_decide
+    localparam integer LAT_D  = LA + 13;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
