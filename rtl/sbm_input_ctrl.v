@@ -164,28 +164,49 @@ module sbm_input_ctrl #(
     wire            old  = merged && (yi == 0 || (yi == 1 && xi == 0));
     wire [XW-1:0]   sx   = (start_idle || start_merge) ? {XW{1'b0}} : xi;
 
-    // The flags of the step's centre. For speed they are computed from registers only (the position of a
-    // running frame, or the first step of a merged frame, whose centre is row fh of the frame before) and
-    // selected by the step decision at the end; the first step of a frame from idle has no centre.
-    wire           start = start_idle || start_merge;
-    wire [YW-1:0]  ry    = old ? {1'b0, fh_prev} + yi : yi;
-    wire [DIM_W-1:0] rh  = old ? fh_prev : fh;
-    wire [CWD-1:0] x_e = {{(CWD-XW){1'b0}}, xi};
-    wire [CWD-1:0] y_e = {{(CWD-YW){1'b0}}, ry};
-    wire [CWD-1:0] w_e = {{(CWD-DIM_W){1'b0}}, fw};
-    wire [CWD-1:0] h_e = {{(CWD-DIM_W){1'b0}}, rh};
-    wire valid_lag  = (x_e >= C_LAGX0) && (x_e + C_R < w_e + C_LAG) && (y_e >= C_LAGR) && (y_e + C_R < h_e + C_LAG);
-    wire valid_wrap = (x_e == 0) && (w_e >= C_LAGX0) && (y_e > C_LAGR) && (y_e + C_R <= h_e + C_LAG);
-    wire run_valid  = (x_e >= C_LAG) ? valid_lag : valid_wrap;
-    wire [CWD-1:0] fh_e = {{(CWD-DIM_W){1'b0}}, fh};
-    wire merge_valid = (w_e >= C_LAGX0) && (fh_e > C_LAGR);   // centre (0, fh): the wrap rule at x = 0
+    // The flags {valid, top, bot, botc} of the centre of a raster position (x, y) in a frame of width w
+    // (y counts the rows of this frame; when `old`, the centre is row h_prev + y of the frame before).
+    function [3:0] centre_flags(input [XW-1:0] x, input [YW-1:0] y, input o, input [DIM_W-1:0] w,
+                                input [DIM_W-1:0] h, input [DIM_W-1:0] h_prev);
+        reg [CWD-1:0] xe, ye, we, he;
+        reg           v_lag, v_wrap, bt;
+        begin
+            xe = {{(CWD-XW){1'b0}}, x};
+            ye = o ? {{(CWD-DIM_W){1'b0}}, h_prev} + {{(CWD-YW){1'b0}}, y} : {{(CWD-YW){1'b0}}, y};
+            he = {{(CWD-DIM_W){1'b0}}, o ? h_prev : h};
+            we = {{(CWD-DIM_W){1'b0}}, w};
+            v_lag  = (xe >= C_LAGX0) && (xe + C_R < we + C_LAG) && (ye >= C_LAGR) && (ye + C_R < he + C_LAG);
+            v_wrap = (xe == 0) && (we >= C_LAGX0) && (ye > C_LAGR) && (ye + C_R <= he + C_LAG);
+            bt     = (ye == he);
+            centre_flags = {(xe >= C_LAG) ? v_lag : v_wrap, ye == C_BLOCK, bt, bt && he[0]};
+        end
+    endfunction
+
+    // For speed the flags of the current position are a register, computed one step ahead for each way
+    // the position can move (next column, next row, the start of a merged frame) and picked by the step
+    // decision at the end; a frame started from idle has neither flag at its first two positions.
+    reg  [3:0]     flags;
+    wire           start   = start_idle || start_merge;
+    wire           old_nxt = merged && (yi == 0);              // old at the next position of a running frame
+    wire [XW-1:0]  xi_inc  = xi + 1'b1;
+    wire [YW-1:0]  yi_inc  = yi + 1'b1;
+    wire [3:0]     f_col   = centre_flags(xi_inc, yi, old_nxt, fw, fh, fh_prev);
+    wire [3:0]     f_row   = centre_flags({XW{1'b0}}, yi_inc, old_nxt, fw, fh, fh_prev);
+    wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, fh};
+    wire [CWD-1:0] fw_e    = {{(CWD-DIM_W){1'b0}}, fw};
+    wire [3:0]     f_merge = {1'b0, fh_e == C_BLOCK, 1'b1, fh[0]};   // position (1, 0), centre row fh before
+    wire merge_valid = (fw_e >= C_LAGX0) && (fh_e > C_LAGR);      // centre (0, fh): the wrap rule at x = 0
+    always @(posedge clk) begin
+        if (rst) flags <= 4'd0;
+        else if (step) flags <= start_idle ? 4'd0 : start_merge ? f_merge : last_col ? f_row : f_col;
+    end
 
     assign st_xi    = sx;
     assign st_pix   = pad ? 16'd0 : s_tdata;
-    assign st_top   = start_idle ? 1'b0 : start_merge ? (fh_e == C_BLOCK) : (y_e == C_BLOCK);
-    assign st_bot   = start_idle ? 1'b0 : start_merge ? 1'b1 : (y_e == h_e);
-    assign st_botc  = start_idle ? 1'b0 : start_merge ? fh[0] : (y_e == h_e) && rh[0];
-    assign st_valid = start_idle ? 1'b0 : start_merge ? merge_valid : run_valid;
+    assign st_top   = start_idle ? 1'b0 : start_merge ? (fh_e == C_BLOCK) : flags[2];
+    assign st_bot   = start_idle ? 1'b0 : start_merge ? 1'b1 : flags[1];
+    assign st_botc  = start_idle ? 1'b0 : start_merge ? fh[0] : flags[0];
+    assign st_valid = start_idle ? 1'b0 : start_merge ? merge_valid : flags[3];
     assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
     assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
     assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;

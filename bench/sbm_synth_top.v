@@ -1,0 +1,67 @@
+// sbm_synth_top: synthesis-only wrapper (bench/, not part of the core) for `make synth`. It puts
+// stereo_bm_core between two register stages on every input and output, as the core sits in a system
+// between other logic, so that nextpnr's Fmax is the core's register-to-register speed and not the delay
+// from the package pins, which are spread around the die, to logic placed anywhere.
+`default_nettype none
+module sbm_synth_top #(
+    parameter integer MAX_WIDTH = 640,
+    parameter integer NDISP     = 64,
+    parameter integer BLOCK     = 9,
+    parameter integer PREFILTER = 1
+) (
+    input  wire        clk,
+    input  wire        rst,
+    input  wire [15:0] s_axis_tdata,
+    input  wire        s_axis_tvalid,
+    output wire        s_axis_tready,
+    input  wire        s_axis_tuser,
+    input  wire        s_axis_tlast,
+    output wire [31:0] m_axis_tdata,
+    output wire        m_axis_tvalid,
+    input  wire        m_axis_tready,
+    output wire        m_axis_tuser,
+    output wire        m_axis_tlast,
+    input  wire [11:0] cfg_width,
+    input  wire [11:0] cfg_height,
+    input  wire [5:0]  cfg_cap,
+    input  wire [15:0] cfg_texture,
+    input  wire [7:0]  cfg_uniqueness,
+    input  wire [23:0] cfg_fb,
+    input  wire        err_clear,
+    output wire [4:0]  status_err,
+    output wire        busy
+);
+    localparam integer IW = 16 + 3 + 1 + 12 + 12 + 6 + 16 + 8 + 24 + 1 + 1;   // inputs, rst included
+    localparam integer OW = 1 + 32 + 3 + 5 + 1;                               // outputs
+    reg  [IW-1:0] in1, in2;
+    reg  [OW-1:0] out1, out2;
+    wire [OW-1:0] core_out;
+    always @(posedge clk) begin
+        in1  <= {rst, s_axis_tdata, s_axis_tvalid, s_axis_tuser, s_axis_tlast, m_axis_tready, cfg_width,
+                 cfg_height, cfg_cap, cfg_texture, cfg_uniqueness, cfg_fb, err_clear};
+        in2  <= in1;
+        out1 <= core_out;
+        out2 <= out1;
+    end
+    assign {s_axis_tready, m_axis_tdata, m_axis_tvalid, m_axis_tuser, m_axis_tlast, status_err, busy} = out2;
+
+    wire        c_rst = in2[IW-1];
+    wire [15:0] c_tdata = in2[IW-2 -: 16];
+    wire        c_tvalid = in2[IW-18], c_tuser = in2[IW-19], c_tlast = in2[IW-20], c_oready = in2[IW-21];
+    wire [11:0] c_w = in2[IW-22 -: 12], c_h = in2[IW-34 -: 12];
+    wire [5:0]  c_cap = in2[IW-46 -: 6];
+    wire [15:0] c_tex = in2[IW-52 -: 16];
+    wire [7:0]  c_uq = in2[IW-68 -: 8];
+    wire [23:0] c_fb = in2[IW-76 -: 24];
+    wire        c_clr = in2[0];
+
+    stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER)) u_core (
+        .clk(clk), .rst(c_rst),
+        .s_axis_tdata(c_tdata), .s_axis_tvalid(c_tvalid), .s_axis_tready(core_out[OW-1]),
+        .s_axis_tuser(c_tuser), .s_axis_tlast(c_tlast),
+        .m_axis_tdata(core_out[OW-2 -: 32]), .m_axis_tvalid(core_out[8]), .m_axis_tready(c_oready),
+        .m_axis_tuser(core_out[7]), .m_axis_tlast(core_out[6]),
+        .cfg_width(c_w), .cfg_height(c_h), .cfg_cap(c_cap), .cfg_texture(c_tex), .cfg_uniqueness(c_uq),
+        .cfg_fb(c_fb), .err_clear(c_clr), .status_err(core_out[5:1]), .busy(core_out[0]));
+endmodule
+`default_nettype wire
