@@ -54,12 +54,8 @@ def run_harness(exe: Path, left: np.ndarray, right: np.ndarray, tmp: Path) -> tu
 def run_cocotb(sim: str, params: dict, spec: FrameSpec, tmp: Path, mode: str = "beat") -> tuple[float, float, bool]:
     job, res = tmp / f"{sim}-{mode}.npz", tmp / f"{sim}-{mode}_res.npz"
     write_job(job, [spec], JobSettings())
-    env = {"SBM_JOB": str(job), "SBM_RESULT": str(res)}
-    if mode == "stream":
-        r = runner.run(sim, runner.stream_params(sim, params, spec.left.size), "tb.test_stream", env, test_dir=tmp,
-                       toplevel=runner.STREAM_TOPLEVEL, sources=runner.stream_sources())
-    else:
-        r = runner.run(sim, params, "tb.test_core", env, test_dir=tmp)
+    r = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(res)}, mode, beats=spec.left.size,
+                       test_dir=tmp)
     disp, _, stats = read_result(res)
     exact = bool(disp) and np.array_equal(disp[0], spec.expected)
     return stats["sim_pixels_per_s"], r.build_s, exact and r.passed

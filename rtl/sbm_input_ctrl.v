@@ -184,7 +184,7 @@ module sbm_input_ctrl #(
 
     // For speed the flags of the current position are a register, computed one step ahead for each way
     // the position can move (next column, next row, the start of a merged frame) and picked by the step
-    // decision at the end; a frame started from idle has neither flag at its first two positions.
+    // decision at the end. A frame's first step from idle has no centre, nor has the position after it.
     reg  [3:0]     flags;
     wire           start   = start_idle || start_merge;
     wire           old_nxt = merged && (yi == 0);              // old at the next position of a running frame
@@ -203,10 +203,9 @@ module sbm_input_ctrl #(
 
     assign st_xi    = sx;
     assign st_pix   = pad ? 16'd0 : s_tdata;
-    assign st_top   = start_idle ? 1'b0 : start_merge ? (fh_e == C_BLOCK) : flags[2];
-    assign st_bot   = start_idle ? 1'b0 : start_merge ? 1'b1 : flags[1];
-    assign st_botc  = start_idle ? 1'b0 : start_merge ? fh[0] : flags[0];
-    assign st_valid = start_idle ? 1'b0 : start_merge ? merge_valid : flags[3];
+    // a merged frame's first step: centre (0, fh) of the frame before, whose rows are those of f_merge
+    assign {st_valid, st_top, st_bot, st_botc} = start_idle  ? 4'd0 :
+                                                 start_merge ? {merge_valid, f_merge[2:0]} : flags;
     assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
     assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
     assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;

@@ -46,7 +46,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--crop", default=None, help="WxH: simulate the centred W x H window of the pair only "
                    "(Icarus runs about 100 pixels per second at the default sizes)")
     p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write an FST waveform")
-    p.add_argument("--mode", default="beat", choices=("beat", "stream"), help="beat: every beat driven and "
+    p.add_argument("--mode", default="beat", choices=runner.MODES, help="beat: every beat driven and "
                    "checked from Python (cocotb-bus source and sink); stream: the HDL stream harness feeds the "
                    "frame from memory (no Python per clock, several times faster), same scoring")
     p.add_argument("--out", default="out/sim")
@@ -122,13 +122,8 @@ def main(argv: list[str] | None = None) -> int:
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
               "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0}
     t0 = time.time()
-    env = {"SBM_JOB": str(job), "SBM_RESULT": str(result)}
-    if a.mode == "stream":
-        run = runner.run(a.sim, runner.stream_params(a.sim, params, w * h * a.frames), "tb.test_stream", env,
-                         waves=bool(a.waves), test_dir=out, toplevel=runner.STREAM_TOPLEVEL,
-                         sources=runner.stream_sources())
-    else:
-        run = runner.run(a.sim, params, "tb.test_core", env, waves=bool(a.waves), test_dir=out)
+    run = runner.run_job(a.sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, a.mode,
+                         beats=w * h * a.frames, waves=bool(a.waves), test_dir=out)
     total_s = time.time() - t0
     if not result.exists():
         return fail(f"the simulation produced no result (see the log above); build dir {run.build_dir}")
@@ -172,8 +167,6 @@ def main(argv: list[str] | None = None) -> int:
     write_png(out / "right_gray.png", pair.right)
     (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
     job.unlink(missing_ok=True)
-    for scratch in ("sbm_in.hex", "sbm_out.hex"):          # the stream harness's memory images
-        (out / scratch).unlink(missing_ok=True)
 
     def pct(v):
         return "n/a" if v is None else f"{100 * v:.2f} %"

@@ -18,7 +18,8 @@ BUILD_ROOT = PROJECT_ROOT / "build" / "sim"
 TOPLEVEL = "stereo_bm_core"
 STREAM_TOPLEVEL = "stream_harness"        # simulation-only wrapper for the stream mode (tb/test_stream.py)
 STREAM_HARNESS = Path(__file__).with_name("hdl") / "stream_harness.v"
-STREAM_MAX_BEATS = 1 << 21                 # the harness memory (its AW parameter, 21 under Verilator)
+STREAM_AW = 21                             # the harness memory's address bits under Verilator
+STREAM_MAX_BEATS = 1 << STREAM_AW
 SIMULATORS = ("icarus", "verilator")
 
 
@@ -28,17 +29,6 @@ class SimulatorMissing(RuntimeError):
 
 def rtl_sources() -> list[Path]:
     return sorted(RTL_DIR.glob("*.v"))
-
-
-def stream_sources() -> list[Path]:
-    return [*rtl_sources(), STREAM_HARNESS]
-
-
-def stream_params(sim: str, params: dict, beats: int) -> dict:
-    """Core parameters plus the stream harness's memory size. Icarus initialises every word of its memories
-    (seconds for 2^21), so it gets just enough; Verilator keeps the largest (one build for every job)."""
-    aw = 21 if sim == "verilator" else max(10, (beats - 1).bit_length())
-    return {**params, "AW": aw}
 
 
 def check_simulator(sim: str) -> None:
@@ -132,6 +122,24 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
                 wave = cand
                 break
     return RunResult(passed, build_s, sim_s, bdir, wave)
+
+
+MODES = ("beat", "stream")
+
+
+def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 0, waves: bool = False,
+            test_dir: Path | None = None) -> RunResult:
+    """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.test_core, every beat
+    driven and sampled from Python; "stream": tb.test_stream on the stream harness, which needs the job's
+    total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
+    just enough; Verilator keeps the largest, one build for every job."""
+    if mode == "beat":
+        return run(sim, params, "tb.test_core", env, waves=waves, test_dir=test_dir)
+    if mode != "stream":
+        raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
+    aw = STREAM_AW if sim == "verilator" else max(10, (beats - 1).bit_length())
+    return run(sim, {**params, "AW": aw}, "tb.test_stream", env, waves=waves, test_dir=test_dir,
+               toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS])
 
 
 def verilator_make_fixes() -> str:

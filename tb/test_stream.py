@@ -21,10 +21,10 @@ from .axis_video import ReceivedFrame
 from .bench import pack_pair
 from .checker import FrameChecker
 from .job import FrameSpec, read_job, write_result
+from .runner import STREAM_MAX_BEATS
 from .test_core import component_mismatches
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
-MAX_BEATS = 1 << 21                                # the harness memory (AW <= 21)
 IN_FILE, OUT_FILE = "sbm_in.hex", "sbm_out.hex"
 
 
@@ -73,8 +73,8 @@ def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str) -> No
     for kind in (source_pause, sink_pause):
         if kind not in HOLD:
             raise ValueError(f"stream mode supports pause kinds {sorted(HOLD)}, not {kind!r}")
-    if f0.left.size * len(frames) > MAX_BEATS:
-        raise ValueError(f"stream mode holds at most {MAX_BEATS} beats per job")
+    if f0.left.size * len(frames) > STREAM_MAX_BEATS:
+        raise ValueError(f"stream mode holds at most {STREAM_MAX_BEATS} beats per job")
 
 
 @cocotb.test()
@@ -126,6 +126,8 @@ async def stream_job(dut):
     await Timer(1, "ns")
 
     rows = read_output(Path(OUT_FILE)) if int(dut.got.value) else np.zeros((0, 4), dtype=np.int64)
+    for scratch in (IN_FILE, OUT_FILE):        # the memory images; the result file holds what they held
+        Path(scratch).unlink(missing_ok=True)
     received, orphans = split_frames(rows)
     checker = FrameChecker([f.expected_beats() for f in frames], settings.period_ns, log)
     for rf in received:

@@ -42,13 +42,8 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} mode={mode} params={params}")
     job, result = tmp_path / "job.npz", tmp_path / "result.npz"
     write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
-    env = {"SBM_JOB": str(job), "SBM_RESULT": str(result)}
-    if mode == "stream":
-        beats = sum(f.left.size for f in frames)
-        run = runner.run(sim, runner.stream_params(sim, params, beats), "tb.test_stream", env, test_dir=tmp_path, toplevel=runner.STREAM_TOPLEVEL,
-                         sources=runner.stream_sources())
-    else:
-        run = runner.run(sim, params, "tb.test_core", env, test_dir=tmp_path)
+    run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode,
+                         beats=sum(f.left.size for f in frames), test_dir=tmp_path)
     assert result.exists(), f"no result written; simulator log in {tmp_path}"
     disparity, depth, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])
