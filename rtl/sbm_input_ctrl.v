@@ -29,7 +29,8 @@ module sbm_input_ctrl #(
     parameter integer NDISP      = 64,
     parameter integer BLOCK      = 9,
     parameter integer FLUSH_WAIT = 16,
-    parameter integer IFW        = 8
+    parameter integer IFW        = 8,
+    parameter integer TOP_ROW    = BLOCK   // st_top when the step's row is this (the prefiltered top row is 0)
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -58,6 +59,8 @@ module sbm_input_ctrl #(
     output wire             st_bot,
     output wire             st_botc,
     output wire             st_valid,
+    output wire             st_init,    // the step's column starts a frame's column sums (incremental cost)
+    output wire             st_sub,     // the step's column sums drop the row BLOCK rows up (incremental)
     output wire [5:0]       st_cap,
     output wire [15:0]      st_tex,
     output wire [7:0]       st_uniq,
@@ -87,7 +90,10 @@ module sbm_input_ctrl #(
     localparam [CWD-1:0]   C_R      = R[CWD-1:0];
     localparam [CWD-1:0]   C_LAGX0  = LAGX0_I[CWD-1:0];
     localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
-    localparam [CWD-1:0]   C_BLOCK  = BLOCK[CWD-1:0];
+    localparam [CWD-1:0]   C_TOP    = TOP_ROW[CWD-1:0];
+    localparam integer BLOCK1_I = BLOCK + 1;
+    localparam [YW-1:0]    Y_BLOCK  = BLOCK[YW-1:0];
+    localparam [YW-1:0]    Y_BLOCK1 = BLOCK1_I[YW-1:0];
 
     localparam [2:0] S_IDLE = 3'd0, S_RUN = 3'd1, S_PADL = 3'd2, S_PADF = 3'd3,
                      S_END = 3'd4, S_FLUSH = 3'd5, S_DROP = 3'd6;
@@ -178,7 +184,7 @@ module sbm_input_ctrl #(
             v_lag  = (xe >= C_LAGX0) && (xe + C_R < we + C_LAG) && (ye >= C_LAGR) && (ye + C_R < he + C_LAG);
             v_wrap = (xe == 0) && (we >= C_LAGX0) && (ye > C_LAGR) && (ye + C_R <= he + C_LAG);
             bt     = (ye == he);
-            centre_flags = {(xe >= C_LAG) ? v_lag : v_wrap, ye == C_BLOCK, bt, bt && he[0]};
+            centre_flags = {(xe >= C_LAG) ? v_lag : v_wrap, ye == C_TOP, bt, bt && he[0]};
         end
     endfunction
 
@@ -194,7 +200,7 @@ module sbm_input_ctrl #(
     wire [3:0]     f_row   = centre_flags({XW{1'b0}}, yi_inc, old_nxt, fw, fh, fh_prev);
     wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, fh};
     wire [CWD-1:0] fw_e    = {{(CWD-DIM_W){1'b0}}, fw};
-    wire [3:0]     f_merge = {1'b0, fh_e == C_BLOCK, 1'b1, fh[0]};   // position (1, 0), centre row fh before
+    wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, fh[0]};   // position (1, 0), centre row fh before
     wire merge_valid = (fw_e >= C_LAGX0) && (fh_e > C_LAGR);      // centre (0, fh): the wrap rule at x = 0
     always @(posedge clk) begin
         if (rst) flags <= 4'd0;
@@ -206,6 +212,16 @@ module sbm_input_ctrl #(
     // a merged frame's first step: centre (0, fh) of the frame before, whose rows are those of f_merge
     assign {st_valid, st_top, st_bot, st_botc} = start_idle  ? 4'd0 :
                                                  start_merge ? {merge_valid, f_merge[2:0]} : flags;
+    // Column-sum bookkeeping of the incremental cost (sbm_cost_inc). The step at (xi, yi) adds the newest
+    // prefiltered row of its column: row yi - 1, or row yi - 2 for xi = 0 (that step carries column W - 1
+    // of the row before). k = yi (xi > 0) or yi - 1 (xi = 0): k = 1 starts the sums from this row alone,
+    // 2 <= k <= BLOCK adds, any other k adds and drops the row BLOCK up (k <= 0: the previous frame's rows,
+    // when frames are merged). A frame's first step (0, 0) has k = -1.
+    wire xi_zero = (xi == {XW{1'b0}});
+    wire init_xy = xi_zero ? (yi == 2) : (yi == 1);
+    wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
+    assign st_init = !start && init_xy;
+    assign st_sub  = start || sub_xy;
     assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
     assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
     assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;

@@ -11,7 +11,13 @@
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
 //      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width.
-// Latency: LAT_PIPE = 35 + 2*clog2(BLOCK) + clog2(NDISP) steps (plus one clock, the registered step)
+// Cost: INCREMENTAL = 0 (sbm_cost) sums each disparity's BLOCK x BLOCK window with adder trees: BLOCK
+//      absolute differences per disparity and clock, little RAM. INCREMENTAL = 1 (sbm_cost_inc) keeps the
+//      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
+//      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
+//      disparity and clock. Both give the same outputs.
+// Latency: LAT_PIPE = 35 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 39 + clog2(NDISP))
+//      (plus one clock, the registered step)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
@@ -25,7 +31,8 @@ module stereo_bm_core #(
     parameter integer SUBPIXEL   = 1,     // 1 = OpenCV sub-pixel refinement, 0 = integer disparity * 16
     parameter integer DIM_W      = 12,    // width of cfg_width / cfg_height
     parameter integer FIFO_DEPTH = 32,    // result FIFO (power of two)
-    parameter integer FLUSH_WAIT = 16     // cycles to wait for a next frame to overlap the flush with
+    parameter integer FLUSH_WAIT = 16,    // cycles to wait for a next frame to overlap the flush with
+    parameter integer INCREMENTAL = 0     // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -59,7 +66,7 @@ module stereo_bm_core #(
     localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
     localparam integer LA     = IW;
     localparam integer LAT_W  = 4;                 // sbm_window
-    localparam integer LAT_C  = 2 * LC + 1;        // sbm_cost
+    localparam integer LAT_C  = (INCREMENTAL != 0) ? 5 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 13;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
@@ -67,7 +74,7 @@ module stereo_bm_core #(
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
 
     // ---- framing and steps
-    wire             step, st_top, st_bot, st_botc, st_valid, desc_push, desc_full, space, push;
+    wire             step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_full, space, push;
     wire [XW-1:0]    st_xi;
     wire [15:0]      st_pix, st_tex;
     wire [5:0]       st_cap;
@@ -78,7 +85,7 @@ module stereo_bm_core #(
 
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
-        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8)
+        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK)
     ) u_in (
         .clk(clk), .rst(rst),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
@@ -87,7 +94,7 @@ module stereo_bm_core #(
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
         .space(space), .push(push), .desc_full(desc_full),
         .step(step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
-        .st_valid(st_valid), .st_cap(st_cap), .st_tex(st_tex), .st_uniq(st_uniq), .st_fb(st_fb),
+        .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cap(st_cap), .st_tex(st_tex), .st_uniq(st_uniq), .st_fb(st_fb),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -96,7 +103,7 @@ module stereo_bm_core #(
     reg              en;
     reg [XW-1:0]     r_xi;
     reg [15:0]       r_pix, r_tex;
-    reg              r_top, r_bot, r_botc, r_valid;
+    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub;
     reg [5:0]        r_cap;
     reg [7:0]        r_uniq;
     reg [23:0]       r_fb;
@@ -104,24 +111,51 @@ module stereo_bm_core #(
         en <= step && !rst;
         if (step) begin
             r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
-            r_valid <= st_valid; r_cap <= st_cap; r_tex <= st_tex; r_uniq <= st_uniq; r_fb <= st_fb;
+            r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub; r_cap <= st_cap; r_tex <= st_tex; r_uniq <= st_uniq; r_fb <= st_fb;
         end
     end
 
     // ---- datapath: every stage advances on en
-    wire [BLOCK*PW-1:0] lp, rp;
-    sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-        .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
-        .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
-        .lp(lp), .rp(rp));
-
     wire [5:0] cap_w;
     sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(r_cap), .q(cap_w));
 
     wire [NDISP*SW-1:0] sad;
     wire [TW-1:0]       tex;
-    sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
-        .clk(clk), .en(en), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
+    generate
+        if (INCREMENTAL == 0) begin : g_trees
+            wire [BLOCK*PW-1:0] lp, rp;
+            sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
+                .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
+                .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
+                .lp(lp), .rp(rp));
+            sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
+                .clk(clk), .en(en), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire unused_inc = r_init ^ r_sub;   // column-sum flags of the incremental cost
+            /* verilator lint_on UNUSEDSIGNAL */
+        end else begin : g_inc
+            // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
+            wire [PW-1:0] lnew, rnew, lold, rold;
+            sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
+                .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
+                .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
+                .lp(lnew), .rp(rnew));
+            wire [XW-1:0] xa_pre, xa;
+            wire          init_w, sub_w, init_pre, sub_pre;
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 1)) u_dxa (.clk(clk), .en(en), .d(r_xi), .q(xa_pre));
+            sbm_delay #(.WIDTH(XW + 2), .LAT(1)) u_dxb (
+                .clk(clk), .en(en), .d({xa_pre, init_pre, sub_pre}), .q({xa, init_w, sub_w}));
+            sbm_delay #(.WIDTH(2), .LAT(LAT_W - 1)) u_dfl (
+                .clk(clk), .en(en), .d({r_init, r_sub}), .q({init_pre, sub_pre}));
+            sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW)) u_rows (
+                .clk(clk), .en(en), .raddr(xa_pre), .xa(xa), .lnew(lnew), .rnew(rnew),
+                .lold(lold), .rold(rold));
+            sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
+                           .CW(CW), .SW(SW), .TW(TW)) u_cost (
+                .clk(clk), .rst(rst), .en(en), .xa(xa), .init(init_w), .sub(sub_w),
+                .lnew(lnew), .rnew(rnew), .lold(lold), .rold(rold), .cap(cap_w), .sad(sad), .tex(tex));
+        end
+    endgenerate
 
     wire [15:0] tex_c;
     wire [7:0]  uniq_c;

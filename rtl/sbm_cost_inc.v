@@ -1,0 +1,169 @@
+// sbm_cost_inc: the SAD cost of every disparity and the texture sum, computed incrementally: the same
+// outputs as sbm_cost for the windows of valid centres, with two absolute differences per disparity and
+// clock instead of BLOCK, and the column sums kept in block RAM.
+//   column sum  C_d(x) of the rows newest-BLOCK+1 .. newest, one per column address in a RAM word of
+//               NDISP x CW bits (plus the texture column sum), updated once per row:
+//               C_d(x) += |Lnew(x) - Rnew(x-d)| - |Lold(x) - Rold(x-d)|   (init: C_d = the new term;
+//               sub = 0: nothing dropped), in modular CW-bit arithmetic, exact once BLOCK rows are in
+//   window sum  S_d = sum of the last BLOCK column sums, a running sum restarted at column 0 (address 1):
+//               S_d += C_d(x) - C_d(x - BLOCK), the last BLOCK column sums in a small LUT-RAM ring
+//   sad[d] = S_d, tex = the same sums over |Lp - cap| of the left view.
+// Column sums of columns x < d (no right pixel) enter the window sum as 0, so nothing undefined ever does.
+// The step at address xa carries column xa - 1 (column W - 1 at xa = 0, after the row's last address).
+// Latency: 5 enabled clocks from (lnew, rnew, lold, rold) to sad/tex. Throughput: one column per enabled
+// clock; a column address is written back 2 enabled clocks after it is read, so rows need >= 3 columns.
+`default_nettype none
+module sbm_cost_inc #(
+    parameter integer MAX_WIDTH = 640,
+    parameter integer XW        = 10,
+    parameter integer NDISP     = 64,
+    parameter integer BLOCK     = 9,
+    parameter integer PW        = 7,
+    parameter integer CW        = 11,   // column-sum width
+    parameter integer SW        = 14,   // window-sum width
+    parameter integer TW        = 13    // texture-sum width
+) (
+    input  wire                clk,
+    input  wire                rst,
+    input  wire                en,
+    input  wire [XW-1:0]       xa,      // the step's column address
+    input  wire                init,    // the column sums start with this row
+    input  wire                sub,     // drop the old row (lold, rold) from the column sums
+    input  wire [PW-1:0]       lnew,
+    input  wire [PW-1:0]       rnew,
+    input  wire [PW-1:0]       lold,
+    input  wire [PW-1:0]       rold,
+    input  wire [5:0]          cap,
+    output wire [NDISP*SW-1:0] sad,
+    output wire [TW-1:0]       tex
+);
+    localparam integer TCW = $clog2(BLOCK * 63 + 1);   // texture column-sum width
+    localparam integer MW  = NDISP * CW + TCW;         // column-sum RAM word
+    localparam integer HW  = NDISP * CW + TCW;         // ring word (masked column sums)
+    localparam integer RA  = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
+    localparam integer BLOCK_M1 = BLOCK - 1;
+    localparam [RA-1:0] RING_LAST = BLOCK_M1[RA-1:0];
+    localparam [XW-1:0] X_BLOCK = BLOCK[XW-1:0];
+
+    function [PW-1:0] absdiff(input [PW-1:0] a, input [PW-1:0] b);
+        absdiff = (a > b) ? a - b : b - a;
+    endfunction
+
+    // ---- stage 1: absolute differences of the new and the old row, every disparity
+    reg [PW-1:0] rn_sr [1:NDISP-1];     // right view, columns x-1 .. x-(NDISP-1), new and old row
+    reg [PW-1:0] ro_sr [1:NDISP-1];
+    integer k;
+    always @(posedge clk) if (en) begin
+        rn_sr[1] <= rnew; ro_sr[1] <= rold;
+        for (k = 2; k < NDISP; k = k + 1) begin
+            rn_sr[k] <= rn_sr[k-1]; ro_sr[k] <= ro_sr[k-1];
+        end
+    end
+
+    reg [NDISP*PW-1:0] adn1, ado1;
+    reg [5:0]          tdn1, tdo1;
+    reg                init1;
+    reg [XW-1:0]       xa1;
+    wire [PW-1:0] capw = {{(PW-6){1'b0}}, cap};
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [PW-1:0] tn = absdiff(lnew, capw);   // <= cap <= 63 for xsobel (texture unused for none)
+    wire [PW-1:0] to = absdiff(lold, capw);
+    /* verilator lint_on UNUSEDSIGNAL */
+    genvar d;
+    generate
+        for (d = 0; d < NDISP; d = d + 1) begin : g_ad
+            wire [PW-1:0] rn = (d == 0) ? rnew : rn_sr[(d == 0) ? 1 : d];
+            wire [PW-1:0] ro = (d == 0) ? rold : ro_sr[(d == 0) ? 1 : d];
+            always @(posedge clk) if (en) begin
+                adn1[d*PW +: PW] <= absdiff(lnew, rn);
+                ado1[d*PW +: PW] <= sub ? absdiff(lold, ro) : {PW{1'b0}};
+            end
+        end
+    endgenerate
+    always @(posedge clk) if (en) begin
+        tdn1 <= tn[5:0]; tdo1 <= sub ? to[5:0] : 6'd0;
+        init1 <= init; xa1 <= xa;
+    end
+
+    // ---- stage 2: the change of each column sum; the column's sums read from the RAM
+    reg [NDISP*(PW+1)-1:0] dl2;         // adn - ado, two's complement
+    reg [6:0]              tdl2;
+    reg                    init2;
+    reg [XW-1:0]           xa2;
+    wire [MW-1:0]          rd2;
+    integer m;
+    always @(posedge clk) if (en) begin
+        for (m = 0; m < NDISP; m = m + 1)
+            dl2[m*(PW+1) +: PW+1] <= {1'b0, adn1[m*PW +: PW]} - {1'b0, ado1[m*PW +: PW]};
+        tdl2 <= {1'b0, tdn1} - {1'b0, tdo1};
+        init2 <= init1; xa2 <= xa1;
+    end
+
+    // ---- stage 3: the new column sums, written back at the next enabled clock
+    reg [MW-1:0]   cs3;
+    reg [XW-1:0]   xa3;
+    reg            first3, hsub3;       // window sum: restart (address 1 = column 0) / drop the oldest
+    always @(posedge clk) if (en) begin
+        for (m = 0; m < NDISP; m = m + 1)
+            cs3[m*CW +: CW] <= (init2 ? {CW{1'b0}} : rd2[m*CW +: CW]) +
+                               {{(CW-PW-1){dl2[m*(PW+1) + PW]}}, dl2[m*(PW+1) +: PW+1]};
+        cs3[NDISP*CW +: TCW] <= (init2 ? {TCW{1'b0}} : rd2[NDISP*CW +: TCW]) + {{(TCW-7){tdl2[6]}}, tdl2};
+        xa3 <= xa2;
+        first3 <= (xa2 == {{(XW-1){1'b0}}, 1'b1});
+        hsub3  <= (xa2 == {XW{1'b0}}) || (xa2 > X_BLOCK);
+    end
+
+    sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW)) u_cols (
+        .clk(clk),
+        .we(en), .waddr(xa3), .wdata(cs3),
+        .re(en), .raddr(xa1), .rdata(rd2)
+    );
+
+    // Disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones).
+    reg [NDISP-1:0] has_right3;
+    always @(posedge clk) if (en) begin
+        if (xa2 == {{(XW-1){1'b0}}, 1'b1}) has_right3 <= {{(NDISP-1){1'b0}}, 1'b1};
+        else has_right3 <= {has_right3[NDISP-2:0], 1'b1};
+    end
+    wire [HW-1:0] csm3;
+    generate
+        for (d = 0; d < NDISP; d = d + 1) begin : g_mask
+            assign csm3[d*CW +: CW] = has_right3[d] ? cs3[d*CW +: CW] : {CW{1'b0}};
+        end
+    endgenerate
+    assign csm3[NDISP*CW +: TCW] = cs3[NDISP*CW +: TCW];
+
+    // ---- stage 4: the window sums' change, with the column sum BLOCK steps back from a ring
+    reg [HW-1:0] ring [0:BLOCK-1];
+    reg [RA-1:0] rp;
+    wire [HW-1:0] oldest = ring[rp];
+    always @(posedge clk) begin
+        if (rst) rp <= {RA{1'b0}};
+        else if (en) rp <= (rp == RING_LAST) ? {RA{1'b0}} : rp + 1'b1;
+    end
+    always @(posedge clk) if (en) ring[rp] <= csm3;
+
+    reg [NDISP*SW-1:0] e4;
+    reg [TW-1:0]       te4;
+    reg                first4;
+    always @(posedge clk) if (en) begin
+        for (m = 0; m < NDISP; m = m + 1)
+            e4[m*SW +: SW] <= {{(SW-CW){1'b0}}, csm3[m*CW +: CW]} -
+                              (hsub3 ? {{(SW-CW){1'b0}}, oldest[m*CW +: CW]} : {SW{1'b0}});
+        te4 <= {{(TW-TCW){1'b0}}, csm3[NDISP*CW +: TCW]} -
+               (hsub3 ? {{(TW-TCW){1'b0}}, oldest[NDISP*CW +: TCW]} : {TW{1'b0}});
+        first4 <= first3;
+    end
+
+    // ---- stage 5: the running window sums
+    reg [NDISP*SW-1:0] s5;
+    reg [TW-1:0]       ts5;
+    always @(posedge clk) if (en) begin
+        for (m = 0; m < NDISP; m = m + 1)
+            s5[m*SW +: SW] <= (first4 ? {SW{1'b0}} : s5[m*SW +: SW]) + e4[m*SW +: SW];
+        ts5 <= (first4 ? {TW{1'b0}} : ts5) + te4;
+    end
+    assign sad = s5;
+    assign tex = ts5;
+endmodule
+`default_nettype wire
