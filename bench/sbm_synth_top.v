@@ -7,7 +7,8 @@ module sbm_synth_top #(
     parameter integer MAX_WIDTH = 640,
     parameter integer NDISP     = 64,
     parameter integer BLOCK     = 9,
-    parameter integer PREFILTER = 1
+    parameter integer PREFILTER = 1,
+    parameter integer INCREMENTAL = 0
 ) (
     input  wire        clk,
     input  wire        rst,
@@ -55,7 +56,8 @@ module sbm_synth_top #(
     wire [23:0] c_fb = in2[IW-76 -: 24];
     wire        c_clr = in2[0];
 
-    stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER)) u_core (
+    stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+                     .INCREMENTAL(INCREMENTAL)) u_core (
         .clk(clk), .rst(c_rst),
         .s_axis_tdata(c_tdata), .s_axis_tvalid(c_tvalid), .s_axis_tready(core_out[OW-1]),
         .s_axis_tuser(c_tuser), .s_axis_tlast(c_tlast),

@@ -23,10 +23,14 @@ from pathlib import Path
 
 from models.pairs import PROJECT_ROOT
 
+# INCREMENTAL 1: the block-RAM column-sum cost (sbm_cost_inc); 0: adder trees over every window (sbm_cost).
 CONFIGS = {
-    "smoke": {"MAX_WIDTH": 32, "NDISP": 4, "BLOCK": 3, "PREFILTER": 1},
-    "A": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1},
-    "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1},
+    "smoke": {"MAX_WIDTH": 32, "NDISP": 4, "BLOCK": 3, "PREFILTER": 1, "INCREMENTAL": 1},
+    "smoke-trees": {"MAX_WIDTH": 32, "NDISP": 4, "BLOCK": 3, "PREFILTER": 1, "INCREMENTAL": 0},
+    "A": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1},
+    "A-trees": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 0},
+    "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1},
+    "B-trees": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 0},
     "divider": {"NW": 30, "DW": 17, "QW": 16, "TW": 1},   # the depth stage's divider alone
 }
 # The core configurations are synthesised inside bench/sbm_synth_top.v (two register stages on every port),

@@ -114,10 +114,11 @@ def test_real_crop_motorcycle(sim, tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.verilator
-@pytest.mark.parametrize("name,ndisp,block,mode", [("teddy", 64, 9, "stream"), ("tsukuba", 16, 5, "beat")])
-def test_full_size_shared_pair(name, ndisp, block, mode, tmp_path):
-    """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV); one
-    through the beat-level testbench, one through the stream harness."""
+@pytest.mark.parametrize("name,ndisp,block,mode,incremental", [
+    ("teddy", 64, 9, "stream", False), ("tsukuba", 16, 5, "beat", False), ("cones", 64, 15, "stream", True)])
+def test_full_size_shared_pair(name, ndisp, block, mode, incremental, tmp_path):
+    """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV); through
+    the beat-level testbench and the stream harness, with both cost architectures."""
     require_shared()
     from models.pairs import shared_pair
     from models.stereobm import opencv_block_match
@@ -126,8 +127,77 @@ def test_full_size_shared_pair(name, ndisp, block, mode, tmp_path):
     cfg = BMConfig(ndisp=ndisp, block=block)
     f = frame(pair, cfg)
     assert np.array_equal(f.expected, opencv_block_match(pair.left, pair.right, cfg))
-    stats = run_frames("verilator", core_params(cfg, max_width=512), [f], tmp_path, mode=mode)
+    stats = run_frames("verilator", core_params(cfg, max_width=512, incremental=incremental), [f], tmp_path,
+                       mode=mode)
     assert stats["pixels"] == pair.width * pair.height
+
+
+# ---- the incremental cost (INCREMENTAL = 1: column sums in block RAM, updated by the row that enters and
+# the row that leaves). Its state lives across rows and frames, so besides the sweep it gets the cases
+# where that state could go stale: a wider frame after a narrower one, merged frames of the smallest
+# height, other run-time settings per frame, stalls on both sides.
+INC_SWEEP = [(16, 3), (16, 5), (32, 9), (64, 9), (64, 15), (16, 21)]
+INC_ICARUS_SWEEP = [(16, 3), (32, 9), (16, 15)]
+
+
+@pytest.mark.parametrize("ndisp,block", INC_SWEEP, ids=[f"nd{n}-bs{b}" for n, b in INC_SWEEP])
+@pytest.mark.verilator
+def test_incremental_sweep_verilator(ndisp, block, tmp_path):
+    _incremental_sweep("verilator", ndisp, block, tmp_path)
+
+
+@pytest.mark.parametrize("ndisp,block", INC_ICARUS_SWEEP, ids=[f"nd{n}-bs{b}" for n, b in INC_ICARUS_SWEEP])
+@pytest.mark.icarus
+def test_incremental_sweep_icarus(ndisp, block, tmp_path):
+    _incremental_sweep("icarus", ndisp, block, tmp_path)
+
+
+def _incremental_sweep(sim, ndisp, block, tmp_path):
+    cfg = BMConfig(ndisp=ndisp, block=block)
+    w = sweep_width(cfg)
+    sizes = [(w, block + 6), (w, block + 1), (w - 7, block + 3), (w, block + 2)]
+    settings = [(31, 10, 15), (63, 0, 0), (5, 30, 25), (31, 10, 15)]
+    frames = synthetic_frames(cfg, sizes, seed=200 + ndisp + block, settings=settings)
+    assert any((f.expected >= 0).sum() > 20 for f in frames)
+    run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, "random", "random",
+               seed=200 + ndisp + block)
+
+
+INC_FLOW = [("none", "none"), ("random", "random"), ("bursts", "heavy")]
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("source_pause,sink_pause", INC_FLOW, ids=[f"src-{a}-sink-{b}" for a, b in INC_FLOW])
+def test_incremental_stalls_and_back_to_back(sim, source_pause, sink_pause, tmp_path):
+    """The frames of test_stalls_and_back_to_back (the last one wider than the one before), incremental."""
+    cfg = BMConfig(ndisp=16, block=5)
+    sizes = [(53, 14), (53, 17), (41, 12), (60, 9)]
+    settings = [(31, 10, 15), (9, 0, 0), (63, 80, 40), (1, 0, 5)]
+    seed = 17 + INC_FLOW.index((source_pause, sink_pause))
+    frames = synthetic_frames(cfg, sizes, seed=seed, settings=settings)
+    stats = run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, source_pause, sink_pause, seed)
+    if source_pause == sink_pause == "none":
+        assert stats["input_pixels_per_clock"] > 0.9
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("incremental", [False, True], ids=["trees", "incremental"])
+def test_smallest_height_frames_back_to_back(sim, incremental, tmp_path):
+    """Frames of BLOCK + 1 rows (two valid rows) merged back to back, then wider ones: the first rows of a
+    frame complete the last centres of the frame before."""
+    cfg = BMConfig(ndisp=16, block=5)
+    w = sweep_width(cfg)
+    sizes = [(w, 6), (w, 6), (w + 9, 6), (w + 9, 7), (w + 9, 6)]
+    frames = synthetic_frames(cfg, sizes, seed=81)
+    run_frames(sim, core_params(cfg, incremental=incremental), frames, tmp_path, "none", "random", seed=81)
+
+
+@pytest.mark.parametrize("sim", SIMS)
+def test_incremental_prefilter_none(sim, tmp_path):
+    cfg = BMConfig(ndisp=16, block=7, prefilter="none", uniqueness=10)
+    frames = synthetic_frames(cfg, [(50, 15), (50, 16), (44, 9)], seed=91,
+                              settings=[(31, 0, 10), (31, 0, 0), (31, 0, 30)])
+    run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, "random", "random", seed=91)
 
 
 STREAM_FLOW = [("none", "none"), ("random", "heavy"), ("heavy", "random")]

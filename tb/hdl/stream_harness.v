@@ -18,6 +18,7 @@ module stream_harness #(
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
     parameter integer SUBPIXEL  = 1,
+    parameter integer INCREMENTAL = 0,
     parameter integer AW        = 21             // memory address bits: up to 2^AW beats in, and out
 ) (
     input  wire        clk,
@@ -68,6 +69,7 @@ module stream_harness #(
     wire        busy;
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+                     .INCREMENTAL(INCREMENTAL),
                      .SUBPIXEL(SUBPIXEL)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
