@@ -27,17 +27,18 @@ OUT   ?= out/sim
 FRAMES ?=
 CROP  ?=
 MODE  ?=
+COST  ?=
 
 SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) \
   $(if $(PAIR),--pair $(PAIR)) $(if $(NDISP),--ndisp $(NDISP)) $(if $(BLOCK),--block $(BLOCK)) \
   $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES)) $(if $(CROP),--crop $(CROP)) \
-  $(if $(MODE),--mode $(MODE))
+  $(if $(MODE),--mode $(MODE)) $(if $(COST),--cost $(COST))
 
 .PHONY: help venv sim point test lint bench synth clean check-sims
 
 help:
 	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
-	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH> MODE=beat|stream"
+	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH> MODE=beat|stream COST=incremental|trees"
 
 venv: $(STAMP)
 
@@ -78,6 +79,7 @@ test: $(STAMP) check-sims
 
 lint: $(STAMP)
 	$(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module stereo_bm_core rtl/*.v
+	$(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module stereo_bm_core -GINCREMENTAL=0 rtl/*.v
 	@for m in $(basename $(notdir $(wildcard rtl/*.v))); do \
 	  $(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module $$m rtl/*.v || exit 1; done
 	$(VENV)/bin/ruff check models tb tests bench

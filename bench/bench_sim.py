@@ -68,12 +68,14 @@ def main() -> None:
     ap.add_argument("--ndisp", type=int, default=64)
     ap.add_argument("--block", type=int, default=9)
     ap.add_argument("--no-icarus", action="store_true")
+    ap.add_argument("--cost", default="incremental", choices=("incremental", "trees"))
     a = ap.parse_args()
     pair = resolve_pair(a.pair)
     cw, ch = (int(v) for v in a.crop.split("x"))
     crop = pair.crop(cw, ch, x=(pair.width - cw) // 2, y=(pair.height - ch) // 2)
     cfg = BMConfig(ndisp=a.ndisp, block=a.block)
-    params = {"MAX_WIDTH": 1024, "NDISP": cfg.ndisp, "BLOCK": cfg.block, "PREFILTER": 1, "SUBPIXEL": 1}
+    params = {"MAX_WIDTH": 1024, "NDISP": cfg.ndisp, "BLOCK": cfg.block, "PREFILTER": 1, "SUBPIXEL": 1,
+              "INCREMENTAL": int(a.cost == "incremental")}
     rows = []
     with tempfile.TemporaryDirectory() as td:
         tmp = Path(td)
@@ -94,7 +96,7 @@ def main() -> None:
                     rows.append((label, f"cocotb {mode} mode + Icarus", i_rate, i_build, i_ok))
             print(f"{label}: cocotb/plain under Verilator: beat mode {v_rate / h_rate:.3f}, "
                   f"stream mode {s_rate / h_rate:.3f}", flush=True)
-    print(f"\n{pair.name}, ndisp {cfg.ndisp}, block {cfg.block}; machine: {os.cpu_count()} cores")
+    print(f"\n{pair.name}, ndisp {cfg.ndisp}, block {cfg.block}, cost {a.cost}; machine: {os.cpu_count()} cores")
     print(f"{'frame':18} {'simulation':32} {'px/s':>10} {'build s':>8} {'bit-exact':>9}")
     for label, what, rate, build, ok in rows:
         b = "-" if build is None else f"{build:.1f}"

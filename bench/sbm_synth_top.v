@@ -8,7 +8,7 @@ module sbm_synth_top #(
     parameter integer NDISP     = 64,
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
-    parameter integer INCREMENTAL = 0
+    parameter integer INCREMENTAL = 1
 ) (
     input  wire        clk,
     input  wire        rst,

@@ -86,11 +86,15 @@ module sbm_input_ctrl #(
     localparam [DIM_W-1:0] MIN_DIM  = MIN_DIM_I[DIM_W-1:0];
     localparam [DIM_W-1:0] MAX_W    = MAX_WIDTH[DIM_W-1:0];
     localparam [7:0]       WAIT_MAX = FLUSH_WAIT[7:0];
-    localparam [CWD-1:0]   C_LAG    = LAG[CWD-1:0];
-    localparam [CWD-1:0]   C_R      = R[CWD-1:0];
     localparam [CWD-1:0]   C_LAGX0  = LAGX0_I[CWD-1:0];
     localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
     localparam [CWD-1:0]   C_TOP    = TOP_ROW[CWD-1:0];
+    localparam integer LAGX0_M1_I = LAGX0_I - 1;
+    localparam integer TOP_M1_I   = TOP_ROW - 1;
+    localparam [XW-1:0]    X_LAGX0_M1 = LAGX0_M1_I[XW-1:0];
+    localparam [YW-1:0]    Y_LAGR   = LAGR_I[YW-1:0];
+    localparam [YW-1:0]    Y_TOP    = TOP_ROW[YW-1:0];
+    localparam [YW-1:0]    Y_TOP_M1 = TOP_M1_I[YW-1:0];
     localparam integer BLOCK1_I = BLOCK + 1;
     localparam [YW-1:0]    Y_BLOCK  = BLOCK[YW-1:0];
     localparam [YW-1:0]    Y_BLOCK1 = BLOCK1_I[YW-1:0];
@@ -101,7 +105,8 @@ module sbm_input_ctrl #(
     reg [2:0]       state;
     reg [XW-1:0]    xi;
     reg [YW-1:0]    yi;
-    reg [DIM_W-1:0] fw, fh, fh_prev;
+    reg [DIM_W-1:0] fw, fh;
+    reg             fh_prev_odd;        // the height of the frame before is odd
     reg [5:0]       cap_c, cap_p;
     reg [15:0]      tex_c, tex_p;
     reg [7:0]       uq_c, uq_p;
@@ -111,8 +116,23 @@ module sbm_input_ctrl #(
     reg [IFW-1:0]   inflight;           // valid centres stepped but not yet pushed into the result FIFO
     reg             inc;                // a valid centre stepped last clock (registered: off the step path)
 
-    wire cfg_ok = (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) &&
-                  (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0);
+    // The configuration is registered, with its range check and the width compare of a merge, in every
+    // clock; a start-of-frame beat waits one clock (sof_pend) so that these registers describe it. The
+    // frame therefore uses cfg_* as they were in the clock before its first beat is accepted, and the
+    // start decision depends on registers only (one idle clock per frame).
+    reg [DIM_W-1:0] q_width, q_height;
+    reg [5:0]       q_cap;
+    reg [15:0]      q_tex;
+    reg [7:0]       q_uniq;
+    reg [23:0]      q_fb;
+    reg             q_ok, q_same_w, sof_pend;
+    always @(posedge clk) begin
+        q_width <= cfg_width; q_height <= cfg_height; q_cap <= cfg_cap; q_tex <= cfg_tex;
+        q_uniq <= cfg_uniq; q_fb <= cfg_fb;
+        q_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) && (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0);
+        q_same_w <= (cfg_width == fw);
+        sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
+    end
 
     // ---- what the step (if any) is
     reg start_idle, start_merge, pad, err_set_cfg, err_set_sof, err_set_orphan, clr_discard, go_flush, go_idle, go_drop;
@@ -125,7 +145,9 @@ module sbm_input_ctrl #(
             S_IDLE: if (s_tvalid) begin
                 if (!s_tuser) begin
                     s_tready = 1'b1; err_set_orphan = 1'b1;
-                end else if (!cfg_ok) begin
+                end else if (!sof_pend) begin
+                    // wait one clock: q_* take this beat's configuration
+                end else if (!q_ok) begin
                     s_tready = 1'b1; err_set_cfg = 1'b1; go_drop = 1'b1;
                 end else if (space && !desc_full) begin
                     s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_idle = 1'b1;
@@ -147,9 +169,11 @@ module sbm_input_ctrl #(
             end
             S_END: begin
                 if (s_tvalid && s_tuser) begin
-                    if (!cfg_ok || cfg_width != fw) go_flush = 1'b1;
-                    else if (space && !desc_full) begin
-                        s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_merge = 1'b1;
+                    if (sof_pend) begin                 // (it waits one clock for q_*, q_same_w)
+                        if (!q_ok || !q_same_w) go_flush = 1'b1;
+                        else if (space && !desc_full) begin
+                            s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_merge = 1'b1;
+                        end
                     end
                 end else if (s_tvalid) begin
                     s_tready = 1'b1;
@@ -170,38 +194,33 @@ module sbm_input_ctrl #(
     wire            old  = merged && (yi == 0 || (yi == 1 && xi == 0));
     wire [XW-1:0]   sx   = (start_idle || start_merge) ? {XW{1'b0}} : xi;
 
-    // The flags {valid, top, bot, botc} of the centre of a raster position (x, y) in a frame of width w
-    // (y counts the rows of this frame; when `old`, the centre is row h_prev + y of the frame before).
-    function [3:0] centre_flags(input [XW-1:0] x, input [YW-1:0] y, input o, input [DIM_W-1:0] w,
-                                input [DIM_W-1:0] h, input [DIM_W-1:0] h_prev);
-        reg [CWD-1:0] xe, ye, we, he;
-        reg           v_lag, v_wrap, bt;
-        begin
-            xe = {{(CWD-XW){1'b0}}, x};
-            ye = o ? {{(CWD-DIM_W){1'b0}}, h_prev} + {{(CWD-YW){1'b0}}, y} : {{(CWD-YW){1'b0}}, y};
-            he = {{(CWD-DIM_W){1'b0}}, o ? h_prev : h};
-            we = {{(CWD-DIM_W){1'b0}}, w};
-            v_lag  = (xe >= C_LAGX0) && (xe + C_R < we + C_LAG) && (ye >= C_LAGR) && (ye + C_R < he + C_LAG);
-            v_wrap = (xe == 0) && (we >= C_LAGX0) && (ye > C_LAGR) && (ye + C_R <= he + C_LAG);
-            bt     = (ye == he);
-            centre_flags = {(xe >= C_LAG) ? v_lag : v_wrap, ye == C_TOP, bt, bt && he[0]};
-        end
-    endfunction
-
-    // For speed the flags of the current position are a register, computed one step ahead for each way
-    // the position can move (next column, next row, the start of a merged frame) and picked by the step
-    // decision at the end. A frame's first step from idle has no centre, nor has the position after it.
+    // The flags {valid, top, bot, botc} of the centre that a raster position completes. For speed they are
+    // a register, computed one step ahead for each way the position can move (next column, next row, the
+    // start of a merged frame) and picked by the step decision at the end; each is a compare of registers
+    // (position, frame sizes and their +-1 kept from the start of frame) with each other or a constant.
+    // In OpenCV's terms the centre of position (x, y) is valid when x in [LAGX0, w] and y in [LAGR, h]
+    // (x >= LAG; for x = 0 the centre wraps to the row before: w >= LAGX0 and y in (LAGR, h + 1]); the top
+    // flag marks y = TOP_ROW, the bottom flag y = h (botc: and h odd). At the positions of a merged frame
+    // that still complete centres of the frame before (`old`: rows 0 and 1 of the new frame map to rows
+    // h_prev and h_prev + 1), these reduce to constants: h_prev >= BLOCK + 1 > LAGR, TOP_ROW.
+    // A frame's first step from idle has no centre, nor has the position after it.
     reg  [3:0]     flags;
+    reg  [XW-1:0]  fw_m1;                 // fw - 1
+    reg  [YW-1:0]  fh_m1, fh_p1;          // fh - 1, fh + 1
+    reg            fw_ok;                 // fw >= LAGX0: the frame has valid columns
     wire           start   = start_idle || start_merge;
     wire           old_nxt = merged && (yi == 0);              // old at the next position of a running frame
-    wire [XW-1:0]  xi_inc  = xi + 1'b1;
-    wire [YW-1:0]  yi_inc  = yi + 1'b1;
-    wire [3:0]     f_col   = centre_flags(xi_inc, yi, old_nxt, fw, fh, fh_prev);
-    wire [3:0]     f_row   = centre_flags({XW{1'b0}}, yi_inc, old_nxt, fw, fh, fh_prev);
+    wire [YW-1:0]  fh_y    = {1'b0, fh};
+    wire           row_ok  = old_nxt || (yi >= Y_LAGR && yi <= fh_y);   // rows of (x+1, yi) and of (0, yi+1)
+    wire           col_ok  = (xi >= X_LAGX0_M1) && ({{(DIM_W-XW){1'b0}}, xi} < fw);   // x+1 in [LAGX0, w]
+    wire           bt_col  = old_nxt || (yi == fh_y);
+    wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (yi == Y_TOP), bt_col,
+                              bt_col && (old_nxt ? fh_prev_odd : fh[0])};
+    wire           bt_row  = !old_nxt && (yi == fh_m1);
+    wire [3:0]     f_row   = {fw_ok && row_ok, !old_nxt && (yi == Y_TOP_M1), bt_row, bt_row && fh[0]};
     wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, fh};
-    wire [CWD-1:0] fw_e    = {{(CWD-DIM_W){1'b0}}, fw};
     wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, fh[0]};   // position (1, 0), centre row fh before
-    wire merge_valid = (fw_e >= C_LAGX0) && (fh_e > C_LAGR);      // centre (0, fh): the wrap rule at x = 0
+    wire merge_valid = fw_ok && (fh_e > C_LAGR);                  // centre (0, fh): the wrap rule at x = 0
     always @(posedge clk) begin
         if (rst) flags <= 4'd0;
         else if (step) flags <= start_idle ? 4'd0 : start_merge ? f_merge : last_col ? f_row : f_col;
@@ -222,20 +241,20 @@ module sbm_input_ctrl #(
     wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
     assign st_init = !start && init_xy;
     assign st_sub  = start || sub_xy;
-    assign st_cap   = start_idle ? cfg_cap  : (old && !start_merge) ? cap_p : cap_c;
-    assign st_tex   = start_idle ? cfg_tex  : (old && !start_merge) ? tex_p : tex_c;
-    assign st_uniq  = start_idle ? cfg_uniq : (old && !start_merge) ? uq_p  : uq_c;
-    assign st_fb    = start_idle ? cfg_fb   : (old && !start_merge) ? fb_p  : fb_c;
+    assign st_cap   = start_idle ? q_cap  : (old && !start_merge) ? cap_p : cap_c;
+    assign st_tex   = start_idle ? q_tex  : (old && !start_merge) ? tex_p : tex_c;
+    assign st_uniq  = start_idle ? q_uniq : (old && !start_merge) ? uq_p  : uq_c;
+    assign st_fb    = start_idle ? q_fb   : (old && !start_merge) ? fb_p  : fb_c;
 
     assign desc_push = start_idle || start_merge;
-    assign desc_w    = cfg_width;
-    assign desc_h    = cfg_height;
+    assign desc_w    = q_width;
+    assign desc_h    = q_height;
     assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}}) || inc;
 
     // ---- position after this step
-    // (a frame that starts has cfg_width, cfg_height >= BLOCK + 1: its first step is neither)
-    wire run_last_col = ({{(DIM_W-XW){1'b0}}, xi} == fw - 1'b1);
-    wire run_last_row = (yi == {1'b0, fh} - 1'b1);
+    // (a frame that starts has q_width, q_height >= BLOCK + 1: its first step is neither)
+    wire run_last_col = (xi == fw_m1);
+    wire run_last_row = (yi == fh_m1);
     wire last_col = !start && run_last_col;
     wire [YW-1:0] row_now = start ? {YW{1'b0}} : yi;
     wire last_row = !start && run_last_row;
@@ -245,7 +264,8 @@ module sbm_input_ctrl #(
         if (rst) begin
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
             timer <= 0; inflight <= 0; inc <= 1'b0; err <= 5'd0;
-            fw <= 0; fh <= 0; fh_prev <= 0;
+            fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
+            fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0;
             cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0; fb_c <= 0; fb_p <= 0;
         end else begin
             inc <= step && st_valid;
@@ -261,9 +281,13 @@ module sbm_input_ctrl #(
             if (go_flush) begin state <= S_FLUSH; tail_done <= 1'b0; end
 
             if (start_idle || start_merge) begin
-                fh <= cfg_height; cap_c <= cfg_cap; tex_c <= cfg_tex; uq_c <= cfg_uniq; fb_c <= cfg_fb;
-                fh_prev <= fh; cap_p <= cap_c; tex_p <= tex_c; uq_p <= uq_c; fb_p <= fb_c;
-                fw <= cfg_width;
+                fh <= q_height; cap_c <= q_cap; tex_c <= q_tex; uq_c <= q_uniq; fb_c <= q_fb;
+                fh_prev_odd <= fh[0]; cap_p <= cap_c; tex_p <= tex_c; uq_p <= uq_c; fb_p <= fb_c;
+                fw <= q_width;
+                fw_m1 <= q_width[XW-1:0] - 1'b1;
+                fh_m1 <= {1'b0, q_height} - 1'b1;
+                fh_p1 <= {1'b0, q_height} + 1'b1;
+                fw_ok <= ({{(CWD-DIM_W){1'b0}}, q_width} >= C_LAGX0);
                 merged <= start_merge;
                 discard <= 1'b0;
             end
@@ -277,7 +301,7 @@ module sbm_input_ctrl #(
                     xi <= sx + 1'b1;
                     yi <= row_now;
                 end
-                if (state == S_FLUSH && sx == 0 && yi == {1'b0, fh} + 1'b1) tail_done <= 1'b1;
+                if (state == S_FLUSH && sx == 0 && yi == fh_p1) tail_done <= 1'b1;
                 // where the frame goes next
                 if (state != S_FLUSH) begin
                     if (last_col && last_row) begin

@@ -32,7 +32,7 @@ module stereo_bm_core #(
     parameter integer DIM_W      = 12,    // width of cfg_width / cfg_height
     parameter integer FIFO_DEPTH = 32,    // result FIFO (power of two)
     parameter integer FLUSH_WAIT = 16,    // cycles to wait for a next frame to overlap the flush with
-    parameter integer INCREMENTAL = 0     // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
+    parameter integer INCREMENTAL = 1     // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
 ) (
     input  wire             clk,
     input  wire             rst,

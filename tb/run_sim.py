@@ -46,6 +46,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--crop", default=None, help="WxH: simulate the centred W x H window of the pair only "
                    "(Icarus runs about 100 pixels per second at the default sizes)")
     p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write an FST waveform")
+    p.add_argument("--cost", default="incremental", choices=("incremental", "trees"),
+                   help="cost architecture: incremental = column sums in block RAM (INCREMENTAL=1, the default), "
+                        "trees = adder trees over every window (INCREMENTAL=0); both are bit-exact")
     p.add_argument("--mode", default="beat", choices=runner.MODES, help="beat: every beat driven and "
                    "checked from Python (cocotb-bus source and sink); stream: the HDL stream harness feeds the "
                    "frame from memory (no Python per clock, several times faster), same scoring")
@@ -120,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
     job, result = out / "job.npz", out / "result.npz"
     write_job(job, frames, JobSettings(progress=True, name=pair.name))
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-              "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0}
+              "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "INCREMENTAL": int(a.cost == "incremental")}
     t0 = time.time()
     run = runner.run_job(a.sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, a.mode,
                          beats=w * h * a.frames, waves=bool(a.waves), test_dir=out)
@@ -134,6 +137,7 @@ def main(argv: list[str] | None = None) -> int:
 
     report: dict = {
         "pair": pair.name, "sim": a.sim, "mode": a.mode, "width": w, "height": h, "ndisp": cfg.ndisp, "block": cfg.block,
+        "cost": a.cost,
         "prefilter": cfg.prefilter, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
         "frames": a.frames, "max_width": max_width,
         "pixels": stats["pixels"], "cycles": stats["cycles"], "pixels_per_clock": stats["pixels_per_clock"],

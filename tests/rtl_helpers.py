@@ -26,9 +26,8 @@ def need_sim(sim: str) -> None:
 def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True, incremental: bool = False) -> dict:
     """HDL parameters of stereo_bm_core; incremental selects the block-RAM column-sum cost (sbm_cost_inc)."""
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-              "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "SUBPIXEL": int(subpixel)}
-    if incremental:
-        params["INCREMENTAL"] = 1
+              "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "SUBPIXEL": int(subpixel),
+              "INCREMENTAL": int(incremental)}
     return params
 
 

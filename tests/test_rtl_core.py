@@ -94,12 +94,14 @@ def test_integer_disparity_without_subpixel(sim, tmp_path):
 
 
 @pytest.mark.parametrize("sim", SIMS)
-def test_frames_without_valid_pixels(sim, tmp_path):
-    """Frames narrower than the disparity range: every output is invalid, and nothing hangs."""
+@pytest.mark.parametrize("incremental", [False, True], ids=["trees", "incremental"])
+def test_frames_without_valid_pixels(sim, incremental, tmp_path):
+    """Frames narrower than the disparity range (and the narrowest allowed, BLOCK + 1): every output is
+    invalid, nothing hangs, and the exact frame after them is still exact."""
     cfg = BMConfig(ndisp=32, block=5)
-    frames = synthetic_frames(cfg, [(20, 8), (34, 7), (20, 8)], seed=41)
-    assert all((f.expected == -16).all() for f in frames)
-    run_frames(sim, core_params(cfg), frames, tmp_path, "none", "random", seed=41)
+    frames = synthetic_frames(cfg, [(20, 8), (34, 7), (6, 6), (20, 8), (80, 9)], seed=41)
+    assert all((f.expected == -16).all() for f in frames[:-1]) and (frames[-1].expected >= 0).any()
+    run_frames(sim, core_params(cfg, incremental=incremental), frames, tmp_path, "none", "random", seed=41)
 
 
 @pytest.mark.parametrize("sim", SIMS)

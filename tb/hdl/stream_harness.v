@@ -18,7 +18,7 @@ module stream_harness #(
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
     parameter integer SUBPIXEL  = 1,
-    parameter integer INCREMENTAL = 0,
+    parameter integer INCREMENTAL = 1,
     parameter integer AW        = 21             // memory address bits: up to 2^AW beats in, and out
 ) (
     input  wire        clk,
