@@ -11,7 +11,8 @@
 // Column sums of columns x < d (no right pixel) enter the window sum as 0, so nothing undefined ever does.
 // The step at address xa carries column xa - 1 (column W - 1 at xa = 0, after the row's last address).
 // Latency: 5 enabled clocks from (lnew, rnew, lold, rold) to sad/tex. Throughput: one column per enabled
-// clock; a column address is written back 2 enabled clocks after it is read, so rows need >= 3 columns.
+// clock; a column address is read (output registered) 3 enabled clocks before it is written back,
+// so rows need >= 4 columns (the core requires BLOCK + 1 >= 4).
 `default_nettype none
 module sbm_cost_inc #(
     parameter integer MAX_WIDTH = 640,
@@ -113,10 +114,10 @@ module sbm_cost_inc #(
         hsub3  <= (xa2 == {XW{1'b0}}) || (xa2 > X_BLOCK);
     end
 
-    sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW)) u_cols (
+    sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_cols (
         .clk(clk),
         .we(en), .waddr(xa3), .wdata(cs3),
-        .re(en), .raddr(xa1), .rdata(rd2)
+        .re(en), .raddr(xa), .rdata(rd2)
     );
 
     // Disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones).

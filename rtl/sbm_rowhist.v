@@ -3,8 +3,9 @@
 // returns the pair this column had BLOCK steps of the same address ago (lold, rold): with one step per
 // column and row, the row BLOCK rows up, the one that leaves the column's window.
 // Storage: one (BLOCK x 2 PW)-bit word per column in a simple dual-port RAM, rows newest-1 .. newest-BLOCK;
-// the column is read one step ahead (raddr = the next step's address) and written back one row shifted.
-// Latency: the old pair is presented with the new one (raddr must lead xa by one enabled clock).
+// the column is read two steps ahead (raddr = the address two steps later; the RAM output is registered)
+// and written back one row shifted, so rows need >= 3 columns.
+// Latency: the old pair is presented with the new one (raddr must lead xa by two enabled clocks).
 // Throughput: one column per enabled clock.
 `default_nettype none
 module sbm_rowhist #(
@@ -15,7 +16,7 @@ module sbm_rowhist #(
 ) (
     input  wire          clk,
     input  wire          en,
-    input  wire [XW-1:0] raddr,     // address of the step after this one
+    input  wire [XW-1:0] raddr,     // address of the step two steps after this one
     input  wire [XW-1:0] xa,        // address of this step
     input  wire [PW-1:0] lnew,
     input  wire [PW-1:0] rnew,
@@ -35,7 +36,7 @@ module sbm_rowhist #(
         end
     endgenerate
 
-    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW)) u_rows (
+    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_rows (
         .clk(clk),
         .we(en), .waddr(xa), .wdata(wdata),
         .re(en), .raddr(raddr), .rdata(rdata)

@@ -1,11 +1,14 @@
 // sbm_sdp_ram: simple dual-port RAM, one write port and one registered read port (block-RAM inferable).
 // Read: rdata <= mem[raddr] on a clock edge with re = 1 (1 cycle latency); a read and a write of the same
-// address in one cycle return the old word. Contents start at zero.
+// address in one cycle return the old word. OUTREG = 1 adds an output register, also advancing on re
+// (2 cycles latency): a block RAM's clock-to-output (about 4.3 ns on ECP5) then ends at a flip-flop
+// beside it instead of in the logic behind it. Contents start at zero.
 `default_nettype none
 module sbm_sdp_ram #(
     parameter integer WIDTH = 16,
     parameter integer DEPTH = 640,
-    parameter integer AW    = 10
+    parameter integer AW    = 10,
+    parameter integer OUTREG = 0
 ) (
     input  wire             clk,
     input  wire             we,
@@ -16,14 +19,23 @@ module sbm_sdp_ram #(
     output reg  [WIDTH-1:0] rdata
 );
     reg [WIDTH-1:0] mem [0:DEPTH-1];
+    reg [WIDTH-1:0] q;
     integer k;
     initial begin
         for (k = 0; k < DEPTH; k = k + 1) mem[k] = {WIDTH{1'b0}};
-        rdata = {WIDTH{1'b0}};
+        q = {WIDTH{1'b0}};
     end
     always @(posedge clk) begin
         if (we) mem[waddr] <= wdata;
-        if (re) rdata <= mem[raddr];
+        if (re) q <= mem[raddr];
     end
+    generate
+        if (OUTREG != 0) begin : g_outreg
+            initial rdata = {WIDTH{1'b0}};
+            always @(posedge clk) if (re) rdata <= q;
+        end else begin : g_direct
+            always @* rdata = q;
+        end
+    endgenerate
 endmodule
 `default_nettype wire

@@ -140,13 +140,13 @@ module stereo_bm_core #(
                 .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
                 .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
                 .lp(lnew), .rp(rnew));
+            // the column address two steps ahead (the row history's read), then at the window's output
             wire [XW-1:0] xa_pre, xa;
-            wire          init_w, sub_w, init_pre, sub_pre;
-            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 1)) u_dxa (.clk(clk), .en(en), .d(r_xi), .q(xa_pre));
-            sbm_delay #(.WIDTH(XW + 2), .LAT(1)) u_dxb (
-                .clk(clk), .en(en), .d({xa_pre, init_pre, sub_pre}), .q({xa, init_w, sub_w}));
-            sbm_delay #(.WIDTH(2), .LAT(LAT_W - 1)) u_dfl (
-                .clk(clk), .en(en), .d({r_init, r_sub}), .q({init_pre, sub_pre}));
+            wire          init_w, sub_w;
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 2)) u_dxa (.clk(clk), .en(en), .d(r_xi), .q(xa_pre));
+            sbm_delay #(.WIDTH(XW), .LAT(2)) u_dxb (.clk(clk), .en(en), .d(xa_pre), .q(xa));
+            sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
+                .clk(clk), .en(en), .d({r_init, r_sub}), .q({init_w, sub_w}));
             sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW)) u_rows (
                 .clk(clk), .en(en), .raddr(xa_pre), .xa(xa), .lnew(lnew), .rnew(rnew),
                 .lold(lold), .rold(rold));
