@@ -7,7 +7,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 13 enabled clocks.
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 14 enabled clocks.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -63,20 +63,27 @@ module sbm_decide #(
         prod1    <= minsad0 * cuniq0;
     end
 
-    // ---- D2a: the constant multiply of floor(x / 100), as two registered partial products (the 31-bit
-    // constant split at bit 16); sub-pixel operands
+    // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
+    // enough for one DSP block (x split at bit 16, the 31-bit constant at bit 16); sub-pixel operands
+    localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
     reg [NDISP*SW-1:0] sadv1a;
-    reg [SW+22:0]      pph1a;               // prod1 * DIV100_M[30:16]
-    reg [SW+23:0]      ppl1a;               // prod1 * DIV100_M[15:0]
+    reg [PH+14:0]      pp_hh1a;             // ph * DIV100_M[30:16]
+    reg [PH+15:0]      pp_hl1a;             // ph * DIV100_M[15:0]
+    reg [30:0]         pp_lh1a;             // pl * DIV100_M[30:16]
+    reg [31:0]         pp_ll1a;             // pl * DIV100_M[15:0]
     reg [SW-1:0]       minsad1a;
     reg [IW-1:0]       best1a;
     reg                inside1a, texfail1a, uon1a, neg1a, bzero1a;
     reg [SW-1:0]       a1a, b1a;
     wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
+    wire [PH-1:0]  ph1 = prod1[SW+7:16];
+    wire [15:0]    pl1 = prod1[15:0];
     always @(posedge clk) if (en) begin
         sadv1a    <= sadv1;
-        pph1a     <= prod1 * DIV100_M[30:16];
-        ppl1a     <= prod1 * DIV100_M[15:0];
+        pp_hh1a   <= ph1 * DIV100_M[30:16];
+        pp_hl1a   <= ph1 * DIV100_M[15:0];
+        pp_lh1a   <= pl1 * DIV100_M[30:16];
+        pp_ll1a   <= pl1 * DIV100_M[15:0];
         minsad1a  <= minsad1;
         best1a    <= best1;
         inside1a  <= inside1;
@@ -88,6 +95,29 @@ module sbm_decide #(
         bzero1a   <= (pmax == minsad1);
     end
 
+    // ---- D2b: ph * DIV100_M and pl * DIV100_M
+    reg [NDISP*SW-1:0] sadv1m;
+    reg [PH+30:0]      pph1m;               // ph * DIV100_M
+    reg [46:0]         ppl1m;               // pl * DIV100_M
+    reg [SW-1:0]       minsad1m;
+    reg [IW-1:0]       best1m;
+    reg                inside1m, texfail1m, uon1m, neg1m, bzero1m;
+    reg [SW-1:0]       a1m, b1m;
+    always @(posedge clk) if (en) begin
+        sadv1m    <= sadv1a;
+        pph1m     <= {pp_hh1a, 16'd0} + {15'd0, pp_hl1a};
+        ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
+        minsad1m  <= minsad1a;
+        best1m    <= best1a;
+        inside1m  <= inside1a;
+        texfail1m <= texfail1a;
+        uon1m     <= uon1a;
+        neg1m     <= neg1a;
+        a1m       <= a1a;
+        b1m       <= b1a;
+        bzero1m   <= bzero1a;
+    end
+
     // ---- D2c: the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
     reg [NDISP*SW-1:0] sadv1b;
     reg [SW+1:0]       frac1b;
@@ -96,23 +126,23 @@ module sbm_decide #(
     reg                inside1b, texfail1b, uon1b, neg1b, bzero1b;
     reg [SW-1:0]       a1b, b1b;
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [SW+38:0] prod_m = {pph1a, 16'd0} + {{15{1'b0}}, ppl1a};   // the low 37 bits: the fraction
+    wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
     always @(posedge clk) if (en) begin
-        sadv1b    <= sadv1a;
+        sadv1b    <= sadv1m;
         frac1b    <= prod_m[DIV100_S +: SW+2];
-        minsad1b  <= minsad1a;
-        best1b    <= best1a;
-        inside1b  <= inside1a;
-        texfail1b <= texfail1a;
-        uon1b     <= uon1a;
-        neg1b     <= neg1a;
-        a1b       <= a1a;
-        b1b       <= b1a;
-        bzero1b   <= bzero1a;
+        minsad1b  <= minsad1m;
+        best1b    <= best1m;
+        inside1b  <= inside1m;
+        texfail1b <= texfail1m;
+        uon1b     <= uon1m;
+        neg1b     <= neg1m;
+        a1b       <= a1m;
+        b1b       <= b1m;
+        bzero1b   <= bzero1m;
     end
 
-    // ---- D2b: uniqueness threshold
+    // ---- D2d: uniqueness threshold
     reg [NDISP*SW-1:0] sadv2;
     reg [SW+1:0]       thr2;
     reg [IW-1:0]       best2;

@@ -114,6 +114,7 @@ module sbm_input_ctrl #(
     reg             merged, discard, tail_done;
     reg [7:0]       timer;
     reg [IFW-1:0]   inflight;           // valid centres stepped but not yet pushed into the result FIFO
+    reg             drained;            // inflight == 0 (registered with it: off the step path)
     reg             inc;                // a valid centre stepped last clock (registered: off the step path)
 
     // The configuration is registered, with its range check and the width compare of a merge, in every
@@ -164,7 +165,7 @@ module sbm_input_ctrl #(
             end
             S_PADL, S_PADF: step = space;
             S_FLUSH: begin
-                if (tail_done && inflight == {IFW{1'b0}} && !inc) go_idle = 1'b1;
+                if (tail_done && drained && !inc) go_idle = 1'b1;
                 else step = space;
             end
             S_END: begin
@@ -249,7 +250,8 @@ module sbm_input_ctrl #(
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
     assign desc_h    = q_height;
-    assign busy      = (state != S_IDLE) || (inflight != {IFW{1'b0}}) || inc;
+    assign busy      = (state != S_IDLE) || !drained || inc;
+    wire [IFW-1:0] inflight_nxt = inflight + {{(IFW-1){1'b0}}, inc} - {{(IFW-1){1'b0}}, push};
 
     // ---- position after this step
     // (a frame that starts has q_width, q_height >= BLOCK + 1: its first step is neither)
@@ -263,13 +265,14 @@ module sbm_input_ctrl #(
     always @(posedge clk) begin
         if (rst) begin
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
-            timer <= 0; inflight <= 0; inc <= 1'b0; err <= 5'd0;
+            timer <= 0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0;
             cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0; fb_c <= 0; fb_p <= 0;
         end else begin
             inc <= step && st_valid;
-            inflight <= inflight + {{(IFW-1){1'b0}}, inc} - {{(IFW-1){1'b0}}, push};
+            inflight <= inflight_nxt;
+            drained  <= (inflight_nxt == {IFW{1'b0}});
             if (err_clear) err <= 5'd0;
             else err <= err | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
                               {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};

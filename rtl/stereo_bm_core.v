@@ -16,7 +16,7 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 35 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 39 + clog2(NDISP))
+// Latency: LAT_PIPE = 36 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 40 + clog2(NDISP))
 //      (plus one clock, the registered step)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
@@ -67,7 +67,7 @@ module stereo_bm_core #(
     localparam integer LA     = IW;
     localparam integer LAT_W  = 4;                 // sbm_window
     localparam integer LAT_C  = (INCREMENTAL != 0) ? 5 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
-    localparam integer LAT_D  = LA + 13;           // sbm_decide
+    localparam integer LAT_D  = LA + 14;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
@@ -107,12 +107,13 @@ module stereo_bm_core #(
     reg [5:0]        r_cap;
     reg [7:0]        r_uniq;
     reg [23:0]       r_fb;
+    // The step's data is registered in every clock (no enable: the step decision does not fan out to these
+    // flip-flops); the datapath reads it only when en says the clock before was a step.
     always @(posedge clk) begin
         en <= step && !rst;
-        if (step) begin
-            r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
-            r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub; r_cap <= st_cap; r_tex <= st_tex; r_uniq <= st_uniq; r_fb <= st_fb;
-        end
+        r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
+        r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub; r_cap <= st_cap; r_tex <= st_tex;
+        r_uniq <= st_uniq; r_fb <= st_fb;
     end
 
     // ---- datapath: every stage advances on en
