@@ -113,10 +113,13 @@ def main(argv: list[str] | None = None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     print(f"pair {pair.name}: {w} x {h}; {a.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
           f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {a.frames} frame(s)")
-    if a.sim == "icarus" and w * h * a.frames * cfg.ndisp * cfg.block > 2e7:
-        est = w * h * a.frames * cfg.ndisp * cfg.block / 50_000 / 60
-        print(f"note: Icarus simulates this configuration at roughly {50_000 // (cfg.ndisp * cfg.block)} pixels "
-              f"per second: expect about {est:.0f} minutes (CROP=160x64 or SIM=verilator are faster)")
+    if a.sim == "icarus":
+        # measured rates (docs/performance.md): Icarus pays for every operator on every clock
+        rate = 20_000 / cfg.ndisp if a.cost == "incremental" else 50_000 / (cfg.ndisp * cfg.block)
+        est = w * h * a.frames / rate / 60
+        if est > 2:
+            print(f"note: Icarus simulates this configuration at roughly {rate:.0f} pixels per second: expect "
+                  f"about {est:.0f} minutes (CROP=160x64 or SIM=verilator are faster)")
     expected = block_match(pair.left, pair.right, cfg)
     frames = [FrameSpec(pair.left, pair.right, expected, cfg.cap, cfg.texture, cfg.uniqueness, fb)] * a.frames
     expected_depth = frames[0].expected_depth()
