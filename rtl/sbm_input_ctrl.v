@@ -61,10 +61,9 @@ module sbm_input_ctrl #(
     output wire             st_valid,
     output wire             st_init,    // the step's column starts a frame's column sums (incremental cost)
     output wire             st_sub,     // the step's column sums drop the row BLOCK rows up (incremental)
-    output wire [5:0]       st_cap,
-    output wire [15:0]      st_tex,
-    output wire [7:0]       st_uniq,
-    output wire [23:0]      st_fb,
+    output wire [53:0]      st_cfg,     // {cap, tex, uniq, fb} of the step's centre, unless st_first
+    output wire [53:0]      st_cfg_new, // {cap, tex, uniq, fb} of a frame starting from idle
+    output wire             st_first,   // the step starts a frame from idle: its cfg is st_cfg_new
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
@@ -242,10 +241,13 @@ module sbm_input_ctrl #(
     wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
     assign st_init = !start && init_xy;
     assign st_sub  = start || sub_xy;
-    assign st_cap   = start_idle ? q_cap  : (old && !start_merge) ? cap_p : cap_c;
-    assign st_tex   = start_idle ? q_tex  : (old && !start_merge) ? tex_p : tex_c;
-    assign st_uniq  = start_idle ? q_uniq : (old && !start_merge) ? uq_p  : uq_c;
-    assign st_fb    = start_idle ? q_fb   : (old && !start_merge) ? fb_p  : fb_c;
+    // The configuration of the step's centre: the frame before while `old` (never at a merged start: yi is
+    // then the old frame's height), a frame's own otherwise, and for a start from idle the sampled one. The
+    // core registers the candidates and st_first and picks after its register, so that the start decision
+    // does not drive these 54 bits' long routes to the pipeline.
+    assign st_cfg     = old ? {cap_p, tex_p, uq_p, fb_p} : {cap_c, tex_c, uq_c, fb_c};
+    assign st_cfg_new = {q_cap, q_tex, q_uniq, q_fb};
+    assign st_first   = start_idle;
 
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;

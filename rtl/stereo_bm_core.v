@@ -76,10 +76,9 @@ module stereo_bm_core #(
     // ---- framing and steps
     wire             step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_full, space, push;
     wire [XW-1:0]    st_xi;
-    wire [15:0]      st_pix, st_tex;
-    wire [5:0]       st_cap;
-    wire [7:0]       st_uniq;
-    wire [23:0]      st_fb;
+    wire [15:0]      st_pix;
+    wire [53:0]      st_cfg, st_cfg_new;
+    wire             st_first;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire             in_busy, out_busy;
 
@@ -94,7 +93,7 @@ module stereo_bm_core #(
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
         .space(space), .push(push), .desc_full(desc_full),
         .step(step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
-        .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cap(st_cap), .st_tex(st_tex), .st_uniq(st_uniq), .st_fb(st_fb),
+        .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg(st_cfg), .st_cfg_new(st_cfg_new), .st_first(st_first),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -102,19 +101,23 @@ module stereo_bm_core #(
     // ---- the step, registered: the datapath enable `en` is a flip-flop, not the input handshake
     reg              en;
     reg [XW-1:0]     r_xi;
-    reg [15:0]       r_pix, r_tex;
+    reg [15:0]       r_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub;
-    reg [5:0]        r_cap;
-    reg [7:0]        r_uniq;
-    reg [23:0]       r_fb;
+    reg [53:0]       r_cfg, r_cfg_new;
+    reg              r_first;
+    wire [5:0]       r_cap;
+    wire [15:0]      r_tex;
+    wire [7:0]       r_uniq;
+    wire [23:0]      r_fb;
     // The step's data is registered in every clock (no enable: the step decision does not fan out to these
     // flip-flops); the datapath reads it only when en says the clock before was a step.
     always @(posedge clk) begin
         en <= step && !rst;
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
-        r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub; r_cap <= st_cap; r_tex <= st_tex;
-        r_uniq <= st_uniq; r_fb <= st_fb;
+        r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
+        r_cfg <= st_cfg; r_cfg_new <= st_cfg_new; r_first <= st_first;
     end
+    assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_cfg;
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
