@@ -17,7 +17,7 @@
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
 // Latency: LAT_PIPE = 36 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 40 + clog2(NDISP))
-//      (plus one clock, the registered step)
+//      (plus two clocks, the registered step)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
@@ -98,24 +98,29 @@ module stereo_bm_core #(
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
 
-    // ---- the step, registered: the datapath enable `en` is a flip-flop, not the input handshake
-    reg              en;
-    reg [XW-1:0]     r_xi;
-    reg [15:0]       r_pix;
-    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub;
-    reg [53:0]       r_cfg, r_cfg_new;
-    reg              r_first;
+    // ---- the step, registered twice: the datapath enable `en` is a flip-flop, not the input handshake.
+    // Its data is registered in every clock (no enable: the step decision does not fan out to these
+    // flip-flops; the datapath reads them only when en says it is a step). Two stages, so that the long
+    // routes from the step generator to a datapath spread over the die run from flip-flop to flip-flop.
+    reg              en1, en;
+    reg [XW-1:0]     p_xi, r_xi;
+    reg [15:0]       p_pix, r_pix;
+    reg              p_top, p_bot, p_botc, p_valid, p_init, p_sub, p_first;
+    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first;
+    reg [53:0]       p_cfg, p_cfg_new, r_cfg, r_cfg_new;
     wire [5:0]       r_cap;
     wire [15:0]      r_tex;
     wire [7:0]       r_uniq;
     wire [23:0]      r_fb;
-    // The step's data is registered in every clock (no enable: the step decision does not fan out to these
-    // flip-flops); the datapath reads it only when en says the clock before was a step.
     always @(posedge clk) begin
-        en <= step && !rst;
-        r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
-        r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
-        r_cfg <= st_cfg; r_cfg_new <= st_cfg_new; r_first <= st_first;
+        en1 <= step && !rst;
+        en  <= en1 && !rst;
+        p_xi <= st_xi; p_pix <= st_pix; p_top <= st_top; p_bot <= st_bot; p_botc <= st_botc;
+        p_valid <= st_valid; p_init <= st_init; p_sub <= st_sub;
+        p_cfg <= st_cfg; p_cfg_new <= st_cfg_new; p_first <= st_first;
+        r_xi <= p_xi; r_pix <= p_pix; r_top <= p_top; r_bot <= p_bot; r_botc <= p_botc;
+        r_valid <= p_valid; r_init <= p_init; r_sub <= p_sub;
+        r_cfg <= p_cfg; r_cfg_new <= p_cfg_new; r_first <= p_first;
     end
     assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_cfg;
 
@@ -199,9 +204,10 @@ module stereo_bm_core #(
         .wr_en(push), .wr_data(result),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
-    // A step now pushes (at most) two clocks later: one entry in reserve for the step in flight, and one
-    // more because `space` is registered (it sees the count one clock late; the count grows by <= 1 a clock).
-    localparam integer SPACE_I = FIFO_DEPTH - 2;
+    // A step's enable reaches the datapath two clocks later, and each datapath step pushes at most one
+    // result: two entries in reserve for the steps in flight, and one more because `space` is registered
+    // (it sees the count one clock late; the count grows by <= 1 a clock).
+    localparam integer SPACE_I = FIFO_DEPTH - 3;
     localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
     reg space_r;
     always @(posedge clk) space_r <= !rst && (res_count < SPACE_LIMIT);
