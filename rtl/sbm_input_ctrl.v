@@ -208,6 +208,7 @@ module sbm_input_ctrl #(
     reg  [XW-1:0]  fw_m1;                 // fw - 1
     reg  [YW-1:0]  fh_m1, fh_p1;          // fh - 1, fh + 1
     reg            fw_ok;                 // fw >= LAGX0: the frame has valid columns
+    reg            fh_tall;               // fh > BLOCK + 1
     wire           start   = start_idle || start_merge;
     wire           old_nxt = merged && (yi == 0);              // old at the next position of a running frame
     wire [YW-1:0]  fh_y    = {1'b0, fh};
@@ -235,12 +236,13 @@ module sbm_input_ctrl #(
     // prefiltered row of its column: row yi - 1, or row yi - 2 for xi = 0 (that step carries column W - 1
     // of the row before). k = yi (xi > 0) or yi - 1 (xi = 0): k = 1 starts the sums from this row alone,
     // 2 <= k <= BLOCK adds, any other k adds and drops the row BLOCK up (k <= 0: the previous frame's rows,
-    // when frames are merged). A frame's first step (0, 0) has k = -1.
+    // when frames are merged). A frame's first step (0, 0) has k = -1: for a merged frame, k = h - 1 of the
+    // frame before, which drops a row only if that frame has more than BLOCK + 1 rows (fh_tall).
     wire xi_zero = (xi == {XW{1'b0}});
     wire init_xy = xi_zero ? (yi == 2) : (yi == 1);
     wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
     assign st_init = !start && init_xy;
-    assign st_sub  = start || sub_xy;
+    assign st_sub  = start ? fh_tall : sub_xy;
     // The configuration of the step's centre: the frame before while `old` (never at a merged start: yi is
     // then the old frame's height), a frame's own otherwise, and for a start from idle the sampled one. The
     // core registers the candidates and st_first and picks after its register, so that the start decision
@@ -269,7 +271,7 @@ module sbm_input_ctrl #(
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
             timer <= 0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
-            fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0;
+            fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
             cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0; fb_c <= 0; fb_p <= 0;
         end else begin
             inc <= step && st_valid;
@@ -293,6 +295,7 @@ module sbm_input_ctrl #(
                 fh_m1 <= {1'b0, q_height} - 1'b1;
                 fh_p1 <= {1'b0, q_height} + 1'b1;
                 fw_ok <= ({{(CWD-DIM_W){1'b0}}, q_width} >= C_LAGX0);
+                fh_tall <= ({1'b0, q_height} > Y_BLOCK1);
                 merged <= start_merge;
                 discard <= 1'b0;
             end

@@ -184,12 +184,16 @@ def test_incremental_stalls_and_back_to_back(sim, source_pause, sink_pause, tmp_
 
 @pytest.mark.parametrize("sim", SIMS)
 @pytest.mark.parametrize("incremental", [False, True], ids=["trees", "incremental"])
-def test_smallest_height_frames_back_to_back(sim, incremental, tmp_path):
+@pytest.mark.parametrize("prefilter", ["xsobel", "none"])
+def test_smallest_height_frames_back_to_back(sim, incremental, prefilter, tmp_path):
     """Frames of BLOCK + 1 rows (two valid rows) merged back to back, then wider ones: the first rows of a
-    frame complete the last centres of the frame before."""
-    cfg = BMConfig(ndisp=16, block=5)
+    frame complete the last centres of the frame before. With prefilter none and no uniqueness or texture
+    test every valid pixel counts, and the last column (constant under xsobel) holds real pixels, so the
+    centre that the new frame's step (0, 1) completes, whose window ends in it, is checked for real."""
+    cfg = BMConfig(ndisp=16, block=5, prefilter=prefilter, texture=0 if prefilter == "none" else 10,
+                   uniqueness=0 if prefilter == "none" else 15)
     w = sweep_width(cfg)
-    sizes = [(w, 6), (w, 6), (w + 9, 6), (w + 9, 7), (w + 9, 6)]
+    sizes = [(w, 6), (w, 6), (w + 9, 6), (w + 9, 7), (w + 9, 6), (w + 9, 6)]
     frames = synthetic_frames(cfg, sizes, seed=81)
     run_frames(sim, core_params(cfg, incremental=incremental), frames, tmp_path, "none", "random", seed=81)
 
