@@ -4,7 +4,7 @@
 #   make test    the full regression (pytest, two workers)
 #   make point   X=.. Y=.. disparity, depth and 3D point of one pixel of the last make sim run
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
-#   make synth   CONFIG=A|B|smoke|all: Yosys + nextpnr-ecp5 figures; make bench: speed figures
+#   make synth   CONFIG=A|B|smoke|A-trees|B-trees|all: Yosys + nextpnr-ecp5 figures; make bench: speed figures
 #   make clean   remove build products (keeps .venv)
 
 PYTHON ?= python3
@@ -69,7 +69,7 @@ bench: $(STAMP)
 	$(VENV)/bin/python -m bench.bench_model
 	$(VENV)/bin/python -m bench.bench_sim
 
-# make synth CONFIG=A|B|smoke|all (default all = A and B): Yosys + nextpnr-ecp5, build/synth/<config>.json
+# make synth CONFIG=A|B|smoke|A-trees|B-trees|smoke-trees|divider|all (default all = A and B): Yosys + nextpnr-ecp5, build/synth/<config>.json
 CONFIG ?= all
 synth: $(STAMP)
 	$(VENV)/bin/python -m bench.synth --config $(CONFIG)
