@@ -3,14 +3,16 @@
 // when PREFILTER = 0.
 //
 // In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
-//      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame.
+//      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame (in the clock before its
+//      first beat is accepted: that beat waits one clock while they are registered).
 // Out: AXI4-Stream video, one beat per input pixel with the same width x height framing:
 //      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid;
 //      tdata[31:16] = depth Z = round(16 * cfg_fb / disparity), unsigned 16 bits, saturating at 65535,
 //                     0 = no depth (invalid or zero disparity), from a pipelined divider (sbm_depth).
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
-//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width.
+//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width, and for one
+//      clock at each start of frame.
 // Cost: INCREMENTAL = 0 (sbm_cost) sums each disparity's BLOCK x BLOCK window with adder trees: BLOCK
 //      absolute differences per disparity and clock, little RAM. INCREMENTAL = 1 (sbm_cost_inc) keeps the
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
