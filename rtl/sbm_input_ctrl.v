@@ -191,7 +191,10 @@ module sbm_input_ctrl #(
     end
 
     // ---- the step's position and the frame its centre belongs to
-    wire            old  = merged && (yi == 0 || (yi == 1 && xi == 0));
+    // old = merged && (yi == 0 || (yi == 1 && xi == 0)): the position completes a centre of the frame
+    // before. A register set one step ahead with the flags (below): for the next column and the next row
+    // it is old_nxt, after a merged start 1, after a start from idle 0.
+    reg             old;
     wire [XW-1:0]   sx   = (start_idle || start_merge) ? {XW{1'b0}} : xi;
 
     // The flags {valid, top, bot, botc} of the centre that a raster position completes. For speed they are
@@ -223,8 +226,12 @@ module sbm_input_ctrl #(
     wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, fh[0]};   // position (1, 0), centre row fh before
     wire merge_valid = fw_ok && (fh_e > C_LAGR);                  // centre (0, fh): the wrap rule at x = 0
     always @(posedge clk) begin
-        if (rst) flags <= 4'd0;
-        else if (step) flags <= start_idle ? 4'd0 : start_merge ? f_merge : last_col ? f_row : f_col;
+        if (rst) begin
+            flags <= 4'd0; old <= 1'b0;
+        end else if (step) begin
+            flags <= start_idle ? 4'd0 : start_merge ? f_merge : last_col ? f_row : f_col;
+            old   <= start_idle ? 1'b0 : start_merge ? 1'b1 : old_nxt;
+        end
     end
 
     assign st_xi    = sx;
