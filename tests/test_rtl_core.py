@@ -189,7 +189,8 @@ def test_smallest_height_frames_back_to_back(sim, incremental, prefilter, tmp_pa
     """Frames of BLOCK + 1 rows (two valid rows) merged back to back, then wider ones: the first rows of a
     frame complete the last centres of the frame before. With prefilter none and no uniqueness or texture
     test every valid pixel counts, and the last column (constant under xsobel) holds real pixels, so the
-    centre that the new frame's step (0, 1) completes, whose window ends in it, is checked for real."""
+    last valid column's centres, completed by a merged frame's first steps, are checked for real (this
+    found the row drop at a merged start after a frame of BLOCK + 1 rows)."""
     cfg = BMConfig(ndisp=16, block=5, prefilter=prefilter, texture=0 if prefilter == "none" else 10,
                    uniqueness=0 if prefilter == "none" else 15)
     w = sweep_width(cfg)
