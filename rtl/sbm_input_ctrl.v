@@ -61,9 +61,10 @@ module sbm_input_ctrl #(
     output wire             st_valid,
     output wire             st_init,    // the step's column starts a frame's column sums (incremental cost)
     output wire             st_sub,     // the step's column sums drop the row BLOCK rows up (incremental)
-    output wire [53:0]      st_cfg,     // {cap, tex, uniq, fb} of the step's centre, unless st_first
-    output wire [53:0]      st_cfg_new, // {cap, tex, uniq, fb} of a frame starting from idle
-    output wire             st_first,   // the step starts a frame from idle: its cfg is st_cfg_new
+    output wire [53:0]      st_cfg_new, // {cap, tex, uniq, fb} sampled for a frame that starts at this step
+    output wire             st_start,   // the step starts a frame (from idle or merged)
+    output wire             st_first,   // the step starts a frame from idle
+    output wire             st_old,     // the step's centre belongs to the frame before (merged frames)
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
@@ -106,10 +107,6 @@ module sbm_input_ctrl #(
     reg [YW-1:0]    yi;
     reg [DIM_W-1:0] fw, fh;
     reg             fh_prev_odd;        // the height of the frame before is odd
-    reg [5:0]       cap_c, cap_p;
-    reg [15:0]      tex_c, tex_p;
-    reg [7:0]       uq_c, uq_p;
-    reg [23:0]      fb_c, fb_p;
     reg             merged, discard, tail_done;
     reg [7:0]       timer;
     reg [IFW-1:0]   inflight;           // valid centres stepped but not yet pushed into the result FIFO
@@ -250,13 +247,13 @@ module sbm_input_ctrl #(
     wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
     assign st_init = !start && init_xy;
     assign st_sub  = start ? fh_tall : sub_xy;
-    // The configuration of the step's centre: the frame before while `old` (never at a merged start: yi is
-    // then the old frame's height), a frame's own otherwise, and for a start from idle the sampled one. The
-    // core registers the candidates and st_first and picks after its register, so that the start decision
-    // does not drive these 54 bits' long routes to the pipeline.
-    assign st_cfg     = old ? {cap_p, tex_p, uq_p, fb_p} : {cap_c, tex_c, uq_c, fb_c};
+    // The configuration of the step's centre is kept by the core, after its step registers (so that the
+    // start decision drives no configuration bank): a frame's own, the frame before's while st_old (never at
+    // a merged start: yi is then the old frame's height), and st_cfg_new at a start from idle.
     assign st_cfg_new = {q_cap, q_tex, q_uniq, q_fb};
+    assign st_start   = start;
     assign st_first   = start_idle;
+    assign st_old     = old;
 
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
@@ -279,7 +276,6 @@ module sbm_input_ctrl #(
             timer <= 0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
-            cap_c <= 0; cap_p <= 0; tex_c <= 0; tex_p <= 0; uq_c <= 0; uq_p <= 0; fb_c <= 0; fb_p <= 0;
         end else begin
             inc <= step && st_valid;
             inflight <= inflight_nxt;
@@ -295,8 +291,8 @@ module sbm_input_ctrl #(
             if (go_flush) begin state <= S_FLUSH; tail_done <= 1'b0; end
 
             if (start_idle || start_merge) begin
-                fh <= q_height; cap_c <= q_cap; tex_c <= q_tex; uq_c <= q_uniq; fb_c <= q_fb;
-                fh_prev_odd <= fh[0]; cap_p <= cap_c; tex_p <= tex_c; uq_p <= uq_c; fb_p <= fb_c;
+                fh <= q_height;
+                fh_prev_odd <= fh[0];
                 fw <= q_width;
                 fw_m1 <= q_width[XW-1:0] - 1'b1;
                 fh_m1 <= {1'b0, q_height} - 1'b1;

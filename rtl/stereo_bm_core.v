@@ -79,8 +79,8 @@ module stereo_bm_core #(
     wire             step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_full, space, push;
     wire [XW-1:0]    st_xi;
     wire [15:0]      st_pix;
-    wire [53:0]      st_cfg, st_cfg_new;
-    wire             st_first;
+    wire [53:0]      st_cfg_new;
+    wire             st_start, st_first, st_old;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire             in_busy, out_busy;
 
@@ -95,7 +95,8 @@ module stereo_bm_core #(
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
         .space(space), .push(push), .desc_full(desc_full),
         .step(step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
-        .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg(st_cfg), .st_cfg_new(st_cfg_new), .st_first(st_first),
+        .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg_new(st_cfg_new),
+        .st_start(st_start), .st_first(st_first), .st_old(st_old),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -107,9 +108,9 @@ module stereo_bm_core #(
     reg              en1, en;
     reg [XW-1:0]     p_xi, r_xi;
     reg [15:0]       p_pix, r_pix;
-    reg              p_top, p_bot, p_botc, p_valid, p_init, p_sub, p_first;
-    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first;
-    reg [53:0]       p_cfg, p_cfg_new, r_cfg, r_cfg_new;
+    reg              p_top, p_bot, p_botc, p_valid, p_init, p_sub, p_start, p_first, p_old;
+    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_start, r_first, r_old;
+    reg [53:0]       p_cfg_new, r_cfg_new;
     wire [5:0]       r_cap;
     wire [15:0]      r_tex;
     wire [7:0]       r_uniq;
@@ -119,12 +120,23 @@ module stereo_bm_core #(
         en  <= en1 && !rst;
         p_xi <= st_xi; p_pix <= st_pix; p_top <= st_top; p_bot <= st_bot; p_botc <= st_botc;
         p_valid <= st_valid; p_init <= st_init; p_sub <= st_sub;
-        p_cfg <= st_cfg; p_cfg_new <= st_cfg_new; p_first <= st_first;
+        p_cfg_new <= st_cfg_new; p_start <= st_start; p_first <= st_first; p_old <= st_old;
         r_xi <= p_xi; r_pix <= p_pix; r_top <= p_top; r_bot <= p_bot; r_botc <= p_botc;
         r_valid <= p_valid; r_init <= p_init; r_sub <= p_sub;
-        r_cfg <= p_cfg; r_cfg_new <= p_cfg_new; r_first <= p_first;
+        r_cfg_new <= p_cfg_new; r_start <= p_start; r_first <= p_first; r_old <= p_old;
     end
-    assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_cfg;
+    // The configuration banks of the current frame and the frame before, loaded by the datapath's own
+    // start step (en and r_start are flip-flops: no decision logic in front of these 108 enables). A step
+    // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
+    reg  [53:0]      cfg_c, cfg_p;
+    always @(posedge clk) begin
+        if (rst) begin
+            cfg_c <= 54'd0; cfg_p <= 54'd0;
+        end else if (en && r_start) begin
+            cfg_c <= r_cfg_new; cfg_p <= cfg_c;
+        end
+    end
+    assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_old ? cfg_p : cfg_c;
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
