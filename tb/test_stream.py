@@ -14,14 +14,13 @@ from pathlib import Path
 
 import cocotb
 import numpy as np
-from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 
 from .axis_video import ReceivedFrame
 from .bench import pack_pair
 from .checker import FrameChecker
 from .job import FrameSpec, read_job, write_result
-from .runner import STREAM_MAX_BEATS
+from .runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
 from .test_core import component_mismatches
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
@@ -62,7 +61,7 @@ def split_frames(rows: np.ndarray) -> tuple[list[ReceivedFrame], int]:
     return frames, orphans
 
 
-def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str) -> None:
+def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str, period_ns: float) -> None:
     f0 = frames[0]
     for i, f in enumerate(frames):
         same = (f.left.shape, f.cap, f.texture, f.uniqueness, f.fb) == (f0.left.shape, f0.cap, f0.texture,
@@ -73,6 +72,9 @@ def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str) -> No
     for kind in (source_pause, sink_pause):
         if kind not in HOLD:
             raise ValueError(f"stream mode supports pause kinds {sorted(HOLD)}, not {kind!r}")
+    if period_ns != 2 * STREAM_CLK_HALF_NS:
+        raise ValueError(f"stream mode runs the harness's own clock of {2 * STREAM_CLK_HALF_NS} ns, "
+                         f"not {period_ns} ns")
     if f0.left.size * len(frames) > STREAM_MAX_BEATS:
         raise ValueError(f"stream mode holds at most {STREAM_MAX_BEATS} beats per job")
 
@@ -80,7 +82,7 @@ def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str) -> No
 @cocotb.test()
 async def stream_job(dut):
     frames, settings = read_job(Path(os.environ["SBM_JOB"]))
-    check_job(frames, settings.source_pause, settings.sink_pause)
+    check_job(frames, settings.source_pause, settings.sink_pause, settings.period_ns)
     log = dut._log
     log.info("stream mode: seed=%d source_pause=%s sink_pause=%s", settings.seed, settings.source_pause,
              settings.sink_pause)
@@ -94,7 +96,6 @@ async def stream_job(dut):
                         ("src_hold", HOLD[settings.source_pause]), ("snk_hold", HOLD[settings.sink_pause]),
                         ("load", 0), ("start", 0), ("dump", 0), ("rst", 1)):
         getattr(dut, name).value = value
-    cocotb.start_soon(Clock(dut.clk, settings.period_ns, unit="ns").start())
     await ClockCycles(dut.clk, 4)
     dut.rst.value = 0
     dut.load.value = 1

@@ -9,6 +9,8 @@
 // pulse (the cocotb test's timeout), it writes the `got` beats received with $writememh to
 // +SBM_OUT=<file> (default sbm_out.hex) and raises `done`. The cocotb test waits on `done` and scores
 // the file.
+// The clock is generated here (period 2 x CLK_HALF_NS, `clk` is an output): the simulator schedules its
+// edges itself, with no callback into cocotb on each edge (Verilator builds it with --timing).
 // Idle cycles on the input and backpressure on the output come from two 32-bit LFSRs seeded from `seed`:
 // a clock is held when the LFSR's low byte is below src_hold / snk_hold (0 = never, 64 = a quarter).
 `default_nettype none
@@ -19,9 +21,10 @@ module stream_harness #(
     parameter integer PREFILTER = 1,
     parameter integer SUBPIXEL  = 1,
     parameter integer INCREMENTAL = 1,
-    parameter integer AW        = 21             // memory address bits: up to 2^AW beats in, and out
+    parameter integer AW        = 21,            // memory address bits: up to 2^AW beats in, and out
+    parameter integer CLK_HALF_NS = 5            // half the clock period (ns)
 ) (
-    input  wire        clk,
+    output reg         clk,
     input  wire        rst,
     input  wire        load,
     input  wire        start,
@@ -44,6 +47,9 @@ module stream_harness #(
     output reg  [31:0] in_cycles,                // clocks until the last input beat was accepted
     output wire [4:0]  status_err
 );
+    initial clk = 1'b0;
+    always #(CLK_HALF_NS) clk = ~clk;
+
     localparam integer WORDS = 1 << AW;
     reg [17:0] in_mem  [0:WORDS-1];
     reg [65:0] out_mem [0:WORDS-1];
