@@ -27,6 +27,7 @@ HARNESS = Path(__file__).with_name("harness.cpp")
 
 
 def build_harness(params: dict, out: Path) -> tuple[Path, float]:
+    runner.check_simulator("verilator")
     exe = out / "harness"
     cmd = ["verilator", "--cc", "--exe", "--build", "-O3", "--x-assign", "fast", "--x-initial", "fast",
            "-Wno-fatal", "-Wno-lint", f"-I{runner.RTL_DIR}", "--top-module", runner.TOPLEVEL, "-Mdir", str(out),
