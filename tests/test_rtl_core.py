@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from models.pairs import motorcycle
+from models.pairs import StereoPair, motorcycle
 from models.stereobm import BMConfig
 from models.synthetic import random_dot_pair
 
@@ -197,6 +197,27 @@ def test_smallest_height_frames_back_to_back(sim, incremental, prefilter, tmp_pa
     sizes = [(w, 6), (w, 6), (w + 9, 6), (w + 9, 7), (w + 9, 6), (w + 9, 6)]
     frames = synthetic_frames(cfg, sizes, seed=81)
     run_frames(sim, core_params(cfg, incremental=incremental), frames, tmp_path, "none", "random", seed=81)
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("incremental", [False, True], ids=["trees", "incremental"])
+def test_merged_noise_frames(sim, incremental, tmp_path):
+    """Independent noise in both images (no true match), so every absolute difference of a window moves
+    its winner or sub-pixel fraction: frames of BLOCK + 1 rows merged back to back with no stall, where a
+    merged frame's first two rows complete the last centres of the frame before. The structured
+    random-dot frames above have minima too strong to show a wrong row in one centre's sum (an incremental
+    sum that kept the old frame's first row at the last centre passed them, and fails here)."""
+    cfg = BMConfig(ndisp=16, block=5, prefilter="none", texture=0, uniqueness=0)
+    seed = 85
+    rng = np.random.default_rng(seed)
+    w = sweep_width(cfg)
+    frames = []
+    for i, (fw, fh) in enumerate([(w, 6)] * 4 + [(w + 9, 6)] * 4):
+        left, right = (rng.integers(0, 256, (fh, fw), dtype=np.uint8) for _ in range(2))
+        frames.append(frame(StereoPair(f"noise{i}", left, right), cfg))
+    stats = run_frames(sim, core_params(cfg, incremental=incremental), frames, tmp_path, "none", "none", seed)
+    # the frames really merged: a frame that flushes on its own costs about a row more of input clocks
+    assert stats["input_pixels_per_clock"] > 0.95, stats["input_pixels_per_clock"]
 
 
 @pytest.mark.parametrize("sim", SIMS)
