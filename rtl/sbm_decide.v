@@ -34,8 +34,9 @@ module sbm_decide #(
     // ---- argmin, with the SAD vector and side-band delayed alongside
     wire [SW-1:0] minsad0;
     wire [IW-1:0] best0;
+    wire [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
     sbm_argmin #(.N(NDISP), .W(SW), .IW(IW)) u_min (
-        .clk(clk), .en(en), .in(sad), .min_val(minsad0), .min_idx(best0));
+        .clk(clk), .en(en), .in(sad), .min_val(minsad0), .min_idx(best0), .min_prev(prev0), .min_next(next0));
     wire [NDISP*SW-1:0] sadv0;
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;
@@ -49,14 +50,12 @@ module sbm_decide #(
     reg [IW-1:0]       best1;
     reg                inside1, texfail1, uon1;
     reg [SW+7:0]       prod1;
-    wire [IW-1:0] bm1 = (best0 == 0) ? best0 : best0 - 1'b1;
-    wire [IW-1:0] bp1 = (best0 == LAST) ? best0 : best0 + 1'b1;
     always @(posedge clk) if (en) begin
         sadv1    <= sadv0;
         minsad1  <= minsad0;
         best1    <= best0;
-        p1       <= sadv0[bm1*SW +: SW];
-        n1       <= sadv0[bp1*SW +: SW];
+        p1       <= prev0;
+        n1       <= next0;
         inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
         texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < ctex0);
         uon1     <= (cuniq0 != 8'd0);
