@@ -51,8 +51,9 @@ module sbm_input_ctrl #(
     input  wire             space,      // result FIFO not full
     input  wire             push,       // a valid centre's result left the pipeline
     input  wire             desc_full,
-    // the step
-    output reg              step,
+    // the step, registered one clock after its decision: st_* are valid with st_step (each is a flip-flop
+    // or one multiplexer of flip-flops, so the decision logic drives no long routes to the datapath)
+    output reg              st_step,
     output wire [XW-1:0]    st_xi,
     output wire [15:0]      st_pix,
     output wire             st_top,
@@ -132,6 +133,7 @@ module sbm_input_ctrl #(
     end
 
     // ---- what the step (if any) is
+    reg step;
     reg start_idle, start_merge, pad, err_set_cfg, err_set_sof, err_set_orphan, clr_discard, go_flush, go_idle, go_drop;
     always @* begin
         s_tready = 1'b0; step = 1'b0; pad = 1'b1;
@@ -231,11 +233,10 @@ module sbm_input_ctrl #(
         end
     end
 
-    assign st_xi    = sx;
-    assign st_pix   = pad ? 16'd0 : s_tdata;
-    // a merged frame's first step: centre (0, fh) of the frame before, whose rows are those of f_merge
-    assign {st_valid, st_top, st_bot, st_botc} = start_idle  ? 4'd0 :
-                                                 start_merge ? {merge_valid, f_merge[2:0]} : flags;
+    // whether the step completes a valid centre (for the in-flight count): a merged frame's first step
+    // completes centre (0, fh) of the frame before; a start from idle completes none
+    wire valid_now = start_idle ? 1'b0 : start_merge ? merge_valid : flags[3];
+
     // Column-sum bookkeeping of the incremental cost (sbm_cost_inc). The step at (xi, yi) adds the newest
     // prefiltered row of its column: row yi - 1, or row yi - 2 for xi = 0 (that step carries column W - 1
     // of the row before). k = yi (xi > 0) or yi - 1 (xi = 0): k = 1 starts the sums from this row alone,
@@ -245,15 +246,40 @@ module sbm_input_ctrl #(
     wire xi_zero = (xi == {XW{1'b0}});
     wire init_xy = xi_zero ? (yi == 2) : (yi == 1);
     wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
-    assign st_init = !start && init_xy;
-    assign st_sub  = start ? fh_tall : sub_xy;
+
+    // ---- the step register: data registered as it is, the step's own choices (pad, start) applied after
     // The configuration of the step's centre is kept by the core, after its step registers (so that the
     // start decision drives no configuration bank): a frame's own, the frame before's while st_old (never at
     // a merged start: yi is then the old frame's height), and st_cfg_new at a start from idle.
-    assign st_cfg_new = {q_cap, q_tex, q_uniq, q_fb};
-    assign st_start   = start;
-    assign st_first   = start_idle;
-    assign st_old     = old;
+    reg [XW-1:0]  p_xi;
+    reg [15:0]    p_pix;
+    reg [3:0]     p_flags, p_fmerge;
+    reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall;
+    reg [53:0]    p_cfg_new;
+    always @(posedge clk) begin
+        st_step   <= step && !rst;
+        p_pad     <= pad;
+        p_start   <= start;
+        p_first   <= start_idle;
+        p_old     <= old;
+        p_xi      <= xi;
+        p_pix     <= s_tdata;
+        p_flags   <= flags;
+        p_fmerge  <= {merge_valid, f_merge[2:0]};
+        p_init_xy <= init_xy;
+        p_sub_xy  <= sub_xy;
+        p_fh_tall <= fh_tall;
+        p_cfg_new <= {q_cap, q_tex, q_uniq, q_fb};
+    end
+    assign st_xi      = p_start ? {XW{1'b0}} : p_xi;
+    assign st_pix     = p_pad ? 16'd0 : p_pix;
+    assign {st_valid, st_top, st_bot, st_botc} = p_first ? 4'd0 : p_start ? p_fmerge : p_flags;
+    assign st_init    = !p_start && p_init_xy;
+    assign st_sub     = p_start ? p_fh_tall : p_sub_xy;
+    assign st_cfg_new = p_cfg_new;
+    assign st_start   = p_start;
+    assign st_first   = p_first;
+    assign st_old     = p_old;
 
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
@@ -277,7 +303,7 @@ module sbm_input_ctrl #(
             fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
         end else begin
-            inc <= step && st_valid;
+            inc <= step && valid_now;
             inflight <= inflight_nxt;
             drained  <= (inflight_nxt == {IFW{1'b0}});
             if (err_clear) err <= 5'd0;

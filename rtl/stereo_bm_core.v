@@ -76,7 +76,7 @@ module stereo_bm_core #(
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
 
     // ---- framing and steps
-    wire             step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_full, space, push;
+    wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_full, space, push;
     wire [XW-1:0]    st_xi;
     wire [15:0]      st_pix;
     wire [53:0]      st_cfg_new;
@@ -94,36 +94,32 @@ module stereo_bm_core #(
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
         .space(space), .push(push), .desc_full(desc_full),
-        .step(step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
+        .st_step(st_step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
         .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg_new(st_cfg_new),
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
 
-    // ---- the step, registered twice: the datapath enable `en` is a flip-flop, not the input handshake.
-    // Its data is registered in every clock (no enable: the step decision does not fan out to these
-    // flip-flops; the datapath reads them only when en says it is a step). Two stages, so that the long
-    // routes from the step generator to a datapath spread over the die run from flip-flop to flip-flop.
-    reg              en1, en;
-    reg [XW-1:0]     p_xi, r_xi;
-    reg [15:0]       p_pix, r_pix;
-    reg              p_top, p_bot, p_botc, p_valid, p_init, p_sub, p_start, p_first, p_old;
+    // ---- the step, registered twice: once in sbm_input_ctrl (st_step, st_*: flip-flops, or one multiplexer
+    // of flip-flops), once here (en, r_*). The datapath enable `en` is a flip-flop, not the input handshake,
+    // and the step data are registered in every clock without an enable (the datapath reads them only when
+    // en says it is a step), so that the long routes to a datapath spread over the die run from flip-flop to
+    // flip-flop.
+    reg              en;
+    reg [XW-1:0]     r_xi;
+    reg [15:0]       r_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_start, r_first, r_old;
-    reg [53:0]       p_cfg_new, r_cfg_new;
+    reg [53:0]       r_cfg_new;
     wire [5:0]       r_cap;
     wire [15:0]      r_tex;
     wire [7:0]       r_uniq;
     wire [23:0]      r_fb;
     always @(posedge clk) begin
-        en1 <= step && !rst;
-        en  <= en1 && !rst;
-        p_xi <= st_xi; p_pix <= st_pix; p_top <= st_top; p_bot <= st_bot; p_botc <= st_botc;
-        p_valid <= st_valid; p_init <= st_init; p_sub <= st_sub;
-        p_cfg_new <= st_cfg_new; p_start <= st_start; p_first <= st_first; p_old <= st_old;
-        r_xi <= p_xi; r_pix <= p_pix; r_top <= p_top; r_bot <= p_bot; r_botc <= p_botc;
-        r_valid <= p_valid; r_init <= p_init; r_sub <= p_sub;
-        r_cfg_new <= p_cfg_new; r_start <= p_start; r_first <= p_first; r_old <= p_old;
+        en <= st_step && !rst;
+        r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
+        r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
+        r_cfg_new <= st_cfg_new; r_start <= st_start; r_first <= st_first; r_old <= st_old;
     end
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step (en and r_start are flip-flops: no decision logic in front of these 108 enables). A step
