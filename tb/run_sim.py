@@ -45,7 +45,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
     p.add_argument("--crop", default=None, help="WxH: simulate the centred W x H window of the pair only "
                    "(Icarus runs about 100 pixels per second at the default sizes)")
-    p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write an FST waveform")
+    p.add_argument("--waves", type=int, default=0, choices=(0, 1), help="1 = write a waveform (FST; VCD where the lz4 headers for Verilator's FST writer are missing)")
     p.add_argument("--cost", default="incremental", choices=("incremental", "trees"),
                    help="cost architecture: incremental = column sums in block RAM (INCREMENTAL=1, the default), "
                         "trees = adder trees over every window (INCREMENTAL=0); both are bit-exact")

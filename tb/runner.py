@@ -58,6 +58,14 @@ def check_simulator(sim: str) -> None:
 MIN_VERILATOR = (5, 36)
 
 
+@functools.cache
+def verilator_fst_supported() -> bool:
+    """Whether the C++ compiler finds lz4.h, which the FST trace writer of Verilator 5.048 includes."""
+    r = subprocess.run(["c++", "-E", "-x", "c++", "-"], input="#include <lz4.h>\n", capture_output=True,
+                       text=True)
+    return r.returncode == 0
+
+
 def use_venv_verilator() -> None:
     """Put the directory of this Python's Verilator shim (.venv/bin) first on PATH, so that a script run
     as .venv/bin/python never picks an older Verilator of the machine."""
@@ -118,7 +126,9 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     from cocotb_tools.runner import get_runner
 
     check_simulator(sim)
-    bdir = build_dir_for(sim, {"top": toplevel, **params, **({"timing": 1} if timing else {})}, waves)
+    wave_format = ("fst" if verilator_fst_supported() else "vcd") if (waves and sim == "verilator") else None
+    extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {})}
+    bdir = build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
     runner = _lean_verilator(toplevel) if sim == "verilator" else get_runner(sim)
     build_args = []
     if sim == "verilator":
@@ -126,7 +136,10 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
         if timing:
             build_args += ["--timing"]
         if waves:
-            build_args += ["--trace-fst", "--trace-structs"]
+            build_args += ["--trace-structs"] + (["--trace-fst"] if wave_format == "fst" else [])
+            if wave_format == "vcd":
+                print("note: Verilator's FST writer needs the lz4 headers (apt-get install liblz4-dev); "
+                      "writing a VCD waveform (dump.vcd) instead", flush=True)
     fixes = verilator_make_fixes() if sim == "verilator" else ""
     if fixes and fixes not in os.environ.get("MAKEFLAGS", ""):
         os.environ["MAKEFLAGS"] = (os.environ.get("MAKEFLAGS", "") + " " + fixes).strip()
@@ -154,7 +167,8 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     passed = xml.exists() and _all_passed(xml)
     wave = None
     if waves:
-        for cand in [(test_dir or bdir) / "dump.fst", bdir / f"{toplevel}.fst", bdir / "dump.fst"]:
+        for cand in [(test_dir or bdir) / "dump.fst", bdir / f"{toplevel}.fst", bdir / "dump.fst",
+                     (test_dir or bdir) / "dump.vcd", bdir / "dump.vcd"]:
             if cand.exists():
                 wave = cand
                 break

@@ -86,3 +86,26 @@ def test_make_sim_errors_name_the_problem(case, tmp_path, capsys):
                 "too_wide": "compiled for at most 64", "block": "block must be odd",
                 "crop": "does not fit"}[case]
     assert expected in err, err
+
+
+@pytest.mark.verilator
+@pytest.mark.parametrize("mode", ["beat", "stream"])
+def test_make_sim_waves(tmp_path, mode):
+    """WAVES=1 writes a waveform with the core's ports in it (FST, or VCD where Verilator's FST writer
+    lacks the lz4 headers) and report.json names it; in both modes (stream mode's clock is the harness's)."""
+    need_sim("verilator")
+    folder = tmp_path / "dots"
+    write_pair_folder(folder, width=40, height=12)
+    out = tmp_path / "out"
+    rc = run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--out", str(out), "--waves", "1",
+                       "--mode", mode])
+    assert rc == 0
+    rep = json.loads((out / "report.json").read_text())
+    wave = rep["waves"]
+    assert wave and wave.endswith((".fst", ".vcd")), wave
+    data = open(wave, "rb").read()
+    assert len(data) > 1000
+    if wave.endswith(".vcd"):
+        text = data.decode(errors="replace")
+        assert "m_axis_tvalid" in text and "$enddefinitions" in text
+        assert "#1000" in text   # time moved on: the clock ran under tracing
