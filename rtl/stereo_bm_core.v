@@ -19,7 +19,7 @@
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
 // Latency: LAT_PIPE = 36 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 40 + clog2(NDISP))
-//      (plus two clocks, the registered step)
+//      (plus three clocks: the step registered twice, the push registered)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
@@ -194,13 +194,22 @@ module stereo_bm_core #(
     wire valid_out;
     sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(en), .d(r_valid), .q(valid_out));
 
-    // valid_out must not be X after reset (Icarus): the delay line is cleared by running it
-    reg [7:0] warm;
+    // valid_out must not be X after reset (Icarus): the delay line is cleared by running it. The push into
+    // the result FIFO is registered with its data (the pipeline's end and the FIFO may sit far apart).
+    reg [7:0]  warm;
+    reg        warm_ok, push_r;
+    reg [31:0] result_r;
     always @(posedge clk) begin
-        if (rst) warm <= 0;
-        else if (en && warm != 8'hFF) warm <= warm + 1'b1;
+        if (rst) begin
+            warm <= 0; warm_ok <= 1'b0; push_r <= 1'b0;
+        end else begin
+            if (en && warm != 8'hFF) warm <= warm + 1'b1;
+            warm_ok <= (warm > LAT_PIPE_8);
+            push_r  <= en && valid_out && warm_ok;
+        end
+        result_r <= result;
     end
-    assign push = en && valid_out && (warm > LAT_PIPE_8);
+    assign push = push_r;
 
     // ---- results and the output raster
     wire [31:0]   res_data;
@@ -211,13 +220,13 @@ module stereo_bm_core #(
     /* verilator lint_on UNUSEDSIGNAL */
     sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst),
-        .wr_en(push), .wr_data(result),
+        .wr_en(push), .wr_data(result_r),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
-    // A step's enable reaches the datapath two clocks later, and each datapath step pushes at most one
-    // result: two entries in reserve for the steps in flight, and one more because `space` is registered
-    // (it sees the count one clock late; the count grows by <= 1 a clock).
-    localparam integer SPACE_I = FIFO_DEPTH - 3;
+    // A step's enable reaches the datapath two clocks later, its result (at most one per step) is pushed
+    // one clock after that, and `space` sees the count one clock late: four entries in reserve for the
+    // steps not yet counted (the count grows by <= 1 a clock).
+    localparam integer SPACE_I = FIFO_DEPTH - 4;
     localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
     reg space_r;
     always @(posedge clk) space_r <= !rst && (res_count < SPACE_LIMIT);
