@@ -10,7 +10,8 @@
 // is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
 // PREFILTER = 0 (none): the raw 8-bit pixels.
 //
-// Latency: 4 enabled clocks from a step to lp/rp (the Sobel sum and its clamp are registered apart).
+// Latency: 5 enabled clocks from a step to lp/rp (the Sobel sum, the clamp's compares and its
+// multiplexer are registered apart).
 // Throughput: one column per enabled clock.
 `default_nettype none
 module sbm_window #(
@@ -102,37 +103,50 @@ module sbm_window #(
         cap2x3 <= {{(PW-6){1'b0}}, cap2} << 1;
     end
 
-    // ---- stage 4: clamp(g, -cap, cap) + cap, and the constant borders. For speed the two comparisons
-    // and g + cap run side by side on registered operands, and one multiplexer picks 2 cap, 0 or g + cap.
-    function [PW-1:0] clampcap(input signed [11:0] g, input signed [11:0] lim, input signed [11:0] nlim,
-                               input [PW-1:0] cap2x);
-        begin
-            if (g > lim) clampcap = cap2x;
-            else if (g < nlim) clampcap = {PW{1'b0}};
-            else clampcap = g[PW-1:0] + lim[PW-1:0];   // in [0, 2 cap]: PW bits hold it
-        end
-    endfunction
-
-    reg [BLOCK*PW-1:0] lp_n, rp_n;
+    // ---- stage 4: clamp(g, -cap, cap) + cap, its parts: the two comparisons and g + cap, side by side on
+    // registered operands (xsobel); the raw pixels as they are (none)
+    reg [2*BLOCK-1:0]    gt4, lt4;          // g > cap, g < -cap, per row and view ({right, left})
+    reg [2*BLOCK*PW-1:0] sum4;              // g + cap (in [0, 2 cap] when neither), or the raw pixel
+    reg                  colc4, botc4;
+    reg [5:0]            cap4;
+    reg [PW-1:0]         cap2x4;
     integer m;
-    always @* begin
-        for (m = 0; m < BLOCK; m = m + 1) begin
+    always @(posedge clk) if (en) begin
+        for (m = 0; m < 2 * BLOCK; m = m + 1) begin
             if (PREFILTER == 0) begin
-                lp_n[m*PW +: PW] = g3[m*12 +: PW];
-                rp_n[m*PW +: PW] = g3[(BLOCK + m)*12 +: PW];
-            end else if (colc3 || (m == 0 && botc3)) begin
-                lp_n[m*PW +: PW] = {{(PW-6){1'b0}}, cap3};
-                rp_n[m*PW +: PW] = {{(PW-6){1'b0}}, cap3};
+                gt4[m] <= 1'b0;
+                lt4[m] <= 1'b0;
+                sum4[m*PW +: PW] <= g3[m*12 +: PW];
             end else begin
-                lp_n[m*PW +: PW] = clampcap(g3[m*12 +: 12], lim3, nlim3, cap2x3);
-                rp_n[m*PW +: PW] = clampcap(g3[(BLOCK + m)*12 +: 12], lim3, nlim3, cap2x3);
+                gt4[m] <= $signed(g3[m*12 +: 12]) > lim3;
+                lt4[m] <= $signed(g3[m*12 +: 12]) < nlim3;
+                sum4[m*PW +: PW] <= g3[m*12 +: PW] + lim3[PW-1:0];
             end
+        end
+        colc4 <= colc3; botc4 <= botc3; cap4 <= cap3; cap2x4 <= cap2x3;
+    end
+
+    // ---- stage 5: one multiplexer picks 2 cap, 0 or g + cap, or the constant cap of the borders
+    reg [2*BLOCK*PW-1:0] p_n;               // {right, left} x BLOCK rows
+    integer n;
+    always @* begin
+        for (n = 0; n < 2 * BLOCK; n = n + 1) begin
+            if (PREFILTER == 0)
+                p_n[n*PW +: PW] = sum4[n*PW +: PW];
+            else if (colc4 || ((n == 0 || n == BLOCK) && botc4))
+                p_n[n*PW +: PW] = {{(PW-6){1'b0}}, cap4};
+            else if (gt4[n])
+                p_n[n*PW +: PW] = cap2x4;
+            else if (lt4[n])
+                p_n[n*PW +: PW] = {PW{1'b0}};
+            else
+                p_n[n*PW +: PW] = sum4[n*PW +: PW];
         end
     end
 
     always @(posedge clk) if (en) begin
-        lp <= lp_n;
-        rp <= rp_n;
+        lp <= p_n[0 +: BLOCK*PW];
+        rp <= p_n[BLOCK*PW +: BLOCK*PW];
     end
 endmodule
 `default_nettype wire
