@@ -3,8 +3,9 @@
 // A "step" is one raster position (xi, yi) of the current frame: an accepted pixel, or a padding / flush
 // position generated internally. Every pipeline stage of the datapath advances on a step (step = enable),
 // so the datapath is a pure function of the step sequence. For each step this block also says which
-// centre pixel the step completes (st_valid: a pixel inside OpenCV's valid region), the configuration of
-// that centre's frame, and the vertical border flags of the prefilter.
+// centre pixel the step completes (st_valid: a pixel inside OpenCV's valid region), whose frame's
+// configuration the centre uses (st_start, st_first, st_old, st_cfg_new: the core keeps the banks), and the
+// vertical border flags of the prefilter.
 //
 // Frame geometry: the step at (xi, yi) completes centre (xi - LAG, yi - LAG), LAG = BLOCK/2 + 1, wrapping
 // to the previous row for xi < LAG. The last rows of a frame therefore need one more row of steps: after

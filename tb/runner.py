@@ -24,7 +24,7 @@ STREAM_TOPLEVEL = "stream_harness"        # simulation-only wrapper for the stre
 STREAM_HARNESS = Path(__file__).with_name("hdl") / "stream_harness.v"
 STREAM_AW = 21                             # the harness memory's address bits under Verilator
 STREAM_MAX_BEATS = 1 << STREAM_AW
-STREAM_CLK_HALF_NS = 5                      # the harness generates its clock: 10 ns (tb/hdl/stream_harness.v)
+STREAM_CLK_HALF_NS = 5                      # the harness's own clock: 10 ns (its CLK_HALF_NS, set from here)
 SIMULATORS = ("icarus", "verilator")
 
 
@@ -189,7 +189,7 @@ def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 
     if mode != "stream":
         raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
     aw = STREAM_AW if sim == "verilator" else max(10, (beats - 1).bit_length())
-    return run(sim, {**params, "AW": aw}, "tb.test_stream", env, waves=waves, test_dir=test_dir,
+    return run(sim, {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS}, "tb.test_stream", env, waves=waves, test_dir=test_dir,
                toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS], timing=True)
 
 
