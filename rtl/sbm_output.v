@@ -2,7 +2,8 @@
 // width x height beats in raster order on an AXI4-Stream video port (tuser = start of frame, tlast = end
 // of line): pixels inside OpenCV's valid region [NDISP-1+R, W-R) x [R, H-R) are taken in order from the
 // result FIFO, all others are the constant INVALID word, emitted as soon as the port is ready (so the
-// bottom border rows never wait for more input). Registered outputs; one beat per clock.
+// bottom border rows never wait for more input). One beat per clock. The port is an sbm_skid register
+// slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic.
 `default_nettype none
 module sbm_output #(
     parameter integer DIM_W = 12,
@@ -20,17 +21,20 @@ module sbm_output #(
     input  wire [DW-1:0]    res_data,
     input  wire             res_empty,
     output wire             res_pop,
-    output reg  [DW-1:0]    m_tdata,
-    output reg              m_tvalid,
+    output wire [DW-1:0]    m_tdata,
+    output wire             m_tvalid,
     input  wire             m_tready,
-    output reg              m_tuser,
-    output reg              m_tlast,
+    output wire             m_tuser,
+    output wire             m_tlast,
     output wire             busy
 );
     localparam integer R  = BLOCK / 2;
     localparam integer X0 = NDISP - 1 + R;
-    localparam [DIM_W:0] X0_E = X0[DIM_W:0];
     localparam [DIM_W:0] R_E  = R[DIM_W:0];
+    localparam integer X0M1 = (X0 > 0) ? X0 - 1 : 0;      // xo + 1 >= X0  <=>  xo >= X0 - 1
+    localparam integer RM1  = (R > 0) ? R - 1 : 0;
+    localparam [DIM_W:0] X0M1_E = X0M1[DIM_W:0];
+    localparam [DIM_W:0] RM1_E  = RM1[DIM_W:0];
 
     wire [2*DIM_W-1:0] desc_q;
     wire               desc_empty;
@@ -46,36 +50,37 @@ module sbm_output #(
         .empty(desc_empty), .full(desc_full), .count(desc_count));
 
     // Whether (xo, yo) is inside the valid region, kept as two registered flags (column, row) that are
-    // computed for the next position, so the FIFO pop does not wait for adders and comparators.
-    reg [DIM_W-1:0] xo, yo, ow, oh;
+    // computed for the next position from per-frame bounds, so the FIFO pop waits for no adder. With
+    // n = xo + 1: n >= X0 and n + R < ow  <=>  xo >= X0 - 1 and xo < ow - R - 1 (the same for rows).
+    reg [DIM_W-1:0] xo, yo;
+    reg [DIM_W:0]   ow_last, oh_last, ow_lim, oh_lim;   // width - 1, width - R - 1 (height alike), signed
     reg             xin, yin;
-    wire [DIM_W:0]  xn_e = {1'b0, xo} + 1'b1, yn_e = {1'b0, yo} + 1'b1;
-    wire xin_next = (xn_e >= X0_E) && (xn_e + R_E < {1'b0, ow});
-    wire yin_next = (yn_e >= R_E) && (yn_e + R_E < {1'b0, oh});
+    wire [DIM_W:0]  xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
+    wire xin_next = (xo_e >= X0M1_E) && ($signed(xo_e) < $signed(ow_lim));
+    wire yin_next = (yo_e >= RM1_E) && ($signed(yo_e) < $signed(oh_lim));
+    wire last_x   = (xo_e == ow_last);
+    wire last_y   = (yo_e == oh_last);
     wire interior = xin && yin;
-    wire load     = !m_tvalid || m_tready;
-    wire emit     = active && load && (!interior || !res_empty);
+
+    wire          sk_ready;
+    wire          emit = active && sk_ready && (!interior || !res_empty);
     assign res_pop = emit && interior;
     assign busy    = active || !desc_empty;
 
-    wire last_x = (xo == ow - 1'b1);
-    wire last_y = (yo == oh - 1'b1);
-
+    wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
     always @(posedge clk) begin
         if (rst) begin
-            active <= 1'b0; m_tvalid <= 1'b0; m_tuser <= 1'b0; m_tlast <= 1'b0; m_tdata <= {DW{1'b0}};
-            xo <= 0; yo <= 0; ow <= 0; oh <= 0; xin <= 1'b0; yin <= 1'b0;
+            active <= 1'b0;
+            xo <= 0; yo <= 0; xin <= 1'b0; yin <= 1'b0;
+            ow_last <= 0; oh_last <= 0; ow_lim <= 0; oh_lim <= 0;
         end else begin
             if (desc_pop) begin
                 active <= 1'b1; xo <= 0; yo <= 0;
                 xin <= 1'b0; yin <= 1'b0;                 // column 0 < X0 and row 0 < R
-                ow <= desc_q[DIM_W-1:0]; oh <= desc_q[2*DIM_W-1:DIM_W];
+                ow_last <= dw_e - 1'b1;        oh_last <= dh_e - 1'b1;
+                ow_lim  <= dw_e - R_E - 1'b1;  oh_lim  <= dh_e - R_E - 1'b1;
             end
-            if (load) m_tvalid <= emit;
             if (emit) begin
-                m_tdata <= interior ? res_data : INVALID;
-                m_tuser <= (xo == 0) && (yo == 0);
-                m_tlast <= last_x;
                 if (last_x) begin
                     xo <= 0;
                     yo <= yo + 1'b1;
@@ -89,5 +94,12 @@ module sbm_output #(
             end
         end
     end
+
+    // tdata, tuser (start of frame), tlast (end of line)
+    sbm_skid #(.W(DW + 2)) u_port (
+        .clk(clk), .rst(rst),
+        .s_data({interior ? res_data : INVALID, xo == 0 && yo == 0, last_x}), .s_valid(emit),
+        .s_ready(sk_ready),
+        .m_data({m_tdata, m_tuser, m_tlast}), .m_valid(m_tvalid), .m_ready(m_tready));
 endmodule
 `default_nettype wire
