@@ -2,6 +2,13 @@
 // Ties go to the LARGEST index (OpenCV's StereoBM scans from the top and keeps the first strict minimum).
 // The winner's neighbours come out with it (min_prev = in[idx-1], min_next = in[idx+1]; the winner's own
 // value at either end), carried through the tree from the leaves instead of a wide multiplexer after it.
+// far_min is the minimum over the inputs at least two indices from the winner (far_none: there are none),
+// for OpenCV's uniqueness test; the tree computes it too, so no value has to wait for the winner and be
+// compared with a broadcast threshold. Each node keeps, besides its winner, the minimum of its inputs
+// that are not the winner's neighbours (ex), the minimum without its last input (nl) and without its
+// first (nf), and whether the winner is its first (wf) or last (wl) input: when the winner comes from
+// the right (higher) half, the left half's last input is its neighbour only if the winner is the right
+// half's first input, so ex = min(R.ex, R.wf ? L.nl : L.min); mirrored for a winner from the left.
 // Latency: LAT = max(1, clog2(N)) enabled clocks; one result per enabled clock.
 `default_nettype none
 module sbm_argmin #(
@@ -15,7 +22,9 @@ module sbm_argmin #(
     output wire [W-1:0]   min_val,
     output wire [IW-1:0]  min_idx,
     output wire [W-1:0]   min_prev,
-    output wire [W-1:0]   min_next
+    output wire [W-1:0]   min_next,
+    output wire [W-1:0]   far_min,
+    output wire           far_none
 );
     localparam integer LAT = (N <= 2) ? 1 : $clog2(N);
 
@@ -46,6 +55,17 @@ module sbm_argmin #(
     wire [IW-1:0] idx [0:TOTAL-1];
     wire [W-1:0]  prv [0:TOTAL-1];
     wire [W-1:0]  nxt [0:TOTAL-1];
+    // W+1-bit minima: the top bit set means "no input" (larger than every value)
+    localparam [W:0] NONE = {1'b1, {W{1'b0}}};
+    wire [W:0]    exv [0:TOTAL-1];
+    wire [W:0]    nlv [0:TOTAL-1];
+    wire [W:0]    nfv [0:TOTAL-1];
+    wire          wfv [0:TOTAL-1];
+    wire          wlv [0:TOTAL-1];
+
+    function [W:0] min2(input [W:0] a, input [W:0] b);
+        min2 = (a <= b) ? a : b;
+    endfunction
 
     genvar l, i;
     generate
@@ -54,22 +74,44 @@ module sbm_argmin #(
             assign idx[i] = i[IW-1:0];
             assign prv[i] = in[((i > 0) ? i - 1 : 0)*W +: W];
             assign nxt[i] = in[((i < N - 1) ? i + 1 : N - 1)*W +: W];
+            assign exv[i] = NONE;
+            assign nlv[i] = NONE;
+            assign nfv[i] = NONE;
+            assign wfv[i] = 1'b1;
+            assign wlv[i] = 1'b1;
         end
         for (l = 1; l <= LAT; l = l + 1) begin : g_lvl
             for (i = 0; i < lvl_n(l); i = i + 1) begin : g_node
                 reg [W-1:0]  v, vp, vn;
                 reg [IW-1:0] x;
+                reg [W:0]    ex, nl, nf;
+                reg          wf, wl;
                 if (2 * i + 1 < lvl_n(l - 1)) begin : g_cmp
+                    localparam integer IL = lvl_off(l-1) + 2*i;      // left operand (lower indices)
+                    localparam integer IR = IL + 1;                  // right operand
                     // The right operand holds the larger indices: it wins ties.
-                    wire right = val[lvl_off(l-1) + 2*i + 1] <= val[lvl_off(l-1) + 2*i];
+                    wire right = val[IR] <= val[IL];
+                    wire [W:0] lmin = {1'b0, val[IL]}, rmin = {1'b0, val[IR]};
+                    wire [W:0] ex_r = min2(exv[IR], wfv[IR] ? nlv[IL] : lmin);   // winner from the right
+                    wire [W:0] ex_l = min2(exv[IL], wlv[IL] ? nfv[IR] : rmin);   // winner from the left
                     always @(posedge clk) if (en) begin
-                        v <= right ? val[lvl_off(l-1) + 2*i + 1] : val[lvl_off(l-1) + 2*i];
-                        x <= right ? idx[lvl_off(l-1) + 2*i + 1] : idx[lvl_off(l-1) + 2*i];
-                        vp <= right ? prv[lvl_off(l-1) + 2*i + 1] : prv[lvl_off(l-1) + 2*i];
-                        vn <= right ? nxt[lvl_off(l-1) + 2*i + 1] : nxt[lvl_off(l-1) + 2*i];
+                        ex <= right ? ex_r : ex_l;
+                        nl <= min2(lmin, nlv[IR]);
+                        nf <= min2(nfv[IL], rmin);
+                        wf <= !right && wfv[IL];
+                        wl <= right && wlv[IR];
+                        v <= right ? val[IR] : val[IL];
+                        x <= right ? idx[IR] : idx[IL];
+                        vp <= right ? prv[IR] : prv[IL];
+                        vn <= right ? nxt[IR] : nxt[IL];
                     end
                 end else begin : g_pass
                     always @(posedge clk) if (en) begin
+                        ex <= exv[lvl_off(l-1) + 2*i];
+                        nl <= nlv[lvl_off(l-1) + 2*i];
+                        nf <= nfv[lvl_off(l-1) + 2*i];
+                        wf <= wfv[lvl_off(l-1) + 2*i];
+                        wl <= wlv[lvl_off(l-1) + 2*i];
                         v <= val[lvl_off(l-1) + 2*i];
                         x <= idx[lvl_off(l-1) + 2*i];
                         vp <= prv[lvl_off(l-1) + 2*i];
@@ -80,6 +122,11 @@ module sbm_argmin #(
                 assign idx[lvl_off(l) + i] = x;
                 assign prv[lvl_off(l) + i] = vp;
                 assign nxt[lvl_off(l) + i] = vn;
+                assign exv[lvl_off(l) + i] = ex;
+                assign nlv[lvl_off(l) + i] = nl;
+                assign nfv[lvl_off(l) + i] = nf;
+                assign wfv[lvl_off(l) + i] = wf;
+                assign wlv[lvl_off(l) + i] = wl;
             end
         end
     endgenerate
@@ -87,5 +134,7 @@ module sbm_argmin #(
     assign min_idx = idx[lvl_off(LAT)];
     assign min_prev = prv[lvl_off(LAT)];
     assign min_next = nxt[lvl_off(LAT)];
+    assign far_min  = exv[lvl_off(LAT)][W-1:0];
+    assign far_none = exv[lvl_off(LAT)][W];
 endmodule
 `default_nettype wire

@@ -2,7 +2,8 @@
 //   winner     minimum SAD, ties to the largest disparity (sbm_argmin)
 //   texture    invalid if tex < cfg_tex (PREFILTER = 1 only)
 //   uniqueness invalid if some D with |D - best| >= 2 has SAD(D) <= minsad + floor(minsad * uR / 100)
-//              (uR = 0: off); floor(x / 100) as (x * 1374389535) >> 37, exact for x < 2**31
+//              (uR = 0: off); floor(x / 100) as (x * 1374389535) >> 37, exact for x < 2**31; the smallest
+//              such SAD comes from the argmin tree (far_min), so one compare decides
 //   sub-pixel  (SUBPIXEL = 1, 0 < best < NDISP-1) q = trunc((p - n) * 256 / den), den = 2 (max(p, n) - c),
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
@@ -35,23 +36,29 @@ module sbm_decide #(
     wire [SW-1:0] minsad0;
     wire [IW-1:0] best0;
     wire [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
+    wire [SW-1:0] far0;            // min SAD(D) over |D - best| >= 2
+    wire          farnone0;        // no such D (NDISP <= 3)
     sbm_argmin #(.N(NDISP), .W(SW), .IW(IW)) u_min (
-        .clk(clk), .en(en), .in(sad), .min_val(minsad0), .min_idx(best0), .min_prev(prev0), .min_next(next0));
-    wire [NDISP*SW-1:0] sadv0;
+        .clk(clk), .en(en), .in(sad), .min_val(minsad0), .min_idx(best0), .min_prev(prev0), .min_next(next0),
+        .far_min(far0), .far_none(farnone0));
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;
     wire [7:0]          cuniq0;
-    sbm_delay #(.WIDTH(NDISP*SW + TW + 24), .LAT(LA)) u_dly (
-        .clk(clk), .en(en), .d({sad, tex, cfg_tex, cfg_uniq}), .q({sadv0, tex0, ctex0, cuniq0}));
+    sbm_delay #(.WIDTH(TW + 24), .LAT(LA)) u_dly (
+        .clk(clk), .en(en), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
+    // The uniqueness test needs only the smallest SAD away from the winner (far), not the SAD vector: it
+    // travels with the threshold's pipeline below, uniqueness fails if far <= thr (OpenCV breaks on the
+    // first D with SAD(D) <= thr, so the smallest such SAD decides).
+    wire [SW:0] far_e0 = {farnone0, far0};   // top bit: none
 
     // ---- D1: neighbours, product minsad * uR, texture check
-    reg [NDISP*SW-1:0] sadv1;
+    reg [SW:0]         far1;
     reg [SW-1:0]       minsad1, p1, n1;
     reg [IW-1:0]       best1;
     reg                inside1, texfail1, uon1;
     reg [SW+7:0]       prod1;
     always @(posedge clk) if (en) begin
-        sadv1    <= sadv0;
+        far1     <= far_e0;
         minsad1  <= minsad0;
         best1    <= best0;
         p1       <= prev0;
@@ -65,7 +72,7 @@ module sbm_decide #(
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
     // enough for one DSP block (x split at bit 16, the 31-bit constant at bit 16); sub-pixel operands
     localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
-    reg [NDISP*SW-1:0] sadv1a;
+    reg [SW:0]         far1a;
     reg [PH+14:0]      pp_hh1a;             // ph * DIV100_M[30:16]
     reg [PH+15:0]      pp_hl1a;             // ph * DIV100_M[15:0]
     reg [30:0]         pp_lh1a;             // pl * DIV100_M[30:16]
@@ -78,7 +85,7 @@ module sbm_decide #(
     wire [PH-1:0]  ph1 = prod1[SW+7:16];
     wire [15:0]    pl1 = prod1[15:0];
     always @(posedge clk) if (en) begin
-        sadv1a    <= sadv1;
+        far1a     <= far1;
         pp_hh1a   <= ph1 * DIV100_M[30:16];
         pp_hl1a   <= ph1 * DIV100_M[15:0];
         pp_lh1a   <= pl1 * DIV100_M[30:16];
@@ -95,7 +102,7 @@ module sbm_decide #(
     end
 
     // ---- D2b: ph * DIV100_M and pl * DIV100_M
-    reg [NDISP*SW-1:0] sadv1m;
+    reg [SW:0]         far1m;
     reg [PH+30:0]      pph1m;               // ph * DIV100_M
     reg [46:0]         ppl1m;               // pl * DIV100_M
     reg [SW-1:0]       minsad1m;
@@ -103,7 +110,7 @@ module sbm_decide #(
     reg                inside1m, texfail1m, uon1m, neg1m, bzero1m;
     reg [SW-1:0]       a1m, b1m;
     always @(posedge clk) if (en) begin
-        sadv1m    <= sadv1a;
+        far1m     <= far1a;
         pph1m     <= {pp_hh1a, 16'd0} + {15'd0, pp_hl1a};
         ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
         minsad1m  <= minsad1a;
@@ -118,7 +125,7 @@ module sbm_decide #(
     end
 
     // ---- D2c: the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
-    reg [NDISP*SW-1:0] sadv1b;
+    reg [SW:0]         far1b;
     reg [SW+1:0]       frac1b;
     reg [SW-1:0]       minsad1b;
     reg [IW-1:0]       best1b;
@@ -128,7 +135,7 @@ module sbm_decide #(
     wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
     always @(posedge clk) if (en) begin
-        sadv1b    <= sadv1m;
+        far1b     <= far1m;
         frac1b    <= prod_m[DIV100_S +: SW+2];
         minsad1b  <= minsad1m;
         best1b    <= best1m;
@@ -142,13 +149,13 @@ module sbm_decide #(
     end
 
     // ---- D2d: uniqueness threshold
-    reg [NDISP*SW-1:0] sadv2;
+    reg [SW:0]         far2;
     reg [SW+1:0]       thr2;
     reg [IW-1:0]       best2;
     reg                inside2, texfail2, uon2, neg2, bzero2;
     reg [SW-1:0]       a2, b2;
     always @(posedge clk) if (en) begin
-        sadv2    <= sadv1b;
+        far2     <= far1b;
         thr2     <= {2'b0, minsad1b} + frac1b;
         best2    <= best1b;
         inside2  <= inside1b;
@@ -160,25 +167,9 @@ module sbm_decide #(
         bzero2   <= bzero1b;
     end
 
-    // ---- D3: uniqueness compare over all disparities; divider stage 0 (quotient bit 7)
-    wire [NDISP-1:0] undercut;   // SAD(D) <= thr for a D at least two steps from the winner
-    genvar gd;
-    generate
-        for (gd = 0; gd < NDISP; gd = gd + 1) begin : g_uniq
-            localparam [IW+1:0] DV  = gd;
-            localparam [IW+1:0] TWO = 2;
-            wire [IW+1:0] b = {2'b0, best2};
-            wire below_thr = {2'b0, sadv2[gd*SW +: SW]} <= thr2;
-            if (gd < 2) begin : g_lo       // D >= best + 2 is impossible
-                assign undercut[gd] = below_thr && (b >= DV + TWO);
-            end else begin : g_any
-                assign undercut[gd] = below_thr && (b >= DV + TWO || DV >= b + TWO);
-            end
-        end
-    endgenerate
-    reg [NDISP-1:0] undercut_r;   // registered here, OR-reduced in divider stage 1
-    always @(posedge clk) if (en) undercut_r <= undercut;
-    wire uniqfail = |undercut_r;
+    // ---- D3: uniqueness compare; divider stage 0 (quotient bit 7)
+    reg uniqfail;    // some D at least two steps from the winner has SAD(D) <= thr
+    always @(posedge clk) if (en) uniqfail <= !far2[SW] && ({2'b0, far2[SW-1:0]} <= thr2);
 
     // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
     reg [SW-1:0] dr   [0:7];

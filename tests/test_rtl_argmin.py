@@ -1,0 +1,24 @@
+"""The argmin tree alone (winner, neighbours, far minimum for the uniqueness test) against brute force,
+for tree sizes with and without pass-through nodes, on both simulators."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tb import runner
+
+from .rtl_helpers import SIMS, need_sim
+
+SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, "IW": 2},
+         {"N": 5, "W": 5, "IW": 3}, {"N": 7, "W": 6, "IW": 3}, {"N": 16, "W": 8, "IW": 4},
+         {"N": 64, "W": 14, "IW": 6}]
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" for s in SIZES])
+def test_argmin(sim, size, tmp_path):
+    need_sim(sim)
+    run = runner.run(sim, size, "tb.test_argmin", {"SBM_ARGMIN": json.dumps(size)}, test_dir=tmp_path,
+                     toplevel="sbm_argmin", sources=[runner.RTL_DIR / "sbm_argmin.v"])
+    assert run.passed, f"argmin tests failed; log and results.xml in {tmp_path}"
