@@ -8,7 +8,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 14 enabled clocks.
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 15 enabled clocks.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -32,24 +32,34 @@ module sbm_decide #(
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
     localparam integer DIV100_S = 37;
 
-    // ---- argmin, with the SAD vector and side-band delayed alongside
-    wire [SW-1:0] minsad0;
-    wire [IW-1:0] best0;
-    wire [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
-    wire [SW-1:0] far0;            // min SAD(D) over |D - best| >= 2
-    wire          farnone0;        // no such D (NDISP <= 3)
+    // ---- argmin, with the side-band delayed alongside
+    wire [SW-1:0] minsad_t, prev_t, next_t, far_t;
+    wire [IW-1:0] best_t;
+    wire          farnone_t;
     sbm_argmin #(.N(NDISP), .W(SW), .IW(IW)) u_min (
-        .clk(clk), .en(en), .in(sad), .min_val(minsad0), .min_idx(best0), .min_prev(prev0), .min_next(next0),
-        .far_min(far0), .far_none(farnone0));
+        .clk(clk), .en(en), .in(sad), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
+        .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;
     wire [7:0]          cuniq0;
-    sbm_delay #(.WIDTH(TW + 24), .LAT(LA)) u_dly (
+    sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 1)) u_dly (
         .clk(clk), .en(en), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
+    // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
+    // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
+    reg [SW-1:0] minsad0;
+    reg [IW-1:0] best0;
+    reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
+    reg [SW:0]   far_e0;          // min SAD(D) over |D - best| >= 2; top bit: there is no such D
+    always @(posedge clk) if (en) begin
+        minsad0 <= minsad_t;
+        best0   <= best_t;
+        prev0   <= prev_t;
+        next0   <= next_t;
+        far_e0  <= {farnone_t, far_t};
+    end
     // The uniqueness test needs only the smallest SAD away from the winner (far), not the SAD vector: it
     // travels with the threshold's pipeline below, uniqueness fails if far <= thr (OpenCV breaks on the
     // first D with SAD(D) <= thr, so the smallest such SAD decides).
-    wire [SW:0] far_e0 = {farnone0, far0};   // top bit: none
 
     // ---- D1: neighbours, product minsad * uR, texture check
     reg [SW:0]         far1;
