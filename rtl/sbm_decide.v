@@ -8,7 +8,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 15 enabled clocks.
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 16 enabled clocks.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -36,13 +36,17 @@ module sbm_decide #(
     wire [SW-1:0] minsad_t, prev_t, next_t, far_t;
     wire [IW-1:0] best_t;
     wire          farnone_t;
+    // The SAD vector registered at the tree's input: the cost lanes that drive it are spread over the die,
+    // and this register lets the first tree level sit together (a route, then a compare and multiplexers).
+    reg [NDISP*SW-1:0] sad_r;
+    always @(posedge clk) if (en) sad_r <= sad;
     sbm_argmin #(.N(NDISP), .W(SW), .IW(IW)) u_min (
-        .clk(clk), .en(en), .in(sad), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
+        .clk(clk), .en(en), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;
     wire [7:0]          cuniq0;
-    sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 1)) u_dly (
+    sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 2)) u_dly (
         .clk(clk), .en(en), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
     // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
     // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
