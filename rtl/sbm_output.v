@@ -3,7 +3,8 @@
 // of line): pixels inside OpenCV's valid region [NDISP-1+R, W-R) x [R, H-R) are taken in order from the
 // result FIFO, all others are the constant INVALID word, emitted as soon as the port is ready (so the
 // bottom border rows never wait for more input). One beat per clock. The port is an sbm_skid register
-// slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic.
+// slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic. The result
+// FIFO is read through another one (two more entries of buffering, one clock more latency).
 `default_nettype none
 module sbm_output #(
     parameter integer DIM_W = 12,
@@ -62,9 +63,20 @@ module sbm_output #(
     wire last_y   = (yo_e == oh_last);
     wire interior = xin && yin;
 
+    // The result FIFO's head through a register slice, so that the FIFO's pop (and its count, empty and
+    // full) depends only on the slice's registered ready, and the raster's emit only on the slice.
+    wire          rs_ready, rs_valid;
+    wire [DW-1:0] rs_data;
+    wire          rs_pop;
+    assign res_pop = rs_ready && !res_empty;
+    sbm_skid #(.W(DW)) u_res_slice (
+        .clk(clk), .rst(rst),
+        .s_data(res_data), .s_valid(!res_empty), .s_ready(rs_ready),
+        .m_data(rs_data), .m_valid(rs_valid), .m_ready(rs_pop));
+
     wire          sk_ready;
-    wire          emit = active && sk_ready && (!interior || !res_empty);
-    assign res_pop = emit && interior;
+    wire          emit = active && sk_ready && (!interior || rs_valid);
+    assign rs_pop = emit && interior;
     assign busy    = active || !desc_empty;
 
     wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
@@ -98,7 +110,7 @@ module sbm_output #(
     // tdata, tuser (start of frame), tlast (end of line)
     sbm_skid #(.W(DW + 2)) u_port (
         .clk(clk), .rst(rst),
-        .s_data({interior ? res_data : INVALID, xo == 0 && yo == 0, last_x}), .s_valid(emit),
+        .s_data({interior ? rs_data : INVALID, xo == 0 && yo == 0, last_x}), .s_valid(emit),
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast}), .m_valid(m_tvalid), .m_ready(m_tready));
 endmodule
