@@ -57,8 +57,21 @@ module sbm_output #(
     reg [DIM_W:0]   ow_last, oh_last, ow_lim, oh_lim;   // width - 1, width - R - 1 (height alike), signed
     reg             xin, yin;
     wire [DIM_W:0]  xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
-    wire xin_next = (xo_e >= X0M1_E) && ($signed(xo_e) < $signed(ow_lim));
-    wire yin_next = (yo_e >= RM1_E) && ($signed(yo_e) < $signed(oh_lim));
+    wire x_lo_ok, y_lo_ok;          // the lower bounds; constant true when the bound is 0
+    generate
+        if (X0M1 == 0) begin : g_x0
+            assign x_lo_ok = 1'b1;
+        end else begin : g_x
+            assign x_lo_ok = (xo_e >= X0M1_E);
+        end
+        if (RM1 == 0) begin : g_y0
+            assign y_lo_ok = 1'b1;
+        end else begin : g_y
+            assign y_lo_ok = (yo_e >= RM1_E);
+        end
+    endgenerate
+    wire xin_next = x_lo_ok && ($signed(xo_e) < $signed(ow_lim));
+    wire yin_next = y_lo_ok && ($signed(yo_e) < $signed(oh_lim));
     wire last_x   = (xo_e == ow_last);
     wire last_y   = (yo_e == oh_last);
     wire interior = xin && yin;
