@@ -64,23 +64,16 @@ module sbm_argmin #(
     wire          wlv [0:TOTAL-1];
 
     // a <= b as the borrow of b - a: a carry chain (CCU2C on ECP5), which the synthesis tools otherwise
-    // turn into several levels of LUTs and routes between them
-    function le_w(input [W-1:0] a, input [W-1:0] b);
-        reg [W:0] d;
-        begin
-            d = {1'b0, b} - {1'b0, a};
-            le_w = !d[W];
-        end
-    endfunction
-    function le_w1(input [W:0] a, input [W:0] b);
+    // turn into several levels of LUTs and routes between them. On W+1 bits: the minima's width.
+    function le_borrow(input [W:0] a, input [W:0] b);
         reg [W+1:0] d;
         begin
             d = {1'b0, b} - {1'b0, a};
-            le_w1 = !d[W+1];
+            le_borrow = !d[W+1];
         end
     endfunction
     function [W:0] min2(input [W:0] a, input [W:0] b);
-        min2 = le_w1(a, b) ? a : b;
+        min2 = le_borrow(a, b) ? a : b;
     endfunction
 
     genvar l, i;
@@ -106,8 +99,8 @@ module sbm_argmin #(
                     localparam integer IL = lvl_off(l-1) + 2*i;      // left operand (lower indices)
                     localparam integer IR = IL + 1;                  // right operand
                     // The right operand holds the larger indices: it wins ties.
-                    wire right = le_w(val[IR], val[IL]);
                     wire [W:0] lmin = {1'b0, val[IL]}, rmin = {1'b0, val[IR]};
+                    wire right = le_borrow(rmin, lmin);
                     wire [W:0] ex_r = min2(exv[IR], wfv[IR] ? nlv[IL] : lmin);   // winner from the right
                     wire [W:0] ex_l = min2(exv[IL], wlv[IL] ? nfv[IR] : rmin);   // winner from the left
                     always @(posedge clk) if (en) begin
