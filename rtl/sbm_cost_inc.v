@@ -89,29 +89,47 @@ module sbm_cost_inc #(
     // ---- stage 2: the change of each column sum; the column's sums read from the RAM
     reg [NDISP*(PW+1)-1:0] dl2;         // adn - ado, two's complement
     reg [6:0]              tdl2;
-    reg                    init2;
     reg [XW-1:0]           xa2;
+    reg                    col1_2;      // xa2 == 1 (registered: it restarts the lanes' masks and sums)
     wire [MW-1:0]          rd2;
     integer m;
     always @(posedge clk) if (en) begin
         for (m = 0; m < NDISP; m = m + 1)
             dl2[m*(PW+1) +: PW+1] <= {1'b0, adn1[m*PW +: PW]} - {1'b0, ado1[m*PW +: PW]};
         tdl2 <= {1'b0, tdn1} - {1'b0, tdo1};
-        init2 <= init1; xa2 <= xa1;
+        xa2 <= xa1;
+        col1_2 <= (xa1 == {{(XW-1){1'b0}}, 1'b1});
     end
+
+    // The restart and drop flags of stages 3-5 reach every lane: each lane (and the texture sum, lane
+    // NDISP) has its own copy of them, so a flag's flip-flop drives one lane's bits and the broadcast is a
+    // route between flip-flops. `keep` on each copy's block stops the synthesis merging the copies.
+    wire [NDISP:0] init2v, hsub3v, first4v;
+    reg            hsub2;               // the drop flag one stage early, for the copies
+    reg            first3;              // window sum: restart (address 1 = column 0)
+    always @(posedge clk) if (en) hsub2 <= (xa1 == {XW{1'b0}}) || (xa1 > X_BLOCK);
+    generate
+        for (d = 0; d <= NDISP; d = d + 1) begin : g_flags
+            reg i_c, h_c, f_c;
+            (* keep *) always @(posedge clk) if (en) i_c <= init1;
+            (* keep *) always @(posedge clk) if (en) h_c <= hsub2;
+            (* keep *) always @(posedge clk) if (en) f_c <= first3;
+            assign init2v[d] = i_c;
+            assign hsub3v[d] = h_c;
+            assign first4v[d] = f_c;
+        end
+    endgenerate
 
     // ---- stage 3: the new column sums, written back at the next enabled clock
     reg [MW-1:0]   cs3;
     reg [XW-1:0]   xa3;
-    reg            first3, hsub3;       // window sum: restart (address 1 = column 0) / drop the oldest
     always @(posedge clk) if (en) begin
         for (m = 0; m < NDISP; m = m + 1)
-            cs3[m*CW +: CW] <= (init2 ? {CW{1'b0}} : rd2[m*CW +: CW]) +
+            cs3[m*CW +: CW] <= (init2v[m] ? {CW{1'b0}} : rd2[m*CW +: CW]) +
                                {{(CW-PW-1){dl2[m*(PW+1) + PW]}}, dl2[m*(PW+1) +: PW+1]};
-        cs3[NDISP*CW +: TCW] <= (init2 ? {TCW{1'b0}} : rd2[NDISP*CW +: TCW]) + {{(TCW-7){tdl2[6]}}, tdl2};
+        cs3[NDISP*CW +: TCW] <= (init2v[NDISP] ? {TCW{1'b0}} : rd2[NDISP*CW +: TCW]) + {{(TCW-7){tdl2[6]}}, tdl2};
         xa3 <= xa2;
-        first3 <= (xa2 == {{(XW-1){1'b0}}, 1'b1});
-        hsub3  <= (xa2 == {XW{1'b0}}) || (xa2 > X_BLOCK);
+        first3 <= col1_2;
     end
 
     sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_cols (
@@ -123,7 +141,7 @@ module sbm_cost_inc #(
     // Disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones).
     reg [NDISP-1:0] has_right3;
     always @(posedge clk) if (en) begin
-        if (xa2 == {{(XW-1){1'b0}}, 1'b1}) has_right3 <= {{(NDISP-1){1'b0}}, 1'b1};
+        if (col1_2) has_right3 <= {{(NDISP-1){1'b0}}, 1'b1};
         else has_right3 <= {has_right3[NDISP-2:0], 1'b1};
     end
     wire [HW-1:0] csm3;
@@ -146,14 +164,12 @@ module sbm_cost_inc #(
 
     reg [NDISP*SW-1:0] e4;
     reg [TW-1:0]       te4;
-    reg                first4;
     always @(posedge clk) if (en) begin
         for (m = 0; m < NDISP; m = m + 1)
             e4[m*SW +: SW] <= {{(SW-CW){1'b0}}, csm3[m*CW +: CW]} -
-                              (hsub3 ? {{(SW-CW){1'b0}}, oldest[m*CW +: CW]} : {SW{1'b0}});
+                              (hsub3v[m] ? {{(SW-CW){1'b0}}, oldest[m*CW +: CW]} : {SW{1'b0}});
         te4 <= {{(TW-TCW){1'b0}}, csm3[NDISP*CW +: TCW]} -
-               (hsub3 ? {{(TW-TCW){1'b0}}, oldest[NDISP*CW +: TCW]} : {TW{1'b0}});
-        first4 <= first3;
+               (hsub3v[NDISP] ? {{(TW-TCW){1'b0}}, oldest[NDISP*CW +: TCW]} : {TW{1'b0}});
     end
 
     // ---- stage 5: the running window sums
@@ -161,8 +177,8 @@ module sbm_cost_inc #(
     reg [TW-1:0]       ts5;
     always @(posedge clk) if (en) begin
         for (m = 0; m < NDISP; m = m + 1)
-            s5[m*SW +: SW] <= (first4 ? {SW{1'b0}} : s5[m*SW +: SW]) + e4[m*SW +: SW];
-        ts5 <= (first4 ? {TW{1'b0}} : ts5) + te4;
+            s5[m*SW +: SW] <= (first4v[m] ? {SW{1'b0}} : s5[m*SW +: SW]) + e4[m*SW +: SW];
+        ts5 <= (first4v[NDISP] ? {TW{1'b0}} : ts5) + te4;
     end
     assign sad = s5;
     assign tex = ts5;

@@ -31,6 +31,7 @@ module sbm_input_ctrl #(
     parameter integer BLOCK      = 9,
     parameter integer FLUSH_WAIT = 16,
     parameter integer IFW        = 8,
+    parameter integer DESC_DEPTH = 2,        // entries of the output side's descriptor FIFO
     parameter integer TOP_ROW    = BLOCK   // st_top when the step's row is this (the prefiltered top row is 0)
 ) (
     input  wire             clk,
@@ -51,7 +52,7 @@ module sbm_input_ctrl #(
     // flow control from the back end
     input  wire             space,      // result FIFO not full
     input  wire             push,       // a valid centre's result left the pipeline
-    input  wire             desc_full,
+    input  wire             desc_pop,   // the output side took a descriptor from its FIFO
     // the step, registered one clock after its decision: st_* are valid with st_step (each is a flip-flop
     // or one multiplexer of flip-flops, so the decision logic drives no long routes to the datapath)
     output reg              st_step,
@@ -111,6 +112,7 @@ module sbm_input_ctrl #(
     reg             fh_prev_odd;        // the height of the frame before is odd
     reg             merged, discard, tail_done;
     reg [7:0]       timer;
+    reg             timed_out;          // timer >= FLUSH_WAIT (registered with the timer)
     reg [IFW-1:0]   inflight;           // valid centres stepped but not yet pushed into the result FIFO
     reg             drained;            // inflight == 0 (registered with it: off the step path)
     reg             inc;                // a valid centre stepped last clock (registered: off the step path)
@@ -131,6 +133,23 @@ module sbm_input_ctrl #(
         q_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) && (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0);
         q_same_w <= (cfg_width == fw);
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
+    end
+
+    // The output side's descriptor FIFO, counted here: its pops come back through a register, so the count
+    // is never below the FIFO's (no push into a full FIFO) and desc_full depends on local registers only.
+    localparam integer DCW = $clog2(DESC_DEPTH + 1);
+    localparam [DCW-1:0] D_DEPTH = DESC_DEPTH[DCW-1:0];
+    reg           desc_pop_r, desc_full;
+    reg [DCW-1:0] desc_used;
+    wire [DCW-1:0] desc_used_nxt = desc_used + {{(DCW-1){1'b0}}, desc_push} - {{(DCW-1){1'b0}}, desc_pop_r};
+    always @(posedge clk) begin
+        if (rst) begin
+            desc_pop_r <= 1'b0; desc_used <= 0; desc_full <= 1'b0;
+        end else begin
+            desc_pop_r <= desc_pop;
+            desc_used  <= desc_used_nxt;
+            desc_full  <= (desc_used_nxt == D_DEPTH);
+        end
     end
 
     // ---- what the step (if any) is
@@ -180,7 +199,7 @@ module sbm_input_ctrl #(
                     if (discard) clr_discard = s_tlast;
                     else err_set_orphan = 1'b1;
                 end
-                if (timer >= WAIT_MAX && !start_merge) go_flush = 1'b1;
+                if (timed_out && !start_merge) go_flush = 1'b1;
             end
             S_DROP: begin
                 if (s_tvalid && !s_tuser) s_tready = 1'b1;
@@ -300,7 +319,7 @@ module sbm_input_ctrl #(
     always @(posedge clk) begin
         if (rst) begin
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
-            timer <= 0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
+            timer <= 0; timed_out <= 1'b0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
         end else begin
@@ -310,7 +329,10 @@ module sbm_input_ctrl #(
             if (err_clear) err <= 5'd0;
             else err <= err | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
                               {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};
-            if (state == S_END) timer <= timer + ((timer == 8'hFF) ? 8'd0 : 8'd1);
+            if (state == S_END) begin
+                timer <= timer + ((timer == 8'hFF) ? 8'd0 : 8'd1);
+                timed_out <= timed_out || ({1'b0, timer} + 9'd1 >= {1'b0, WAIT_MAX});
+            end
             if (clr_discard) discard <= 1'b0;
             if (go_drop) state <= S_DROP;
             if (go_idle) state <= S_IDLE;
@@ -343,7 +365,7 @@ module sbm_input_ctrl #(
                 // where the frame goes next
                 if (state != S_FLUSH) begin
                     if (last_col && last_row) begin
-                        state <= S_END; timer <= 0;
+                        state <= S_END; timer <= 0; timed_out <= (WAIT_MAX == 8'd0);
                         if (input_step && !s_tlast) discard <= 1'b1;
                     end else if (input_step && s_tlast && !last_col) begin
                         state <= S_PADL;

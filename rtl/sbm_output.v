@@ -4,13 +4,16 @@
 // result FIFO, all others are the constant INVALID word, emitted as soon as the port is ready (so the
 // bottom border rows never wait for more input). One beat per clock. The port is an sbm_skid register
 // slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic. The result
-// FIFO is read through another one (two more entries of buffering, one clock more latency).
+// FIFO is read through another one (two more entries of buffering, one clock more latency). What the
+// emit decision needs of the position (inside the valid region, last column, first beat) is registered,
+// one step ahead, so that a beat's emit depends on flip-flops and one LUT.
 `default_nettype none
 module sbm_output #(
     parameter integer DIM_W = 12,
     parameter integer NDISP = 64,
     parameter integer BLOCK = 9,
     parameter integer DW    = 16,
+    parameter integer DESC_DEPTH = 2,     // frame descriptors buffered (a power of two, >= 2)
     parameter [DW-1:0] INVALID = {DW{1'b1}}
 ) (
     input  wire             clk,
@@ -18,7 +21,7 @@ module sbm_output #(
     input  wire             desc_push,
     input  wire [DIM_W-1:0] desc_w,
     input  wire [DIM_W-1:0] desc_h,
-    output wire             desc_full,
+    output wire             desc_pop,   // a descriptor leaves the FIFO (the input side counts credits)
     input  wire [DW-1:0]    res_data,
     input  wire             res_empty,
     output wire             res_pop,
@@ -32,6 +35,7 @@ module sbm_output #(
     localparam integer R  = BLOCK / 2;
     localparam integer X0 = NDISP - 1 + R;
     localparam [DIM_W:0] R_E  = R[DIM_W:0];
+    localparam [DIM_W:0] TWO_E = 2;
     localparam integer X0M1 = (X0 > 0) ? X0 - 1 : 0;      // xo + 1 >= X0  <=>  xo >= X0 - 1
     localparam integer RM1  = (R > 0) ? R - 1 : 0;
     localparam [DIM_W:0] X0M1_E = X0M1[DIM_W:0];
@@ -39,12 +43,14 @@ module sbm_output #(
 
     wire [2*DIM_W-1:0] desc_q;
     wire               desc_empty;
+    localparam integer DAW = (DESC_DEPTH > 2) ? $clog2(DESC_DEPTH) : 1;
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [1:0]         desc_count;   // not needed: full/empty suffice
+    wire [DAW:0]       desc_count;   // not needed: the input side never pushes into a full FIFO
+    wire               desc_full;
     /* verilator lint_on UNUSEDSIGNAL */
     reg                active;
-    wire               desc_pop = !active && !desc_empty;
-    sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(2), .AW(1)) u_desc (
+    assign             desc_pop = !active && !desc_empty;
+    sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
         .clk(clk), .rst(rst),
         .wr_en(desc_push), .wr_data({desc_h, desc_w}),
         .rd_en(desc_pop), .rd_data(desc_q),
@@ -54,8 +60,13 @@ module sbm_output #(
     // computed for the next position from per-frame bounds, so the FIFO pop waits for no adder. With
     // n = xo + 1: n >= X0 and n + R < ow  <=>  xo >= X0 - 1 and xo < ow - R - 1 (the same for rows).
     reg [DIM_W-1:0] xo, yo;
-    reg [DIM_W:0]   ow_last, oh_last, ow_lim, oh_lim;   // width - 1, width - R - 1 (height alike), signed
-    reg             xin, yin;
+    reg [DIM_W:0]   ow_lm1, oh_last, ow_lim, oh_lim;    // width - 2, height - 1, width - R - 1 (height alike)
+    reg             yin;
+    // The position's flags for the emit logic: inside the valid region (two copies: one for the emit
+    // decision, one for the data multiplexer, each placed beside its loads; `keep` on their blocks stops
+    // the synthesis merging them), last column, first beat of the frame.
+    reg             in_e, in_m;
+    reg             last_x, first;
     wire [DIM_W:0]  xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
     wire x_lo_ok, y_lo_ok;          // the lower bounds; constant true when the bound is 0
     generate
@@ -72,9 +83,8 @@ module sbm_output #(
     endgenerate
     wire xin_next = x_lo_ok && ($signed(xo_e) < $signed(ow_lim));
     wire yin_next = y_lo_ok && ($signed(yo_e) < $signed(oh_lim));
-    wire last_x   = (xo_e == ow_last);
+    wire next_last_x = (xo_e == ow_lm1);      // the next column is the last
     wire last_y   = (yo_e == oh_last);
-    wire interior = xin && yin;
 
     // The result FIFO's head through a register slice, so that the FIFO's pop (and its count, empty and
     // full) depends only on the slice's registered ready, and the raster's emit only on the slice.
@@ -88,42 +98,51 @@ module sbm_output #(
         .m_data(rs_data), .m_valid(rs_valid), .m_ready(rs_pop));
 
     wire          sk_ready;
-    wire          emit = active && sk_ready && (!interior || rs_valid);
-    assign rs_pop = emit && interior;
+    wire          emit = active && sk_ready && (!in_e || rs_valid);
+    assign rs_pop = emit && in_e;
     assign busy    = active || !desc_empty;
 
     wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
     always @(posedge clk) begin
         if (rst) begin
             active <= 1'b0;
-            xo <= 0; yo <= 0; xin <= 1'b0; yin <= 1'b0;
-            ow_last <= 0; oh_last <= 0; ow_lim <= 0; oh_lim <= 0;
+            xo <= 0; yo <= 0; yin <= 1'b0;
+            last_x <= 1'b0; first <= 1'b0;
+            ow_lm1 <= 0; oh_last <= 0; ow_lim <= 0; oh_lim <= 0;
         end else begin
             if (desc_pop) begin
                 active <= 1'b1; xo <= 0; yo <= 0;
-                xin <= 1'b0; yin <= 1'b0;                 // column 0 < X0 and row 0 < R
-                ow_last <= dw_e - 1'b1;        oh_last <= dh_e - 1'b1;
+                yin <= 1'b0;                              // column 0 < X0 and row 0 < R
+                first <= 1'b1;
+                last_x <= (dw_e == 1);
+                ow_lm1  <= dw_e - TWO_E;         oh_last <= dh_e - 1'b1;
                 ow_lim  <= dw_e - R_E - 1'b1;  oh_lim  <= dh_e - R_E - 1'b1;
             end
             if (emit) begin
+                first <= 1'b0;
                 if (last_x) begin
                     xo <= 0;
                     yo <= yo + 1'b1;
-                    xin <= 1'b0;
                     yin <= yin_next;
+                    last_x <= (ow_lm1 == {(DIM_W + 1){1'b1}});   // width 1
                     if (last_y) active <= 1'b0;
                 end else begin
                     xo <= xo + 1'b1;
-                    xin <= xin_next;
+                    last_x <= next_last_x;
                 end
             end
         end
     end
 
+    // inside at the next position: column 0 (after the last column, or at a frame's start) never is
+    wire in_nxt = rst ? 1'b0 : emit ? (!last_x && xin_next && yin) : desc_pop ? 1'b0 : in_e;
+    (* keep *) always @(posedge clk) in_e <= in_nxt;
+    (* keep *) always @(posedge clk) in_m <= in_nxt;
+
     // tdata, tuser (start of frame), tlast (end of line)
     sbm_skid #(.W(DW + 2)) u_port (
         .clk(clk), .rst(rst),
-        .s_data({interior ? rs_data : INVALID, xo == 0 && yo == 0, last_x}), .s_valid(emit),
+        .s_data({in_m ? rs_data : INVALID, first, last_x}), .s_valid(emit),
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast}), .m_valid(m_tvalid), .m_ready(m_tready));
 endmodule

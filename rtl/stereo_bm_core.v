@@ -76,7 +76,7 @@ module stereo_bm_core #(
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
 
     // ---- framing and steps
-    wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_full, space, push;
+    wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_pop, space, push;
     wire [XW-1:0]    st_xi;
     wire [15:0]      st_pix;
     wire [53:0]      st_cfg_new;
@@ -93,7 +93,7 @@ module stereo_bm_core #(
         .s_tuser(s_axis_tuser), .s_tlast(s_axis_tlast),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
-        .space(space), .push(push), .desc_full(desc_full),
+        .space(space), .push(push), .desc_pop(desc_pop),
         .st_step(st_step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
         .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg_new(st_cfg_new),
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
@@ -234,7 +234,7 @@ module stereo_bm_core #(
 
     sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .INVALID(32'h0000FFF0)) u_out (
         .clk(clk), .rst(rst),
-        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_full(desc_full),
+        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready),
         .m_tuser(m_axis_tuser), .m_tlast(m_axis_tlast), .busy(out_busy));
