@@ -10,9 +10,9 @@
 //   sad[d] = S_d, tex = the same sums over |Lp - cap| of the left view.
 // Column sums of columns x < d (no right pixel) enter the window sum as 0, so nothing undefined ever does.
 // The step at address xa carries column xa - 1 (column W - 1 at xa = 0, after the row's last address).
-// Latency: 5 enabled clocks from (lnew, rnew, lold, rold) to sad/tex. Throughput: one column per enabled
-// clock; a column address is read (output registered) 3 enabled clocks before it is written back,
-// so rows need >= 4 columns (the core requires BLOCK + 1 >= 4).
+// Latency: 6 enabled clocks from (lnew, rnew, lold, rold) to sad/tex. Throughput: one column per enabled
+// clock; a column address is read (output registered) 3 enabled clocks before it is written back (4 for
+// BLOCK >= 5, through two output registers), so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
 `default_nettype none
 module sbm_cost_inc #(
     parameter integer MAX_WIDTH = 640,
@@ -27,14 +27,14 @@ module sbm_cost_inc #(
     input  wire                clk,
     input  wire                rst,
     input  wire                en,
-    input  wire [XW-1:0]       xa,      // the step's column address
-    input  wire                init,    // the column sums start with this row
-    input  wire                sub,     // drop the old row (lold, rold) from the column sums
-    input  wire [PW-1:0]       lnew,
-    input  wire [PW-1:0]       rnew,
-    input  wire [PW-1:0]       lold,
-    input  wire [PW-1:0]       rold,
-    input  wire [5:0]          cap,
+    input  wire [XW-1:0]       xa_in,   // the step's column address
+    input  wire                init_in, // the column sums start with this row
+    input  wire                sub_in,  // drop the old row (lold, rold) from the column sums
+    input  wire [PW-1:0]       lnew_in,
+    input  wire [PW-1:0]       rnew_in,
+    input  wire [PW-1:0]       lold_in,
+    input  wire [PW-1:0]       rold_in,
+    input  wire [5:0]          cap_in,
     output wire [NDISP*SW-1:0] sad,
     output wire [TW-1:0]       tex
 );
@@ -49,6 +49,36 @@ module sbm_cost_inc #(
     function [PW-1:0] absdiff(input [PW-1:0] a, input [PW-1:0] b);
         absdiff = (a > b) ? a - b : b - a;
     endfunction
+
+    // ---- stage 0: the inputs registered. The left pixels and the drop flag reach every lane: each group
+    // of LG lanes has its own copy (`keep` stops the synthesis merging them), so no register drives all
+    // lanes' absolute differences across the die, and a block-RAM output (lold, rold) drives one register.
+    localparam integer LG = 8;
+    localparam integer NG = (NDISP + LG - 1) / LG;
+    reg [PW-1:0] rnew, rold;
+    reg [5:0]    cap;
+    reg          init;
+    reg [XW-1:0] xa;
+    always @(posedge clk) if (en) begin
+        rnew <= rnew_in; rold <= rold_in; cap <= cap_in; init <= init_in; xa <= xa_in;
+    end
+    wire [NG*PW-1:0] lnew_g, lold_g;
+    wire [NG-1:0]    sub_g;
+    genvar g;
+    generate
+        for (g = 0; g < NG; g = g + 1) begin : g_lcopy
+            reg [PW-1:0] ln_c, lo_c;
+            reg          sb_c;
+            (* keep *) always @(posedge clk) if (en) ln_c <= lnew_in;
+            (* keep *) always @(posedge clk) if (en) lo_c <= lold_in;
+            (* keep *) always @(posedge clk) if (en) sb_c <= sub_in;
+            assign lnew_g[g*PW +: PW] = ln_c;
+            assign lold_g[g*PW +: PW] = lo_c;
+            assign sub_g[g] = sb_c;
+        end
+    endgenerate
+    wire [PW-1:0] lnew = lnew_g[PW-1:0], lold = lold_g[PW-1:0];   // group 0's copy: the texture sums
+    wire          sub  = sub_g[0];
 
     // ---- stage 1: absolute differences of the new and the old row, every disparity
     reg [PW-1:0] rn_sr [1:NDISP-1];     // right view, columns x-1 .. x-(NDISP-1), new and old row
@@ -76,8 +106,8 @@ module sbm_cost_inc #(
             wire [PW-1:0] rn = (d == 0) ? rnew : rn_sr[(d == 0) ? 1 : d];
             wire [PW-1:0] ro = (d == 0) ? rold : ro_sr[(d == 0) ? 1 : d];
             always @(posedge clk) if (en) begin
-                adn1[d*PW +: PW] <= absdiff(lnew, rn);
-                ado1[d*PW +: PW] <= sub ? absdiff(lold, ro) : {PW{1'b0}};
+                adn1[d*PW +: PW] <= absdiff(lnew_g[(d / LG)*PW +: PW], rn);
+                ado1[d*PW +: PW] <= sub_g[d / LG] ? absdiff(lold_g[(d / LG)*PW +: PW], ro) : {PW{1'b0}};
             end
         end
     endgenerate
@@ -132,11 +162,25 @@ module sbm_cost_inc #(
         first3 <= col1_2;
     end
 
-    sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_cols (
-        .clk(clk),
-        .we(en), .waddr(xa3), .wdata(cs3),
-        .re(en), .raddr(xa), .rdata(rd2)
-    );
+    // The column sums' RAM. For BLOCK >= 5 (rows of at least 6 columns) it is read one step earlier,
+    // from the input address, through two output registers (the block RAM's 4.3 ns clock-to-output then
+    // ends at a register beside it); a column is then read 4 enabled clocks before it is written back.
+    // BLOCK 3 allows rows of 4 columns, so it keeps one output register and reads 3 clocks before.
+    generate
+        if (BLOCK >= 5) begin : g_cols2
+            sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(2)) u_cols (
+                .clk(clk),
+                .we(en), .waddr(xa3), .wdata(cs3),
+                .re(en), .raddr(xa_in), .rdata(rd2)
+            );
+        end else begin : g_cols1
+            sbm_sdp_ram #(.WIDTH(MW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_cols (
+                .clk(clk),
+                .we(en), .waddr(xa3), .wdata(cs3),
+                .re(en), .raddr(xa), .rdata(rd2)
+            );
+        end
+    endgenerate
 
     // Disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones).
     reg [NDISP-1:0] has_right3;
@@ -153,14 +197,23 @@ module sbm_cost_inc #(
     assign csm3[NDISP*CW +: TCW] = cs3[NDISP*CW +: TCW];
 
     // ---- stage 4: the window sums' change, with the column sum BLOCK steps back from a ring
-    reg [HW-1:0] ring [0:BLOCK-1];
-    reg [RA-1:0] rp;
-    wire [HW-1:0] oldest = ring[rp];
-    always @(posedge clk) begin
-        if (rst) rp <= {RA{1'b0}};
-        else if (en) rp <= (rp == RING_LAST) ? {RA{1'b0}} : rp + 1'b1;
-    end
-    always @(posedge clk) if (en) ring[rp] <= csm3;
+    // One ring (LUT RAM, read asynchronously) per lane, each with its own copy of the ring pointer, so
+    // that no pointer register drives the address inputs of every lane's RAM across the die.
+    wire [HW-1:0] oldest;
+    generate
+        for (d = 0; d <= NDISP; d = d + 1) begin : g_ring
+            localparam integer RW = (d < NDISP) ? CW : TCW;
+            localparam integer RB = d * CW;
+            reg [RW-1:0] ring [0:BLOCK-1];
+            reg [RA-1:0] rp;
+            (* keep *) always @(posedge clk) begin
+                if (rst) rp <= {RA{1'b0}};
+                else if (en) rp <= (rp == RING_LAST) ? {RA{1'b0}} : rp + 1'b1;
+            end
+            always @(posedge clk) if (en) ring[rp] <= csm3[RB +: RW];
+            assign oldest[RB +: RW] = ring[rp];
+        end
+    endgenerate
 
     reg [NDISP*SW-1:0] e4;
     reg [TW-1:0]       te4;

@@ -18,7 +18,7 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 39 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 43 + clog2(NDISP))
+// Latency: LAT_PIPE = 39 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 44 + clog2(NDISP))
 //      (plus three clocks: the step registered twice, the push registered)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
@@ -68,7 +68,7 @@ module stereo_bm_core #(
     localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
     localparam integer LA     = IW;
     localparam integer LAT_W  = 5;                 // sbm_window
-    localparam integer LAT_C  = (INCREMENTAL != 0) ? 5 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
+    localparam integer LAT_C  = (INCREMENTAL != 0) ? 6 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 16;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
@@ -171,8 +171,9 @@ module stereo_bm_core #(
                 .lold(lold), .rold(rold));
             sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
                            .CW(CW), .SW(SW), .TW(TW)) u_cost (
-                .clk(clk), .rst(rst), .en(en), .xa(xa), .init(init_w), .sub(sub_w),
-                .lnew(lnew), .rnew(rnew), .lold(lold), .rold(rold), .cap(cap_w), .sad(sad), .tex(tex));
+                .clk(clk), .rst(rst), .en(en), .xa_in(xa), .init_in(init_w), .sub_in(sub_w),
+                .lnew_in(lnew), .rnew_in(rnew), .lold_in(lold), .rold_in(rold), .cap_in(cap_w),
+                .sad(sad), .tex(tex));
         end
     endgenerate
 
