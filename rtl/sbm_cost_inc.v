@@ -25,7 +25,6 @@ module sbm_cost_inc #(
     parameter integer TW        = 13    // texture-sum width
 ) (
     input  wire                clk,
-    input  wire                rst,
     input  wire                en,
     input  wire [XW-1:0]       xa_in,   // the step's column address
     input  wire                init_in, // the column sums start with this row
@@ -205,11 +204,12 @@ module sbm_cost_inc #(
             localparam integer RW = (d < NDISP) ? CW : TCW;
             localparam integer RB = d * CW;
             reg [RW-1:0] ring [0:BLOCK-1];
+            // the pointer needs no reset (a word is read BLOCK steps after it was written, at whatever
+            // position), only a defined start: so the reset does not reach every lane
             reg [RA-1:0] rp;
-            (* keep *) always @(posedge clk) begin
-                if (rst) rp <= {RA{1'b0}};
-                else if (en) rp <= (rp == RING_LAST) ? {RA{1'b0}} : rp + 1'b1;
-            end
+            initial rp = {RA{1'b0}};
+            (* keep *) always @(posedge clk)
+                if (en) rp <= (rp == RING_LAST) ? {RA{1'b0}} : rp + 1'b1;
             always @(posedge clk) if (en) ring[rp] <= csm3[RB +: RW];
             assign oldest[RB +: RW] = ring[rp];
         end

@@ -214,7 +214,6 @@ module sbm_input_ctrl #(
     // before. A register set one step ahead with the flags (below): for the next column and the next row
     // it is old_nxt, after a merged start 1, after a start from idle 0.
     reg             old;
-    wire [XW-1:0]   sx   = (start_idle || start_merge) ? {XW{1'b0}} : xi;
 
     // The flags {valid, top, bot, botc} of the centre that a raster position completes. For speed they are
     // a register, computed one step ahead for each way the position can move (next column, next row, the
@@ -312,7 +311,6 @@ module sbm_input_ctrl #(
     wire run_last_col = (xi == fw_m1);
     wire run_last_row = (yi == fh_m1);
     wire last_col = !start && run_last_col;
-    wire [YW-1:0] row_now = start ? {YW{1'b0}} : yi;
     wire last_row = !start && run_last_row;
     wire input_step = step && !pad;
 
@@ -353,15 +351,18 @@ module sbm_input_ctrl #(
             end
 
             if (step) begin
-                // advance the raster position
-                if (last_col) begin
+                // advance the raster position: the increments do not wait for the start decision, which
+                // only picks among them (a start steps (0, 0) and moves to (1, 0))
+                if (start) begin
+                    xi <= {{(XW-1){1'b0}}, 1'b1};
+                    yi <= {YW{1'b0}};
+                end else if (run_last_col) begin
                     xi <= 0;
-                    yi <= row_now + 1'b1;
+                    yi <= yi + 1'b1;
                 end else begin
-                    xi <= sx + 1'b1;
-                    yi <= row_now;
+                    xi <= xi + 1'b1;
                 end
-                if (state == S_FLUSH && sx == 0 && yi == fh_p1) tail_done <= 1'b1;
+                if (state == S_FLUSH && xi_zero && yi == fh_p1) tail_done <= 1'b1;
                 // where the frame goes next
                 if (state != S_FLUSH) begin
                     if (last_col && last_row) begin

@@ -5,12 +5,25 @@
 // instead of in the logic behind it. OUTREG = 2 adds two (3 cycles latency): the first has only the
 // second as its load, so it can sit beside the RAM however far the logic behind it is placed.
 // Contents start at zero.
+// A read and a write of one address in the same clock (a collision) return an undefined word. The users
+// collide only while their address pipelines refill after a reset (delay lines holding addresses of no step,
+// or of steps before the reset); within and between frames each reads a column at least one step before
+// writing it back, and rows have at least 4 columns. Such a word is discarded: every user restarts what it
+// keeps at a frame's first row. `no_rw_check` lets the synthesis build no collision bypass (an address
+// compare whose result would reach a multiplexer on every output bit). Simulation returns the inverted old
+// word on a collision, so that the tests would see a collision whose word is used.
+// The word is stored as SLICE-bit memories side by side. The default slice is the width at which one
+// 16-Kbit block RAM (ECP5 DP16KD: 512 x 36, 1024 x 18, 2048 x 9, ...) holds DEPTH words, so each slice is
+// one RAM deep: a memory as one wide array may instead be built from RAMs of half the depth and twice the
+// width, with a multiplexer behind every output bit whose select (a registered address bit) reaches them all.
 `default_nettype none
 module sbm_sdp_ram #(
     parameter integer WIDTH = 16,
     parameter integer DEPTH = 640,
     parameter integer AW    = 10,
-    parameter integer OUTREG = 0
+    parameter integer OUTREG = 0,
+    parameter integer SLICE = (DEPTH <= 512) ? 36 : (DEPTH <= 1024) ? 18 : (DEPTH <= 2048) ? 9 :
+                              (DEPTH <= 4096) ? 4 : (DEPTH <= 8192) ? 2 : 1
 ) (
     input  wire             clk,
     input  wire             we,
@@ -20,17 +33,33 @@ module sbm_sdp_ram #(
     input  wire [AW-1:0]    raddr,
     output reg  [WIDTH-1:0] rdata
 );
-    reg [WIDTH-1:0] mem [0:DEPTH-1];
+    localparam integer NS = (WIDTH + SLICE - 1) / SLICE;   // slices; the last may be narrower
     reg [WIDTH-1:0] q;
-    integer k;
-    initial begin
-        for (k = 0; k < DEPTH; k = k + 1) mem[k] = {WIDTH{1'b0}};
-        q = {WIDTH{1'b0}};
-    end
-    always @(posedge clk) begin
-        if (we) mem[waddr] <= wdata;
-        if (re) q <= mem[raddr];
-    end
+    genvar si;
+    generate
+        for (si = 0; si < NS; si = si + 1) begin : g_slice
+            localparam integer LO = si * SLICE;
+            localparam integer SW = (WIDTH - LO < SLICE) ? WIDTH - LO : SLICE;
+            (* no_rw_check *) reg [SW-1:0] mem [0:DEPTH-1];
+            integer k;
+            // q starts at zero in simulation only. Synthesis cannot give a block RAM's output an initial
+            // value; it would emulate one with a multiplexer on every output bit. No user depends on the
+            // word held before the first read: every user ignores or overwrites it before its first row.
+            initial begin
+                for (k = 0; k < DEPTH; k = k + 1) mem[k] = {SW{1'b0}};
+`ifndef SYNTHESIS
+                q[LO +: SW] = {SW{1'b0}};
+`endif
+            end
+            always @(posedge clk) if (we) mem[waddr] <= wdata[LO +: SW];
+`ifdef SYNTHESIS
+            always @(posedge clk) if (re) q[LO +: SW] <= mem[raddr];
+`else
+            always @(posedge clk)
+                if (re) q[LO +: SW] <= mem[raddr] ^ {SW{we && (raddr == waddr)}};   // collision: garbage
+`endif
+        end
+    endgenerate
     generate
         if (OUTREG >= 2) begin : g_outreg2
             reg [WIDTH-1:0] q1;

@@ -171,7 +171,7 @@ module stereo_bm_core #(
                 .lold(lold), .rold(rold));
             sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
                            .CW(CW), .SW(SW), .TW(TW)) u_cost (
-                .clk(clk), .rst(rst), .en(en), .xa_in(xa), .init_in(init_w), .sub_in(sub_w),
+                .clk(clk), .en(en), .xa_in(xa), .init_in(init_w), .sub_in(sub_w),
                 .lnew_in(lnew), .rnew_in(rnew), .lold_in(lold), .rold_in(rold), .cap_in(cap_w),
                 .sad(sad), .tex(tex));
         end
