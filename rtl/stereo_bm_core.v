@@ -240,6 +240,10 @@ module stereo_bm_core #(
         .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready),
         .m_tuser(m_axis_tuser), .m_tlast(m_axis_tlast), .busy(out_busy));
 
-    assign busy = in_busy || out_busy;
+    // busy is registered (one clock after the state it reports), so that whatever the status output drives
+    // pulls on no register of the step decision (`drained`, the input state)
+    reg busy_r;
+    always @(posedge clk) busy_r <= !rst && (in_busy || out_busy);
+    assign busy = busy_r;
 endmodule
 `default_nettype wire
