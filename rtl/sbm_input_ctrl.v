@@ -135,7 +135,7 @@ module sbm_input_ctrl #(
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
     end
 
-    // The output side's descriptor FIFO, counted here: its pops come back through a register, so the count
+    // The output side's descriptor FIFO, counted here: its pops come back through registers, so the count
     // is never below the FIFO's (no push into a full FIFO) and desc_full depends on local registers only.
     localparam integer DCW = $clog2(DESC_DEPTH + 1);
     localparam [DCW-1:0] D_DEPTH = DESC_DEPTH[DCW-1:0];

@@ -21,7 +21,7 @@ module sbm_output #(
     input  wire             desc_push,
     input  wire [DIM_W-1:0] desc_w,
     input  wire [DIM_W-1:0] desc_h,
-    output wire             desc_pop,   // a descriptor leaves the FIFO (the input side counts credits)
+    output reg              desc_pop,   // a descriptor left the FIFO a clock ago (the input side counts)
     input  wire [DW-1:0]    res_data,
     input  wire             res_empty,
     output wire             res_pop,
@@ -49,11 +49,13 @@ module sbm_output #(
     wire               desc_full;
     /* verilator lint_on UNUSEDSIGNAL */
     reg                active;
-    assign             desc_pop = !active && !desc_empty;
+    wire               desc_take = !active && !desc_empty;
+    // registered for the input side, so that `active` and the FIFO's flags drive no route to it
+    always @(posedge clk) desc_pop <= !rst && desc_take;
     sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
         .clk(clk), .rst(rst),
         .wr_en(desc_push), .wr_data({desc_h, desc_w}),
-        .rd_en(desc_pop), .rd_data(desc_q),
+        .rd_en(desc_take), .rd_data(desc_q),
         .empty(desc_empty), .full(desc_full), .count(desc_count));
 
     // Whether (xo, yo) is inside the valid region, kept as two registered flags (column, row) that are
@@ -110,7 +112,7 @@ module sbm_output #(
             last_x <= 1'b0; first <= 1'b0;
             ow_lm1 <= 0; oh_last <= 0; ow_lim <= 0; oh_lim <= 0;
         end else begin
-            if (desc_pop) begin
+            if (desc_take) begin
                 active <= 1'b1; xo <= 0; yo <= 0;
                 yin <= 1'b0;                              // column 0 < X0 and row 0 < R
                 first <= 1'b1;
@@ -135,7 +137,7 @@ module sbm_output #(
     end
 
     // inside at the next position: column 0 (after the last column, or at a frame's start) never is
-    wire in_nxt = rst ? 1'b0 : emit ? (!last_x && xin_next && yin) : desc_pop ? 1'b0 : in_e;
+    wire in_nxt = rst ? 1'b0 : emit ? (!last_x && xin_next && yin) : desc_take ? 1'b0 : in_e;
     (* keep *) always @(posedge clk) in_e <= in_nxt;
     (* keep *) always @(posedge clk) in_m <= in_nxt;
 
