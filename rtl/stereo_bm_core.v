@@ -74,6 +74,7 @@ module stereo_bm_core #(
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
+    localparam integer DESC_DEPTH = 2;           // frame descriptors between the input and output sides
 
     // ---- framing and steps
     wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_pop, space, push;
@@ -86,7 +87,7 @@ module stereo_bm_core #(
 
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
-        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK)
+        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK)
     ) u_in (
         .clk(clk), .rst(rst),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
@@ -233,7 +234,8 @@ module stereo_bm_core #(
     always @(posedge clk) space_r <= !rst && (res_count < SPACE_LIMIT);
     assign space = space_r;
 
-    sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .INVALID(32'h0000FFF0)) u_out (
+    sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH),
+                 .INVALID(32'h0000FFF0)) u_out (
         .clk(clk), .rst(rst),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
