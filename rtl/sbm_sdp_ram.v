@@ -1,6 +1,6 @@
 // sbm_sdp_ram: simple dual-port RAM, one write port and one registered read port (block-RAM inferable).
-// Read: rdata <= mem[raddr] on a clock edge with re = 1 (1 cycle latency); a read and a write of the same
-// address in one cycle return the old word. OUTREG = 1 adds an output register, also advancing on re
+// Read: rdata <= mem[raddr] on a clock edge with re = 1 (1 cycle latency; a collision with a write, see
+// below, returns an undefined word). OUTREG = 1 adds an output register, also advancing on re
 // (2 cycles latency): a block RAM's clock-to-output (about 4.3 ns on ECP5) then ends at a flip-flop
 // instead of in the logic behind it. OUTREG = 2 adds two (3 cycles latency): the first has only the
 // second as its load, so it can sit beside the RAM however far the logic behind it is placed.
