@@ -101,7 +101,8 @@ def run_nextpnr(cmd: list[str], log_path: Path) -> tuple[int, dict]:
     return proc.returncode, {}
 
 
-def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed: int | None = None) -> dict:
+def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed: int | None = None,
+               detailed: bool = False) -> dict:
     params = CONFIGS[name]
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     net = OUT_DIR / f"{name}.netlist.json"
@@ -127,6 +128,7 @@ def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed:
                                         DEVICE["package"], "--speed", str(DEVICE["speed"]), "--json", rel(net),
                                         "--freq", str(freq), "--router", router, "--report", rel(report),
                                         *(["--seed", str(seed)] if seed is not None else []),
+                                        *(["--detailed-timing-report"] if detailed else []),
                                         "--timing-allow-fail", "-q",
                                         "-l", rel(log_path)], log_path)
         result["pnr_s"] = round(time.time() - t1, 1)
@@ -169,12 +171,15 @@ def main(argv: list[str] | None = None) -> int:
                     help="nextpnr's router (router2 is faster on large, congested designs such as B)")
     ap.add_argument("--seed", type=int, default=None,
                     help="nextpnr's placer seed (its default if not given); Fmax varies by about +-10 %% with it")
+    ap.add_argument("--detailed", action="store_true",
+                    help="add every net's routed delays to build/synth/<config>.pnr.json (read them with "
+                         "python -m bench.slow_nets)")
     a = ap.parse_args(argv)
     names = ["A", "B"] if a.config == "all" else [a.config]
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")
     for n in names:
-        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed)
+        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed)
         fmax = "-" if r["fmax_mhz"] is None else f"{r['fmax_mhz']:.1f}"
         note = "" if r["fits"] in (None, True) else f"  does not fit/route: {r.get('pnr_error', '')}"
         print(f"{n:7} {r['lut']:>8} {r['ff']:>8} {r['bram']:>5} {r['dsp']:>4} {fmax:>9}  "

@@ -207,6 +207,7 @@ module sbm_input_ctrl #(
             end
             default: go_idle = 1'b1;
         endcase
+        if (rst) s_tready = 1'b0;       // no beat is taken in reset (the registers below are reset)
     end
 
     // ---- the step's position and the frame its centre belongs to

@@ -4,7 +4,7 @@
 // (2 cycles latency): a block RAM's clock-to-output (about 4.3 ns on ECP5) then ends at a flip-flop
 // instead of in the logic behind it. OUTREG = 2 adds two (3 cycles latency): the first has only the
 // second as its load, so it can sit beside the RAM however far the logic behind it is placed.
-// Contents start at zero.
+// Contents start at zero in simulation (see below).
 // A read and a write of one address in the same clock (a collision) return an undefined word. The users
 // collide only while their address pipelines refill after a reset (delay lines holding addresses of no step,
 // or of steps before the reset); within and between frames each reads a column at least one step before
@@ -41,16 +41,18 @@ module sbm_sdp_ram #(
             localparam integer LO = si * SLICE;
             localparam integer SW = (WIDTH - LO < SLICE) ? WIDTH - LO : SLICE;
             (* no_rw_check *) reg [SW-1:0] mem [0:DEPTH-1];
+`ifndef SYNTHESIS
+            // Contents and q start at zero in simulation only (no X in Icarus). Synthesis cannot give a
+            // block RAM's output an initial value; it would emulate one with a multiplexer on every output
+            // bit. An ECP5 block RAM starts at zero anyway, and no user depends on it: every user ignores
+            // or overwrites a word before its first row. (An init loop per slice also costs Yosys minutes:
+            // B has 158 slices of 1,920 words.)
             integer k;
-            // q starts at zero in simulation only. Synthesis cannot give a block RAM's output an initial
-            // value; it would emulate one with a multiplexer on every output bit. No user depends on the
-            // word held before the first read: every user ignores or overwrites it before its first row.
             initial begin
                 for (k = 0; k < DEPTH; k = k + 1) mem[k] = {SW{1'b0}};
-`ifndef SYNTHESIS
                 q[LO +: SW] = {SW{1'b0}};
-`endif
             end
+`endif
             always @(posedge clk) if (we) mem[waddr] <= wdata[LO +: SW];
 `ifdef SYNTHESIS
             always @(posedge clk) if (re) q[LO +: SW] <= mem[raddr];

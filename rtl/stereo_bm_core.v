@@ -23,6 +23,8 @@
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
+// Reset: rst is synchronous and registered inside (the core leaves reset one clock after rst falls;
+//      s_axis_tready is low in reset).
 // Faults: see sbm_input_ctrl (status bits); every started frame yields exactly width x height outputs.
 `default_nettype none
 module stereo_bm_core #(
@@ -76,6 +78,16 @@ module stereo_bm_core #(
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
     localparam integer DESC_DEPTH = 2;           // frame descriptors between the input and output sides
 
+    // ---- reset: synchronous, registered here once for each part of the core (the input side, the datapath
+    // control, the output side), so that no reset route runs from the port, or from one register, across the
+    // die; each copy is kept (Yosys merges equal flip-flops unless their always block is kept). The core
+    // leaves reset one clock after rst falls; s_axis_tready is low until then. Registers that only carry
+    // data (the configuration banks, the datapath) have no reset.
+    reg rst_in, rst_dp, rst_out;
+    (* keep *) always @(posedge clk) rst_in  <= rst;
+    (* keep *) always @(posedge clk) rst_dp  <= rst;
+    (* keep *) always @(posedge clk) rst_out <= rst;
+
     // ---- framing and steps
     wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_pop, space, push;
     wire [XW-1:0]    st_xi;
@@ -89,7 +101,7 @@ module stereo_bm_core #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
         .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK)
     ) u_in (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(rst_in),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
         .s_tuser(s_axis_tuser), .s_tlast(s_axis_tlast),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
@@ -117,7 +129,7 @@ module stereo_bm_core #(
     wire [7:0]       r_uniq;
     wire [23:0]      r_fb;
     always @(posedge clk) begin
-        en <= st_step && !rst;
+        en <= st_step && !rst_dp;
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
         r_cfg_new <= st_cfg_new; r_start <= st_start; r_first <= st_first; r_old <= st_old;
@@ -125,11 +137,12 @@ module stereo_bm_core #(
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step (en and r_start are flip-flops: no decision logic in front of these 108 enables). A step
     // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
+    // No reset: a frame's first step from idle (r_first) uses r_cfg_new and loads cfg_c; cfg_p is read only
+    // by the steps of a frame merged into the one before (r_old), after two loads.
     reg  [53:0]      cfg_c, cfg_p;
+    initial begin cfg_c = 54'd0; cfg_p = 54'd0; end
     always @(posedge clk) begin
-        if (rst) begin
-            cfg_c <= 54'd0; cfg_p <= 54'd0;
-        end else if (en && r_start) begin
+        if (en && r_start) begin
             cfg_c <= r_cfg_new; cfg_p <= cfg_c;
         end
     end
@@ -202,7 +215,7 @@ module stereo_bm_core #(
     reg        warm_ok, push_r;
     reg [31:0] result_r;
     always @(posedge clk) begin
-        if (rst) begin
+        if (rst_dp) begin
             warm <= 0; warm_ok <= 1'b0; push_r <= 1'b0;
         end else begin
             if (en && warm != 8'hFF) warm <= warm + 1'b1;
@@ -221,7 +234,7 @@ module stereo_bm_core #(
     wire          res_full_unused = res_full;   // the step reserve (space) replaces full
     /* verilator lint_on UNUSEDSIGNAL */
     sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(rst_out),
         .wr_en(push), .wr_data(result_r),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
@@ -231,12 +244,12 @@ module stereo_bm_core #(
     localparam integer SPACE_I = FIFO_DEPTH - 4;
     localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
     reg space_r;
-    always @(posedge clk) space_r <= !rst && (res_count < SPACE_LIMIT);
+    always @(posedge clk) space_r <= !rst_out && (res_count < SPACE_LIMIT);
     assign space = space_r;
 
     sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH),
                  .INVALID(32'h0000FFF0)) u_out (
-        .clk(clk), .rst(rst),
+        .clk(clk), .rst(rst_out),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready),
@@ -245,7 +258,7 @@ module stereo_bm_core #(
     // busy is registered (one clock after the state it reports), so that whatever the status output drives
     // pulls on no register of the step decision (`drained`, the input state)
     reg busy_r;
-    always @(posedge clk) busy_r <= !rst && (in_busy || out_busy);
+    always @(posedge clk) busy_r <= !rst_dp && (in_busy || out_busy);
     assign busy = busy_r;
 endmodule
 `default_nettype wire

@@ -9,13 +9,13 @@ import os
 
 import cocotb
 import numpy as np
-from cocotb.triggers import ClockCycles
+from cocotb.triggers import ClockCycles, ReadOnly, RisingEdge
 
 from models.depth import depth_from_disparity
 from models.stereobm import BMConfig, block_match
 from models.synthetic import random_dot_pair
 
-from .axis_video import Beat
+from .axis_video import AxisVideoSink, Beat
 from .bench import StereoCoreTB, pack_pair
 from .job import DEFAULT_FB, pack
 
@@ -143,3 +143,39 @@ async def err_clear_resets_the_flags(dut):
     await ClockCycles(dut.clk, 1)
     assert int(dut.status_err.value) == 0
     del tb
+
+
+@cocotb.test()
+async def reset_inside_a_frame(dut):
+    """A one-clock reset in the middle of a frame: that frame is dropped (no output of it), the core takes
+    no beat while it is in reset (rst is registered: from the clock after rst rises to the clock after it
+    falls), and beats offered from the clock rst falls are all taken after it: a pixel before the frame
+    (which the idle core would take at once) is flagged as an orphan, and the frame comes out bit-exact."""
+    a, b = make_frame(17), make_frame(18)
+    tb = StereoCoreTB(dut, [b[2]], seed=1)
+    tb.set_config(W, H, CFG.cap, CFG.texture, CFG.uniqueness)
+    dut.rst.value = 1
+    await ClockCycles(dut.clk, 4)
+    dut.rst.value = 0
+    await ClockCycles(dut.clk, 2)
+    # no sink yet and m_tready low: whatever of frame a reaches the output side stays in the core
+    await tb.source.send(flat(beats(*a[:2]))[: 2 * W + 5])
+    await ClockCycles(dut.clk, 3)
+    dut.rst.value = 1
+    await RisingEdge(dut.clk)                    # rst sampled high here; the core is in reset after the next
+    await RisingEdge(dut.clk)
+    dut.rst.value = 0
+    tb.sink = AxisVideoSink(dut, "m_axis", dut.clk, callback=tb.checker.on_frame, signed=False)
+    sending = cocotb.start_soon(tb.source.send([Beat(0x0101, last=True)] + flat(beats(*b[:2]))))
+    await ReadOnly()
+    assert int(dut.s_axis_tvalid.value) == 1
+    assert int(dut.s_axis_tready.value) == 0, "s_axis_tready high while the core is in reset"
+    await sending
+    done = await tb.wait_output(b[2].size, 20 * b[2].size + 5000)
+    await ClockCycles(dut.clk, 4 * W + 200)
+    tb.sink.flush()
+    assert done, f"timeout: {tb.sink.beats} of {b[2].size} output pixels"
+    assert not tb.checker.errors, "\n".join(tb.checker.errors)
+    assert tb.sink.beats == b[2].size, f"{tb.sink.beats} output beats, expected {b[2].size} (frame a leaked?)"
+    err = int(dut.status_err.value)
+    assert err == ERR_ORPHAN, f"status_err = {err:#07b}, expected {ERR_ORPHAN:#07b} (the pixel before the frame)"

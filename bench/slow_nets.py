@@ -1,0 +1,92 @@
+"""Which registers a routed design misses its clock at: the latest arrivals of a detailed nextpnr report.
+
+    python -m bench.synth --config B --detailed       # writes build/synth/B.pnr.json with net timings
+    python -m bench.slow_nets [--config B] [--min-ns 3] [--top 25]
+
+nextpnr reports one critical path per clock. With `--detailed-timing-report` its JSON report also holds,
+for every timing endpoint (a register or block-RAM input), the latest arrival of a signal after the clock
+edge, through the net that drives it. This prints the endpoints whose arrival is at least --min-ns (at
+148.5 MHz a period is 6.73 ns; setup and clock skew come on top), grouped by the register they belong to
+(the cell name up to nextpnr's `_TRELLIS_FF` / `_DP16KD` suffix, so the bits of a bus count as one row), then
+the single latest endpoints with the net into them and its fanout.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections import defaultdict
+from pathlib import Path
+
+from models.pairs import PROJECT_ROOT
+
+OUT_DIR = PROJECT_ROOT / "build" / "synth"
+
+
+def load_nets(report: Path) -> list[dict]:
+    """The report's per-net timing entries; a clear error if the report is missing or not detailed."""
+    if not report.exists():
+        raise SystemExit(f"{report} not found: run python -m bench.synth --config <name> --detailed first")
+    nets = json.loads(report.read_text()).get("detailed_net_timings")
+    if nets is None:
+        raise SystemExit(f"{report} has no net timings: rerun bench.synth with --detailed")
+    return nets
+
+
+def worst_route(net: dict) -> tuple[float, dict | None]:
+    """The latest arrival (ns after the launching clock edge) at one of the net's endpoints, and that one."""
+    best, sink = 0.0, None
+    for ep in net.get("endpoints", []):
+        d = max(ep.get("delay", [0.0]))
+        if d > best:
+            best, sink = d, ep
+    return best, sink
+
+
+SUFFIXES = ("_TRELLIS_FF", "_DP16KD", "_MULT18X18D", "_TRELLIS_DPR16X4", "$")
+
+
+def register_name(cell: str) -> str:
+    """A packed cell's register: its name up to the first suffix that nextpnr or Yosys appended."""
+    cut = min((i for i in (cell.find(s) for s in SUFFIXES) if i > 0), default=len(cell))
+    return cell[:cut]
+
+
+def summarise(nets: list[dict], min_ns: float, top: int) -> str:
+    slow = []
+    for net in nets:
+        d, sink = worst_route(net)
+        if d >= min_ns:
+            slow.append((d, net, sink))
+    slow.sort(key=lambda t: -t[0])
+    by_reg: dict[str, list[float]] = defaultdict(list)
+    for net in nets:
+        for ep in net.get("endpoints", []):
+            d = max(ep.get("delay", [0.0]))
+            if d >= min_ns:
+                by_reg[register_name(ep["cell"])].append(d)
+    n_ep = sum(len(v) for v in by_reg.values())
+    lines = [f"{len(nets)} nets; {n_ep} endpoints in {len(by_reg)} registers with an arrival of >= {min_ns} ns", "",
+             f"{'register':64} {'bits':>5} {'worst ns':>9} {'mean ns':>8}"]
+    for reg, ds in sorted(by_reg.items(), key=lambda kv: -max(kv[1]))[:top]:
+        lines.append(f"{reg[:64]:64} {len(ds):>5} {max(ds):>9.2f} {sum(ds) / len(ds):>8.2f}")
+    lines += ["", f"{'ns':>6} {'fanout':>6}  net -> latest endpoint"]
+    for d, net, sink in slow[:top]:
+        lines.append(f"{d:>6.2f} {len(net.get('endpoints', [])):>6}  {net['net'][:70]} -> "
+                     f"{sink['cell'][:60]}.{sink['port']}")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m bench.slow_nets", description=__doc__.splitlines()[0])
+    ap.add_argument("--config", default="A", help="the configuration whose build/synth/<config>.pnr.json to read")
+    ap.add_argument("--report", type=Path, default=None, help="a report path instead of --config's")
+    ap.add_argument("--min-ns", type=float, default=3.0, help="list endpoints whose arrival is at least this (ns)")
+    ap.add_argument("--top", type=int, default=25, help="rows per table")
+    a = ap.parse_args(argv)
+    print(summarise(load_nets(a.report or OUT_DIR / f"{a.config}.pnr.json"), a.min_ns, a.top))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
