@@ -10,8 +10,8 @@
 // is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
 // PREFILTER = 0 (none): the raw 8-bit pixels.
 //
-// Latency: 5 enabled clocks from a step to lp/rp (the Sobel sum, the clamp's compares and its
-// multiplexer are registered apart).
+// Latency: 6 enabled clocks from a step to lp/rp (the rows' horizontal differences, their Sobel sums,
+// the clamp's compares and its multiplexer are registered apart).
 // Throughput: one column per enabled clock.
 `default_nettype none
 module sbm_window #(
@@ -63,46 +63,52 @@ module sbm_window #(
         colc2 <= (xi1 < 2);
     end
 
-    // ---- stage 3: horizontal Sobel sums on column xi-1 (xsobel), or the raw centre pixels (none)
-    function signed [11:0] sobel(input [7:0] a0, input [7:0] a2, input [7:0] c0, input [7:0] c2,
-                                 input [7:0] b0, input [7:0] b2);
-        begin
-            // a = row above, c = centre, b = below; *0 = column x+1, *2 = column x-1
-            sobel = $signed({4'd0, a0}) - $signed({4'd0, a2})
-                  + (($signed({4'd0, c0}) - $signed({4'd0, c2})) <<< 1)
-                  + $signed({4'd0, b0}) - $signed({4'd0, b2});
-        end
+    // ---- stage 3: each raw row's horizontal difference, column x+1 - column x-1 (xsobel), or the raw
+    // centre pixels (none)
+    reg [2*ROWS*9-1:0]   dif3;      // {right, left} x ROWS rows of 9-bit signed differences
+    reg [2*BLOCK*8-1:0]  raw3;
+    reg                  top3, bot3, colc3, botc3;
+    reg [5:0]            cap3;
+    integer k, v;
+    always @(posedge clk) if (en) begin
+        for (k = 0; k < ROWS; k = k + 1)
+            for (v = 0; v < 2; v = v + 1)
+                dif3[(v*ROWS + k)*9 +: 9] <= {1'b0, h0[k*16 + 8*v +: 8]} - {1'b0, h2[k*16 + 8*v +: 8]};
+        for (k = 0; k < BLOCK; k = k + 1)
+            for (v = 0; v < 2; v = v + 1)
+                raw3[(v*BLOCK + k)*8 +: 8] <= h1[(k+1)*16 + 8*v +: 8];
+        top3 <= top2; bot3 <= bot2; colc3 <= colc2; botc3 <= botc2; cap3 <= cap2;
+    end
+    // ---- stage 3b: the Sobel sums: above + 2 centre + below, with the borders' reflected rows
+    function signed [11:0] sobel(input [8:0] a, input [8:0] c, input [8:0] b);
+        sobel = $signed({{3{a[8]}}, a}) + ($signed({{3{c[8]}}, c}) <<< 1) + $signed({{3{b[8]}}, b});
     endfunction
-
     reg [2*BLOCK*12-1:0] g_n;     // {right, left} x BLOCK rows of 12-bit signed sums (or raw pixels)
     integer j, s, ka, kb;
     always @* begin
         g_n = {2*BLOCK*12{1'b0}};
         for (j = 0; j < BLOCK; j = j + 1) begin
-            ka = (j == BLOCK - 1 && top2) ? j : j + 2;   // row above (reflect row -1 -> row 1)
-            kb = (j == 0 && bot2) ? 2 : j;               // row below (reflect row H -> row H-2)
+            ka = (j == BLOCK - 1 && top3) ? j : j + 2;   // row above (reflect row -1 -> row 1)
+            kb = (j == 0 && bot3) ? 2 : j;               // row below (reflect row H -> row H-2)
             for (s = 0; s < 2; s = s + 1) begin          // s = 0: left view (bits 7:0), 1: right (15:8)
                 if (PREFILTER == 0)
-                    g_n[(s*BLOCK + j)*12 +: 12] = {4'd0, h1[(j+1)*16 + 8*s +: 8]};
+                    g_n[(s*BLOCK + j)*12 +: 12] = {4'd0, raw3[(s*BLOCK + j)*8 +: 8]};
                 else
-                    g_n[(s*BLOCK + j)*12 +: 12] =
-                        sobel(h0[ka*16 + 8*s +: 8], h2[ka*16 + 8*s +: 8], h0[(j+1)*16 + 8*s +: 8],
-                              h2[(j+1)*16 + 8*s +: 8], h0[kb*16 + 8*s +: 8], h2[kb*16 + 8*s +: 8]);
+                    g_n[(s*BLOCK + j)*12 +: 12] = sobel(dif3[(s*ROWS + ka)*9 +: 9],
+                                                        dif3[(s*ROWS + j + 1)*9 +: 9], dif3[(s*ROWS + kb)*9 +: 9]);
             end
         end
     end
-
     reg [2*BLOCK*12-1:0] g3;
-    reg                  colc3, botc3;
-    reg [5:0]            cap3;
+    reg                  colc3b, botc3b;
+    reg [5:0]            cap3b;
     reg signed [11:0]    lim3, nlim3;      // cap and -cap
     reg [PW-1:0]         cap2x3;           // 2 * cap
     always @(posedge clk) if (en) begin
-        g3 <= g_n; colc3 <= colc2; botc3 <= botc2; cap3 <= cap2;
-        lim3 <= $signed({6'd0, cap2}); nlim3 <= -$signed({6'd0, cap2});
-        cap2x3 <= {{(PW-6){1'b0}}, cap2} << 1;
+        g3 <= g_n; colc3b <= colc3; botc3b <= botc3; cap3b <= cap3;
+        lim3 <= $signed({6'd0, cap3}); nlim3 <= -$signed({6'd0, cap3});
+        cap2x3 <= {{(PW-6){1'b0}}, cap3} << 1;
     end
-
     // ---- stage 4: clamp(g, -cap, cap) + cap, its parts: the two comparisons and g + cap, side by side on
     // registered operands (xsobel); the raw pixels as they are (none)
     reg [2*BLOCK-1:0]    gt4, lt4;          // g > cap, g < -cap, per row and view ({right, left})
@@ -123,7 +129,7 @@ module sbm_window #(
                 sum4[m*PW +: PW] <= g3[m*12 +: PW] + lim3[PW-1:0];
             end
         end
-        colc4 <= colc3; botc4 <= botc3; cap4 <= cap3; cap2x4 <= cap2x3;
+        colc4 <= colc3b; botc4 <= botc3b; cap4 <= cap3b; cap2x4 <= cap2x3;
     end
 
     // ---- stage 5: one multiplexer picks 2 cap, 0 or g + cap, or the constant cap of the borders

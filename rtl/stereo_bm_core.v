@@ -18,7 +18,7 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 39 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 44 + clog2(NDISP))
+// Latency: LAT_PIPE = 40 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 45 + clog2(NDISP))
 //      (plus three clocks: the step registered twice, the push registered)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
@@ -69,7 +69,7 @@ module stereo_bm_core #(
     localparam integer IW     = (NDISP <= 2) ? 1 : $clog2(NDISP);
     localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
     localparam integer LA     = IW;
-    localparam integer LAT_W  = 5;                 // sbm_window
+    localparam integer LAT_W  = 6;                 // sbm_window
     localparam integer LAT_C  = (INCREMENTAL != 0) ? 6 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 16;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth

@@ -1,0 +1,38 @@
+"""bench.slow_nets reads a detailed nextpnr report: endpoints grouped by register, latest first."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from bench import slow_nets
+
+
+def net(name: str, sinks: list[tuple[str, float]]) -> dict:
+    return {"net": name, "driver": "d", "port": "Q", "event": "posedge clk",
+            "endpoints": [{"cell": c, "port": "M", "event": "posedge clk", "delay": [d / 2, d]} for c, d in sinks]}
+
+
+def test_register_name_strips_the_packing_suffixes():
+    assert slow_nets.register_name("u_core.u_out.in_e_TRELLIS_FF_Q") == "u_core.u_out.in_e"
+    assert slow_nets.register_name("u_core.u_dec.pl1_TRELLIS_FF_Q_3") == "u_core.u_dec.pl1"
+    assert slow_nets.register_name("u_core.g_inc.u_ram.g_slice[3].mem.0.0_DP16KD") == \
+        "u_core.g_inc.u_ram.g_slice[3].mem.0.0"
+    assert slow_nets.register_name("plain") == "plain"
+
+
+def test_summary_groups_bits_and_orders_by_latest_arrival(tmp_path):
+    nets = [net("a[0]", [("u.a_TRELLIS_FF_Q", 7.0)]), net("a[1]", [("u.a_TRELLIS_FF_Q_1", 5.0)]),
+            net("b", [("u.b_TRELLIS_FF_Q", 9.5), ("u.c_TRELLIS_FF_Q", 1.0)])]
+    text = slow_nets.summarise(nets, min_ns=3.0, top=10)
+    rows = [line.split() for line in text.splitlines()]
+    table = [r for r in rows if r and r[0] in ("u.a", "u.b", "u.c")]
+    assert [r[0] for r in table] == ["u.b", "u.a"]             # u.c (1 ns) is below --min-ns
+    assert table[1][1:] == ["2", "7.00", "6.00"]              # two bits, worst 7, mean 6
+    assert "3 endpoints in 2 registers" in text
+    path = tmp_path / "r.json"
+    path.write_text(json.dumps({"critical_paths": [], "fmax": {}}))
+    with pytest.raises(SystemExit, match="--detailed"):
+        slow_nets.load_nets(path)
+    with pytest.raises(SystemExit, match="not found"):
+        slow_nets.load_nets(tmp_path / "missing.json")
