@@ -30,6 +30,9 @@ def load_nets(report: Path) -> list[dict]:
     nets = json.loads(report.read_text()).get("detailed_net_timings")
     if nets is None:
         raise SystemExit(f"{report} has no net timings: rerun bench.synth with --detailed")
+    if not nets:
+        raise SystemExit(f"{report} has an empty list of net timings: nextpnr fills it only after routing "
+                         "(this was a --no-route run?)")
     return nets
 
 

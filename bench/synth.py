@@ -102,7 +102,7 @@ def run_nextpnr(cmd: list[str], log_path: Path) -> tuple[int, dict]:
 
 
 def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed: int | None = None,
-               detailed: bool = False) -> dict:
+               detailed: bool = False, route: bool = True) -> dict:
     params = CONFIGS[name]
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     net = OUT_DIR / f"{name}.netlist.json"
@@ -118,7 +118,8 @@ def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed:
     result = {"config": name, "params": params, "device": DEVICE["part"], "package": DEVICE["package"],
               "speed_grade": DEVICE["speed"], "lut": stat["LUT4"] + 2 * stat["CCU2C"], "ff": stat["TRELLIS_FF"],
               "bram": stat["DP16KD"], "dsp": stat["MULT18X18D"], "yosys_cells": stat, "synth_s": round(synth_s, 1),
-              "fmax_mhz": None, "fits": None, "router": router if pnr else None, "seed": seed}
+              "fmax_mhz": None, "fits": None, "router": router if pnr and route else None, "seed": seed,
+              "routed": pnr and route}
     if pnr:
         report = OUT_DIR / f"{name}.pnr.json"
         t1 = time.time()
@@ -129,6 +130,7 @@ def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed:
                                         "--freq", str(freq), "--router", router, "--report", rel(report),
                                         *(["--seed", str(seed)] if seed is not None else []),
                                         *(["--detailed-timing-report"] if detailed else []),
+                                        *([] if route else ["--no-route"]),
                                         "--timing-allow-fail", "-q",
                                         "-l", rel(log_path)], log_path)
         result["pnr_s"] = round(time.time() - t1, 1)
@@ -157,6 +159,8 @@ def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed:
             result["bram"] = util.get("DP16KD", {}).get("used", result["bram"])
             result["dsp"] = util.get("MULT18X18D", {}).get("used", result["dsp"])
             fm = [v["achieved"] for k, v in rep.get("fmax", {}).items() if "clk" in k]
+            if not fm:   # not routed: the report has no Fmax; the log has the estimate after placement
+                fm = [float(f) for f in re.findall(r"Max frequency for clock '[^']*clk[^']*': ([\d.]+) MHz", log)][-1:]
             result["fmax_mhz"] = round(min(fm), 2) if fm else None
     (OUT_DIR / f"{name}.json").write_text(json.dumps(result, indent=1) + "\n")
     return result
@@ -172,16 +176,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=None,
                     help="nextpnr's placer seed (its default if not given); Fmax varies by about +-10 %% with it")
     ap.add_argument("--detailed", action="store_true",
-                    help="add every net's routed delays to build/synth/<config>.pnr.json (read them with "
-                         "python -m bench.slow_nets)")
+                    help="add every timing endpoint's latest arrival to build/synth/<config>.pnr.json (read "
+                         "them with python -m bench.slow_nets)")
+    ap.add_argument("--no-route", action="store_true",
+                    help="place only: Fmax is nextpnr's estimate after placement (B: ~25 min instead of ~75); "
+                         "the JSON says routed: false")
     a = ap.parse_args(argv)
     names = ["A", "B"] if a.config == "all" else [a.config]
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")
     for n in names:
-        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed)
+        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route)
         fmax = "-" if r["fmax_mhz"] is None else f"{r['fmax_mhz']:.1f}"
         note = "" if r["fits"] in (None, True) else f"  does not fit/route: {r.get('pnr_error', '')}"
+        if r["fits"] and not r["routed"]:
+            note += "  (Fmax estimated after placement, not routed)"
         print(f"{n:7} {r['lut']:>8} {r['ff']:>8} {r['bram']:>5} {r['dsp']:>4} {fmax:>9}  "
               f"(synth {r['synth_s']} s, pnr {r.get('pnr_s', '-')} s){note}", flush=True)
     print(f"results in {OUT_DIR}")

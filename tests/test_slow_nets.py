@@ -34,5 +34,8 @@ def test_summary_groups_bits_and_orders_by_latest_arrival(tmp_path):
     path.write_text(json.dumps({"critical_paths": [], "fmax": {}}))
     with pytest.raises(SystemExit, match="--detailed"):
         slow_nets.load_nets(path)
+    path.write_text(json.dumps({"detailed_net_timings": []}))
+    with pytest.raises(SystemExit, match="only after routing"):
+        slow_nets.load_nets(path)
     with pytest.raises(SystemExit, match="not found"):
         slow_nets.load_nets(tmp_path / "missing.json")
