@@ -101,8 +101,11 @@ module sbm_argmin #(
                     // The right operand holds the larger indices: it wins ties.
                     wire [W:0] lmin = {1'b0, val[IL]}, rmin = {1'b0, val[IR]};
                     wire right = le_borrow(rmin, lmin);
-                    wire [W:0] ex_r = min2(exv[IR], wfv[IR] ? nlv[IL] : lmin);   // winner from the right
-                    wire [W:0] ex_l = min2(exv[IL], wlv[IL] ? nfv[IR] : rmin);   // winner from the left
+                    // winner from the right: min(R.ex, R.wf ? L.nl : L.min); from the left, mirrored. Both
+                    // candidates' compares run side by side on registers (no multiplexer in front of a
+                    // compare); the flags, the compares and `right` then pick.
+                    wire [W:0] ex_r = wfv[IR] ? min2(exv[IR], nlv[IL]) : min2(exv[IR], lmin);
+                    wire [W:0] ex_l = wlv[IL] ? min2(exv[IL], nfv[IR]) : min2(exv[IL], rmin);
                     always @(posedge clk) if (en) begin
                         ex <= right ? ex_r : ex_l;
                         nl <= min2(lmin, nlv[IR]);
