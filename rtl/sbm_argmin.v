@@ -9,15 +9,18 @@
 // first (nf), and whether the winner is its first (wf) or last (wl) input: when the winner comes from
 // the right (higher) half, the left half's last input is its neighbour only if the winner is the right
 // half's first input, so ex = min(R.ex, R.wf ? L.nl : L.min); mirrored for a winner from the left.
-// Latency: LAT = max(1, clog2(N)) enabled clocks; one result per enabled clock.
+// Latency: LAT = max(1, clog2(N)) enabled clocks; one result per enabled clock. en may be NEN copies of
+// one enable, so that no enable register drives the whole tree: a node uses the copy of its first input.
 `default_nettype none
 module sbm_argmin #(
     parameter integer N  = 64,
     parameter integer W  = 14,
-    parameter integer IW = 6    // >= clog2(N), >= 1
+    parameter integer IW = 6,   // >= clog2(N), >= 1
+    parameter integer LG = 8,   // inputs per enable copy
+    parameter integer NEN = 1   // copies of the enable: a node takes en[its first input / LG] (the last if fewer)
 ) (
     input  wire           clk,
-    input  wire           en,
+    input  wire [NEN-1:0] en,
     input  wire [N*W-1:0] in,
     output wire [W-1:0]   min_val,
     output wire [IW-1:0]  min_idx,
@@ -91,6 +94,8 @@ module sbm_argmin #(
         end
         for (l = 1; l <= LAT; l = l + 1) begin : g_lvl
             for (i = 0; i < lvl_n(l); i = i + 1) begin : g_node
+                localparam integer GE = ((i << l) / LG < NEN) ? (i << l) / LG : NEN - 1;
+                wire         e = en[GE];
                 reg [W-1:0]  v, vp, vn;
                 reg [IW-1:0] x;
                 reg [W:0]    ex, nl, nf;
@@ -106,7 +111,7 @@ module sbm_argmin #(
                     // compare); the flags, the compares and `right` then pick.
                     wire [W:0] ex_r = wfv[IR] ? min2(exv[IR], nlv[IL]) : min2(exv[IR], lmin);
                     wire [W:0] ex_l = wlv[IL] ? min2(exv[IL], nfv[IR]) : min2(exv[IL], rmin);
-                    always @(posedge clk) if (en) begin
+                    always @(posedge clk) if (e) begin
                         ex <= right ? ex_r : ex_l;
                         nl <= min2(lmin, nlv[IR]);
                         nf <= min2(nfv[IL], rmin);
@@ -118,7 +123,7 @@ module sbm_argmin #(
                         vn <= right ? nxt[IR] : nxt[IL];
                     end
                 end else begin : g_pass
-                    always @(posedge clk) if (en) begin
+                    always @(posedge clk) if (e) begin
                         ex <= exv[lvl_off(l-1) + 2*i];
                         nl <= nlv[lvl_off(l-1) + 2*i];
                         nf <= nfv[lvl_off(l-1) + 2*i];

@@ -16,10 +16,12 @@ module sbm_decide #(
     parameter integer TW        = 13,
     parameter integer IW        = 6,
     parameter integer PREFILTER = 1,
-    parameter integer SUBPIXEL  = 1
+    parameter integer SUBPIXEL  = 1,
+    parameter integer LG        = 8
 ) (
     input  wire               clk,
-    input  wire               en,
+    input  wire [(NDISP + LG - 1) / LG:0] en,   // copies of one enable: en[g] for the SADs g*LG.. and their
+                                                // part of the tree, en[NG] for the rest
     input  wire [NDISP*SW-1:0] sad,
     input  wire [TW-1:0]      tex,
     input  wire [15:0]        cfg_tex,
@@ -27,6 +29,8 @@ module sbm_decide #(
     output reg  [15:0]        disp
 );
     localparam integer LA = (NDISP <= 2) ? 1 : $clog2(NDISP);
+    localparam integer NG = (NDISP + LG - 1) / LG;
+    wire ec = en[NG];
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
@@ -39,22 +43,25 @@ module sbm_decide #(
     // The SAD vector registered at the tree's input: the cost lanes that drive it are spread over the die,
     // and this register lets the first tree level sit together (a route, then a compare and multiplexers).
     reg [NDISP*SW-1:0] sad_r;
-    always @(posedge clk) if (en) sad_r <= sad;
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW)) u_min (
-        .clk(clk), .en(en), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
+    integer n;
+    always @(posedge clk)
+        for (n = 0; n < NDISP; n = n + 1)
+            if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(NG)) u_min (
+        .clk(clk), .en(en[NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;
     wire [7:0]          cuniq0;
     sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 2)) u_dly (
-        .clk(clk), .en(en), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
+        .clk(clk), .en(ec), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
     // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
     // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
     reg [SW-1:0] minsad0;
     reg [IW-1:0] best0;
     reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
     reg [SW:0]   far_e0;          // min SAD(D) over |D - best| >= 2; top bit: there is no such D
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         minsad0 <= minsad_t;
         best0   <= best_t;
         prev0   <= prev_t;
@@ -71,7 +78,7 @@ module sbm_decide #(
     reg [IW-1:0]       best1;
     reg                inside1, texfail1, uon1;
     reg [SW+7:0]       prod1;
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         far1     <= far_e0;
         minsad1  <= minsad0;
         best1    <= best0;
@@ -98,7 +105,7 @@ module sbm_decide #(
     wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
     wire [PH-1:0]  ph1 = prod1[SW+7:16];
     wire [15:0]    pl1 = prod1[15:0];
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         far1a     <= far1;
         pp_hh1a   <= ph1 * DIV100_M[30:16];
         pp_hl1a   <= ph1 * DIV100_M[15:0];
@@ -123,7 +130,7 @@ module sbm_decide #(
     reg [IW-1:0]       best1m;
     reg                inside1m, texfail1m, uon1m, neg1m, bzero1m;
     reg [SW-1:0]       a1m, b1m;
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         far1m     <= far1a;
         pph1m     <= {pp_hh1a, 16'd0} + {15'd0, pp_hl1a};
         ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
@@ -148,7 +155,7 @@ module sbm_decide #(
     /* verilator lint_off UNUSEDSIGNAL */
     wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         far1b     <= far1m;
         frac1b    <= prod_m[DIV100_S +: SW+2];
         minsad1b  <= minsad1m;
@@ -168,7 +175,7 @@ module sbm_decide #(
     reg [IW-1:0]       best2;
     reg                inside2, texfail2, uon2, neg2, bzero2;
     reg [SW-1:0]       a2, b2;
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         far2     <= far1b;
         thr2     <= {2'b0, minsad1b} + frac1b;
         best2    <= best1b;
@@ -183,7 +190,7 @@ module sbm_decide #(
 
     // ---- D3: uniqueness compare; divider stage 0 (quotient bit 7)
     reg uniqfail;    // some D at least two steps from the winner has SAD(D) <= thr
-    always @(posedge clk) if (en) uniqfail <= !far2[SW] && ({2'b0, far2[SW-1:0]} <= thr2);
+    always @(posedge clk) if (ec) uniqfail <= !far2[SW] && ({2'b0, far2[SW-1:0]} <= thr2);
 
     // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
     reg [SW-1:0] dr   [0:7];
@@ -195,7 +202,7 @@ module sbm_decide #(
     reg          dneg [0:7];
     reg          uon_d;
     integer st;
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
         dr[0]    <= (a2 >= b2) ? a2 - b2 : a2;
         dq[0]    <= {(a2 >= b2) && !bzero2, 7'd0};
@@ -227,7 +234,7 @@ module sbm_decide #(
     /* verilator lint_off UNUSEDSIGNAL */
     wire [IW+8:0] num  = dneg[7] ? base - qext + 15 : base + qext + 15;   // >> 4 drops num[3:0]
     /* verilator lint_on UNUSEDSIGNAL */
-    always @(posedge clk) if (en) begin
+    always @(posedge clk) if (ec) begin
         if (dinv[7])      disp <= 16'hFFF0;
         else if (dsub[7]) disp <= {{(16-(IW+5)){1'b0}}, num[IW+8:4]};
         else              disp <= {{(16-(IW+4)){1'b0}}, dbest[7], 4'd0};

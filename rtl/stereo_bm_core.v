@@ -119,7 +119,7 @@ module stereo_bm_core #(
     // and the step data are registered in every clock without an enable (the datapath reads them only when
     // en says it is a step), so that the long routes to a datapath spread over the die run from flip-flop to
     // flip-flop.
-    reg              en;
+    reg              en;         // the core's own copy of the datapath enable (below)
     reg [XW-1:0]     r_xi;
     reg [15:0]       r_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_start, r_first, r_old;
@@ -129,11 +129,32 @@ module stereo_bm_core #(
     wire [7:0]       r_uniq;
     wire [23:0]      r_fb;
     always @(posedge clk) begin
-        en <= st_step && !rst_dp;
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
         r_cfg_new <= st_cfg_new; r_start <= st_start; r_first <= st_first; r_old <= st_old;
     end
+    // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
+    // own registers and delay lines (en), one each for the window, the row history and the depth stage, and
+    // for the cost and the decision one per group of LG disparity lanes plus one for their shared registers.
+    // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one enable register
+    // driving them all had a 20 ns route.
+    localparam integer LG  = 8;
+    localparam integer NG  = (NDISP + LG - 1) / LG;
+    localparam integer NEN = 4 + 2 * (NG + 1);
+    wire [NEN-1:0] en_v;
+    genvar ei;
+    generate
+        for (ei = 0; ei < NEN; ei = ei + 1) begin : g_en
+            reg e;
+            (* keep *) always @(posedge clk) e <= st_step && !rst_dp;
+            assign en_v[ei] = e;
+        end
+    endgenerate
+    wire          en_win = en_v[1], en_row = en_v[2], en_dep = en_v[3];
+    wire [NG:0]   en_cost = en_v[4 +: NG + 1];
+    wire [NG:0]   en_dec  = en_v[5 + NG +: NG + 1];
+    always @* en = en_v[0];
+
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step (en and r_start are flip-flops: no decision logic in front of these 108 enables). A step
     // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
@@ -158,34 +179,36 @@ module stereo_bm_core #(
         if (INCREMENTAL == 0) begin : g_trees
             wire [BLOCK*PW-1:0] lp, rp;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-                .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
+                .clk(clk), .en(en_win), .st_xi(r_xi), .st_pix(r_pix),
                 .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
                 .lp(lp), .rp(rp));
             sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
-                .clk(clk), .en(en), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
+                .clk(clk), .en(en_cost[NG]), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
             /* verilator lint_off UNUSEDSIGNAL */
-            wire unused_inc = r_init ^ r_sub;   // column-sum flags of the incremental cost
+            wire unused_inc = r_init ^ r_sub ^ en_row ^ (^en_cost[NG-1:0]);   // the incremental cost's
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_inc
             // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
             wire [PW-1:0] lnew, rnew, lold, rold;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-                .clk(clk), .en(en), .st_xi(r_xi), .st_pix(r_pix),
+                .clk(clk), .en(en_win), .st_xi(r_xi), .st_pix(r_pix),
                 .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
                 .lp(lnew), .rp(rnew));
-            // the column address two steps ahead (the row history's read), then at the window's output
-            wire [XW-1:0] xa_pre, xa;
+            // the column address two steps ahead (the row history's read), one step ahead (the cost's
+            // column-sum read), then at the window's output
+            wire [XW-1:0] xa_pre, xe, xa;
             wire          init_w, sub_w;
-            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 2)) u_dxa (.clk(clk), .en(en), .d(r_xi), .q(xa_pre));
-            sbm_delay #(.WIDTH(XW), .LAT(2)) u_dxb (.clk(clk), .en(en), .d(xa_pre), .q(xa));
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 2)) u_dxa (.clk(clk), .en(en_row), .d(r_xi), .q(xa_pre));
+            sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxe (.clk(clk), .en(en_row), .d(xa_pre), .q(xe));
+            sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxb (.clk(clk), .en(en_row), .d(xe), .q(xa));
             sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
-                .clk(clk), .en(en), .d({r_init, r_sub}), .q({init_w, sub_w}));
+                .clk(clk), .en(en_row), .d({r_init, r_sub}), .q({init_w, sub_w}));
             sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW)) u_rows (
-                .clk(clk), .en(en), .raddr(xa_pre), .xa(xa), .lnew(lnew), .rnew(rnew),
+                .clk(clk), .en(en_row), .raddr(xa_pre), .xa(xa), .lnew(lnew), .rnew(rnew),
                 .lold(lold), .rold(rold));
             sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
-                           .CW(CW), .SW(SW), .TW(TW)) u_cost (
-                .clk(clk), .en(en), .xa_in(xa), .init_in(init_w), .sub_in(sub_w),
+                           .CW(CW), .SW(SW), .TW(TW), .LG(LG)) u_cost (
+                .clk(clk), .en(en_cost), .xe_in(xe), .init_in(init_w), .sub_in(sub_w),
                 .lnew_in(lnew), .rnew_in(rnew), .lold_in(lold), .rold_in(rold), .cap_in(cap_w),
                 .sad(sad), .tex(tex));
         end
@@ -200,11 +223,12 @@ module stereo_bm_core #(
         .clk(clk), .en(en), .d(r_fb), .q(fb_d));
 
     wire [15:0] disp;
-    sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL)) u_dec (
-        .clk(clk), .en(en), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
+    sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),
+                 .LG(LG)) u_dec (
+        .clk(clk), .en(en_dec), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
 
     wire [31:0] result;
-    sbm_depth u_depth (.clk(clk), .en(en), .disp(disp), .fb(fb_d), .result(result));
+    sbm_depth u_depth (.clk(clk), .en(en_dep), .disp(disp), .fb(fb_d), .result(result));
 
     wire valid_out;
     sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(en), .d(r_valid), .q(valid_out));
