@@ -122,7 +122,7 @@ module stereo_bm_core #(
     reg              en;         // the core's own copy of the datapath enable (below)
     reg [XW-1:0]     r_xi;
     reg [15:0]       r_pix;
-    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_start, r_first, r_old;
+    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old;
     reg [53:0]       r_cfg_new;
     wire [5:0]       r_cap;
     wire [15:0]      r_tex;
@@ -131,7 +131,7 @@ module stereo_bm_core #(
     always @(posedge clk) begin
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
-        r_cfg_new <= st_cfg_new; r_start <= st_start; r_first <= st_first; r_old <= st_old;
+        r_cfg_new <= st_cfg_new; r_first <= st_first; r_old <= st_old;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, and
@@ -156,17 +156,25 @@ module stereo_bm_core #(
     always @* en = en_v[0];
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
-    // start step (en and r_start are flip-flops: no decision logic in front of these 108 enables). A step
+    // start step. The load is a flip-flop (the start step registered), one copy per field (cap, texture,
+    // uniqueness, f*B), so no logic and no single register sits in front of these 108 enables. A step
     // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
     // No reset: a frame's first step from idle (r_first) uses r_cfg_new and loads cfg_c; cfg_p is read only
     // by the steps of a frame merged into the one before (r_old), after two loads.
     reg  [53:0]      cfg_c, cfg_p;
     initial begin cfg_c = 54'd0; cfg_p = 54'd0; end
-    always @(posedge clk) begin
-        if (en && r_start) begin
-            cfg_c <= r_cfg_new; cfg_p <= cfg_c;
+    localparam [4*8-1:0] CFG_LO = {8'd48, 8'd32, 8'd24, 8'd0}, CFG_W = {8'd6, 8'd16, 8'd8, 8'd24};
+    genvar fi;
+    generate
+        for (fi = 0; fi < 4; fi = fi + 1) begin : g_cfg
+            localparam integer LO = {24'd0, CFG_LO[fi*8 +: 8]}, FW = {24'd0, CFG_W[fi*8 +: 8]};
+            reg ld;
+            (* keep *) always @(posedge clk) ld <= st_step && !rst_dp && st_start;
+            always @(posedge clk) if (ld) begin
+                cfg_c[LO +: FW] <= r_cfg_new[LO +: FW]; cfg_p[LO +: FW] <= cfg_c[LO +: FW];
+            end
         end
-    end
+    endgenerate
     assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_old ? cfg_p : cfg_c;
 
     // ---- datapath: every stage advances on en
