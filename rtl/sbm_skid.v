@@ -32,7 +32,9 @@ module sbm_skid #(
             s_ready <= out_free ? 1'b1 : !(skid_valid || (s_ready && s_valid));
         end
         if (out_free) m_data <= skid_valid ? skid_data : s_data;
-        if (s_ready && !out_free) skid_data <= s_data;
+        // loaded whenever s_ready (the skid register is then empty, and a beat that goes straight to m_data
+        // leaves skid_valid low): its enable is a flip-flop, not m_valid and m_ready through a LUT
+        if (s_ready) skid_data <= s_data;
     end
 endmodule
 `default_nettype wire
