@@ -1,8 +1,8 @@
 // sbm_cost_inc: the SAD cost of every disparity and the texture sum, computed incrementally: the same
 // outputs as sbm_cost for the windows of valid centres, with two absolute differences per disparity and
 // clock instead of BLOCK, and the column sums kept in block RAM.
-//   column sum  C_d(x) of the rows newest-BLOCK+1 .. newest, one per column address in a RAM word of
-//               NDISP x CW bits (plus the texture column sum), updated once per row:
+//   column sum  C_d(x) of the rows newest-BLOCK+1 .. newest, one per column address, in one RAM per group
+//               of LG lanes (words of LG x CW bits) and one for the texture column sum, updated once per row:
 //               C_d(x) += |Lnew(x) - Rnew(x-d)| - |Lold(x) - Rold(x-d)|   (init: C_d = the new term;
 //               sub = 0: nothing dropped), in modular CW-bit arithmetic, exact once BLOCK rows are in
 //   window sum  S_d = sum of the last BLOCK column sums, a running sum restarted at column 0 (address 1):
@@ -14,8 +14,7 @@
 // (their registers, their share of the column-sum RAM and its addresses), en[NG] the shared registers and
 // the texture sum, so that no enable register drives every lane across the die.
 // Latency: 6 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes one
-// enabled clock before them. Throughput: one column per enabled
-// clock; a column address is read (output registered) 3 enabled clocks before it is written back (4 for
+// enabled clock before them. Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks before it is written back (4 for
 // BLOCK >= 5, through two output registers), so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
 `default_nettype none
 module sbm_cost_inc #(
