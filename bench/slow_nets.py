@@ -36,14 +36,16 @@ def load_nets(report: Path) -> list[dict]:
     return nets
 
 
+def arrival(ep: dict) -> float:
+    """An endpoint's latest arrival (ns after the launching clock edge)."""
+    return max(ep.get("delay", [0.0]))
+
+
 def worst_route(net: dict) -> tuple[float, dict | None]:
-    """The latest arrival (ns after the launching clock edge) at one of the net's endpoints, and that one."""
-    best, sink = 0.0, None
-    for ep in net.get("endpoints", []):
-        d = max(ep.get("delay", [0.0]))
-        if d > best:
-            best, sink = d, ep
-    return best, sink
+    """The latest arrival at one of the net's endpoints, and that endpoint."""
+    eps = net.get("endpoints", [])
+    sink = max(eps, key=arrival, default=None)
+    return (arrival(sink) if sink else 0.0), sink
 
 
 SUFFIXES = ("_TRELLIS_FF", "_DP16KD", "_MULT18X18D", "_TRELLIS_DPR16X4", "$")
@@ -65,7 +67,7 @@ def summarise(nets: list[dict], min_ns: float, top: int) -> str:
     by_reg: dict[str, list[float]] = defaultdict(list)
     for net in nets:
         for ep in net.get("endpoints", []):
-            d = max(ep.get("delay", [0.0]))
+            d = arrival(ep)
             if d >= min_ns:
                 by_reg[register_name(ep["cell"])].append(d)
     n_ep = sum(len(v) for v in by_reg.values())

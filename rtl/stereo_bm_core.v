@@ -119,7 +119,7 @@ module stereo_bm_core #(
     // and the step data are registered in every clock without an enable (the datapath reads them only when
     // en says it is a step), so that the long routes to a datapath spread over the die run from flip-flop to
     // flip-flop.
-    reg              en;         // the core's own copy of the datapath enable (below)
+    wire             en;         // the core's own copy of the datapath enable (below)
     reg [XW-1:0]     r_xi;
     reg [15:0]       r_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old;
@@ -153,7 +153,7 @@ module stereo_bm_core #(
     wire          en_win = en_v[1], en_row = en_v[2], en_dep = en_v[3];
     wire [NG:0]   en_cost = en_v[4 +: NG + 1];
     wire [NG:0]   en_dec  = en_v[5 + NG +: NG + 1];
-    always @* en = en_v[0];
+    assign en = en_v[0];
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step. The load is a flip-flop (the start step registered), one copy per field (cap, texture,
