@@ -10,14 +10,19 @@
 // the right (higher) half, the left half's last input is its neighbour only if the winner is the right
 // half's first input, so ex = min(R.ex, R.wf ? L.nl : L.min); mirrored for a winner from the left.
 // Latency: LAT = max(1, clog2(N)) enabled clocks; one result per enabled clock. en may be NEN copies of
-// one enable, so that no enable register drives the whole tree: a node uses the copy of its first input.
+// one enable, so that no enable register drives the whole tree. With NEN < 2 * NGL (NGL = ceil(N / LG)
+// groups of LG inputs) a node uses the copy of its first input's group (the last copy if there are fewer).
+// With NEN >= 2 * NGL (LG a power of two) the nodes within a group use its copy en[group], and each node
+// above them (spanning more than LG inputs, so sitting between groups) has its own: a comparing node the
+// copy en[NGL + S / LG], S the first input of its right half (a group boundary, which no other node
+// splits), a pass-through node en[NGL] (no node splits at input 0).
 `default_nettype none
 module sbm_argmin #(
     parameter integer N  = 64,
     parameter integer W  = 14,
     parameter integer IW = 6,   // >= clog2(N), >= 1
     parameter integer LG = 8,   // inputs per enable copy
-    parameter integer NEN = 1   // copies of the enable: a node takes en[its first input / LG] (the last if fewer)
+    parameter integer NEN = 1   // copies of the enable (see above): 1, up to NGL, or 2 * NGL
 ) (
     input  wire           clk,
     input  wire [NEN-1:0] en,
@@ -30,6 +35,8 @@ module sbm_argmin #(
     output wire           far_none
 );
     localparam integer LAT = (N <= 2) ? 1 : $clog2(N);
+    localparam integer NGL = (N + LG - 1) / LG;
+    localparam integer UPPER = (NEN >= 2 * NGL) ? 1 : 0;   // the nodes above the groups have their own copies
 
     function integer lvl_n(input integer l);
         integer i, n;
@@ -50,6 +57,18 @@ module sbm_argmin #(
                 n = (n + 1) / 2;
             end
             lvl_off = o;
+        end
+    endfunction
+
+    // the enable copy of node i of level l (l >= 1): see the header
+    function integer node_en(input integer l, input integer i);
+        integer f;
+        begin
+            f = i << l;
+            if (UPPER != 0 && (1 << l) > LG)
+                node_en = (2 * i + 1 < lvl_n(l - 1)) ? NGL + (f + (1 << (l - 1))) / LG : NGL;
+            else
+                node_en = (f / LG < NEN) ? f / LG : NEN - 1;
         end
     endfunction
 
@@ -94,7 +113,7 @@ module sbm_argmin #(
         end
         for (l = 1; l <= LAT; l = l + 1) begin : g_lvl
             for (i = 0; i < lvl_n(l); i = i + 1) begin : g_node
-                localparam integer GE = ((i << l) / LG < NEN) ? (i << l) / LG : NEN - 1;
+                localparam integer GE = node_en(l, i);
                 wire         e = en[GE];
                 reg [W-1:0]  v, vp, vn;
                 reg [IW-1:0] x;

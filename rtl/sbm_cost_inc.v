@@ -140,14 +140,18 @@ module sbm_cost_inc #(
             wire eg = en[g];
             reg [PW-1:0] ln_c, lo_c;
             reg          sb_c, c1_c;
-            reg [XW-1:0] ra_c, ra2_c, wa_c;     // read addresses (xa0, xa), write address (xa3)
+            // the group's own address line, xe_in delayed: read addresses (as xa0, xa), then as xa1, xa2,
+            // and the write address (as xa3), so that no shared address register reaches every group's RAM
+            reg [XW-1:0] ra_c, ra2_c, a1_c, a2_c, wa_c;
             (* keep *) always @(posedge clk) if (eg) ln_c <= lnew_in;
             (* keep *) always @(posedge clk) if (eg) lo_c <= lold_in;
             (* keep *) always @(posedge clk) if (eg) sb_c <= sub_in;
             (* keep *) always @(posedge clk) if (eg) ra_c <= xe_in;
             (* keep *) always @(posedge clk) if (eg) ra2_c <= ra_c;
-            (* keep *) always @(posedge clk) if (eg) wa_c <= xa2;
-            (* keep *) always @(posedge clk) if (eg) c1_c <= (xa1 == X_ONE);
+            (* keep *) always @(posedge clk) if (eg) a1_c <= ra2_c;
+            (* keep *) always @(posedge clk) if (eg) a2_c <= a1_c;
+            (* keep *) always @(posedge clk) if (eg) wa_c <= a2_c;
+            (* keep *) always @(posedge clk) if (eg) c1_c <= (a1_c == X_ONE);
 
             reg [NL*PW-1:0]     adn1, ado1;
             reg [NL*(PW+1)-1:0] dl2;      // adn - ado, two's complement

@@ -20,8 +20,9 @@ module sbm_decide #(
     parameter integer LG        = 8
 ) (
     input  wire               clk,
-    input  wire [(NDISP + LG - 1) / LG:0] en,   // copies of one enable: en[g] for the SADs g*LG.. and their
-                                                // part of the tree, en[NG] for the rest
+    input  wire [2 * ((NDISP + LG - 1) / LG):0] en,   // copies of one enable: en[g] for the SADs g*LG..
+                                                // and their part of the tree, en[NG ..] for the tree's nodes
+                                                // above the groups (sbm_argmin), en[2 * NG] for the rest
     input  wire [NDISP*SW-1:0] sad,
     input  wire [TW-1:0]      tex,
     input  wire [15:0]        cfg_tex,
@@ -30,7 +31,7 @@ module sbm_decide #(
 );
     localparam integer LA = (NDISP <= 2) ? 1 : $clog2(NDISP);
     localparam integer NG = (NDISP + LG - 1) / LG;
-    wire ec = en[NG];
+    wire ec = en[2 * NG];
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
@@ -47,8 +48,8 @@ module sbm_decide #(
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
             if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(NG)) u_min (
-        .clk(clk), .en(en[NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG)) u_min (
+        .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;

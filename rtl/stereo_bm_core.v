@@ -134,13 +134,16 @@ module stereo_bm_core #(
         r_cfg_new <= st_cfg_new; r_first <= st_first; r_old <= st_old;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
-    // own registers and delay lines (en), one each for the window, the row history and the depth stage, and
-    // for the cost and the decision one per group of LG disparity lanes plus one for their shared registers.
-    // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one enable register
-    // driving them all had a 20 ns route.
+    // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
+    // the cost one per group of LG disparity lanes plus one for its shared registers, for the decision the
+    // same and one more per argmin node above the groups (sbm_argmin), and one for each of the f*B delay
+    // line's NFB segments. B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
+    // enable register driving them all had a 20 ns route.
     localparam integer LG  = 8;
     localparam integer NG  = (NDISP + LG - 1) / LG;
-    localparam integer NEN = 4 + 2 * (NG + 1);
+    localparam integer NFB = 4;
+    localparam integer EN_COST = 4, EN_DEC = EN_COST + NG + 1, EN_FB = EN_DEC + 2 * NG + 1;
+    localparam integer NEN = EN_FB + NFB;
     wire [NEN-1:0] en_v;
     genvar ei;
     generate
@@ -151,8 +154,9 @@ module stereo_bm_core #(
         end
     endgenerate
     wire          en_win = en_v[1], en_row = en_v[2], en_dep = en_v[3];
-    wire [NG:0]   en_cost = en_v[4 +: NG + 1];
-    wire [NG:0]   en_dec  = en_v[5 + NG +: NG + 1];
+    wire [NG:0]     en_cost = en_v[EN_COST +: NG + 1];
+    wire [2*NG:0]   en_dec  = en_v[EN_DEC +: 2 * NG + 1];
+    wire [NFB-1:0]  en_fb   = en_v[EN_FB +: NFB];
     assign en = en_v[0];
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
@@ -226,9 +230,14 @@ module stereo_bm_core #(
     wire [7:0]  uniq_c;
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
         .clk(clk), .en(en), .d({r_tex, r_uniq}), .q({tex_c, uniq_c}));
-    wire [23:0] fb_d;
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D)) u_dfb (
-        .clk(clk), .en(en), .d(r_fb), .q(fb_d));
+    // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps in NFB segments (one enable copy each: the line
+    // runs from the input side to the depth stage, 24 bits wide and about 35 stages long on B)
+    localparam integer FB_L0 = LAT_W, FB_L1 = LAT_C, FB_L2 = LAT_D / 2, FB_L3 = LAT_D - LAT_D / 2;
+    wire [23:0] fb_0, fb_1, fb_2, fb_d;
+    sbm_delay #(.WIDTH(24), .LAT(FB_L0)) u_dfb0 (.clk(clk), .en(en_fb[0]), .d(r_fb), .q(fb_0));
+    sbm_delay #(.WIDTH(24), .LAT(FB_L1)) u_dfb1 (.clk(clk), .en(en_fb[1]), .d(fb_0), .q(fb_1));
+    sbm_delay #(.WIDTH(24), .LAT(FB_L2)) u_dfb2 (.clk(clk), .en(en_fb[2]), .d(fb_1), .q(fb_2));
+    sbm_delay #(.WIDTH(24), .LAT(FB_L3)) u_dfb3 (.clk(clk), .en(en_fb[3]), .d(fb_2), .q(fb_d));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),

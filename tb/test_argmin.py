@@ -2,7 +2,8 @@
 
 For every input vector: the minimum and its index (ties to the largest index), the winner's neighbours,
 and the far minimum (smallest value at least two indices from the winner) used by the uniqueness test.
-N, W and IW come from the HDL parameters, passed in SBM_ARGMIN (JSON) by tests/test_rtl_argmin.py."""
+N, W, IW (and LG, NEN: the enable's copies, all driven alike) come from the HDL parameters, passed in
+SBM_ARGMIN (JSON) by tests/test_rtl_argmin.py."""
 from __future__ import annotations
 
 import json
@@ -16,6 +17,7 @@ from cocotb.triggers import FallingEdge
 
 P = json.loads(os.environ.get("SBM_ARGMIN", '{"N": 8, "W": 6, "IW": 3}'))
 N, W = P["N"], P["W"]
+EN_ALL = (1 << P.get("NEN", 1)) - 1    # every copy of the enable
 LAT = 1 if N <= 2 else (N - 1).bit_length()
 SEED = int(os.environ.get("SBM_SEED", "5"))
 
@@ -69,7 +71,7 @@ async def random_vectors_with_stalls(dut):
     i = 0
     while checked < len(vecs):
         en = rng.random() >= 0.3
-        dut.en.value = int(en)
+        dut.en.value = EN_ALL if en else 0
         if en:
             v = vecs[i] if i < len(vecs) else [0] * N
             dut["in"].value = pack(v)

@@ -12,11 +12,14 @@ from .rtl_helpers import SIMS, need_sim
 
 SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, "IW": 2},
          {"N": 5, "W": 5, "IW": 3}, {"N": 7, "W": 6, "IW": 3}, {"N": 16, "W": 8, "IW": 4},
-         {"N": 64, "W": 14, "IW": 6}]
+         {"N": 64, "W": 14, "IW": 6},
+         # the enable as copies, the nodes above the groups with their own (NEN = 2 * ceil(N / LG)),
+         # with pass-through nodes above the groups
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22}]
 
 
 @pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" for s in SIZES])
+@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" + (f"-en{s['NEN']}" if "NEN" in s else "") for s in SIZES])
 def test_argmin(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.test_argmin", {"SBM_ARGMIN": json.dumps(size)}, test_dir=tmp_path,
