@@ -102,7 +102,7 @@ def run_nextpnr(cmd: list[str], log_path: Path) -> tuple[int, dict]:
 
 
 def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed: int | None = None,
-               detailed: bool = False, route: bool = True, density: float | None = None) -> dict:
+               detailed: bool = False, route: bool = True) -> dict:
     params = CONFIGS[name]
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     net = OUT_DIR / f"{name}.netlist.json"
@@ -119,7 +119,7 @@ def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed:
               "speed_grade": DEVICE["speed"], "lut": stat["LUT4"] + 2 * stat["CCU2C"], "ff": stat["TRELLIS_FF"],
               "bram": stat["DP16KD"], "dsp": stat["MULT18X18D"], "yosys_cells": stat, "synth_s": round(synth_s, 1),
               "fmax_mhz": None, "fits": None, "router": router if pnr and route else None, "seed": seed,
-              "density": density, "routed": pnr and route}
+              "routed": pnr and route}
     if pnr:
         report = OUT_DIR / f"{name}.pnr.json"
         t1 = time.time()
@@ -129,7 +129,6 @@ def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed:
                                         DEVICE["package"], "--speed", str(DEVICE["speed"]), "--json", rel(net),
                                         "--freq", str(freq), "--router", router, "--report", rel(report),
                                         *(["--seed", str(seed)] if seed is not None else []),
-                                        *(["--placer-heap-beta", str(density)] if density is not None else []),
                                         *(["--detailed-timing-report"] if detailed else []),
                                         *([] if route else ["--no-route"]),
                                         "--timing-allow-fail", "-q",
@@ -182,17 +181,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-route", action="store_true",
                     help="place only: Fmax is nextpnr's estimate after placement (B: ~25 min instead of ~75); "
                          "the JSON says routed: false")
-    ap.add_argument("--density", type=float, default=None,
-                    help="the placer's largest cell density (nextpnr --placer-heap-beta, its default 0.9): lower "
-                         "spreads the cells, for a congested design whose route does not converge")
     a = ap.parse_args(argv)
-    if a.density is not None and not 0.3 <= a.density <= 1.0:
-        ap.error(f"--density {a.density}: give a value from 0.3 to 1.0")
     names = ["A", "B"] if a.config == "all" else [a.config]
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")
     for n in names:
-        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route, a.density)
+        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route)
         fmax = "-" if r["fmax_mhz"] is None else f"{r['fmax_mhz']:.1f}"
         note = "" if r["fits"] in (None, True) else f"  does not fit/route: {r.get('pnr_error', '')}"
         if r["fits"] and not r["routed"]:
