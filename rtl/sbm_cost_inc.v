@@ -14,8 +14,9 @@
 // (their registers, their share of the column-sum RAM and its addresses), en[NG] the shared registers and
 // the texture sum, so that no enable register drives every lane across the die.
 // Latency: 6 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes one
-// enabled clock before them. Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks before it is written back (4 for
-// BLOCK >= 5, through two output registers), so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
+// enabled clock before them. Throughput: one column per enabled clock; a column address is read (output
+// registered) 3 enabled clocks before it is written back (4 for BLOCK >= 5, through two output registers),
+// so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
 `default_nettype none
 module sbm_cost_inc #(
     parameter integer MAX_WIDTH = 640,

@@ -136,8 +136,8 @@ module stereo_bm_core #(
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
     // the cost one per group of LG disparity lanes plus one for its shared registers, for the decision the
-    // same and one more per argmin node above the groups (sbm_argmin), and one for each of the f*B delay
-    // line's NFB segments. B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
+    // same and one more per argmin node above the groups (sbm_argmin), and NFB for the f*B delay line.
+    // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
     // enable register driving them all had a 20 ns route.
     localparam integer LG  = 8;
     localparam integer NG  = (NDISP + LG - 1) / LG;
@@ -230,14 +230,11 @@ module stereo_bm_core #(
     wire [7:0]  uniq_c;
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
         .clk(clk), .en(en), .d({r_tex, r_uniq}), .q({tex_c, uniq_c}));
-    // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps in NFB segments (one enable copy each: the line
-    // runs from the input side to the depth stage, 24 bits wide and about 35 stages long on B)
-    localparam integer FB_L0 = LAT_W, FB_L1 = LAT_C, FB_L2 = LAT_D / 2, FB_L3 = LAT_D - LAT_D / 2;
-    wire [23:0] fb_0, fb_1, fb_2, fb_d;
-    sbm_delay #(.WIDTH(24), .LAT(FB_L0)) u_dfb0 (.clk(clk), .en(en_fb[0]), .d(r_fb), .q(fb_0));
-    sbm_delay #(.WIDTH(24), .LAT(FB_L1)) u_dfb1 (.clk(clk), .en(en_fb[1]), .d(fb_0), .q(fb_1));
-    sbm_delay #(.WIDTH(24), .LAT(FB_L2)) u_dfb2 (.clk(clk), .en(en_fb[2]), .d(fb_1), .q(fb_2));
-    sbm_delay #(.WIDTH(24), .LAT(FB_L3)) u_dfb3 (.clk(clk), .en(en_fb[3]), .d(fb_2), .q(fb_d));
+    // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
+    // side to the depth stage, 24 bits wide and about 35 stages long on B)
+    wire [23:0] fb_d;
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
+        .clk(clk), .en(en_fb), .d(r_fb), .q(fb_d));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),

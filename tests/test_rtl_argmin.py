@@ -18,8 +18,12 @@ SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, 
          {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22}]
 
 
+def size_id(size: dict) -> str:
+    return f"n{size['N']}-w{size['W']}" + (f"-en{size['NEN']}" if "NEN" in size else "")
+
+
 @pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" + (f"-en{s['NEN']}" if "NEN" in s else "") for s in SIZES])
+@pytest.mark.parametrize("size", SIZES, ids=[size_id(s) for s in SIZES])
 def test_argmin(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.test_argmin", {"SBM_ARGMIN": json.dumps(size)}, test_dir=tmp_path,
