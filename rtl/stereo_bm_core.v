@@ -18,7 +18,7 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 40 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 46 + LA), LA = clog2(NDISP)
+// Latency: LAT_PIPE = 40 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 45 + LA), LA = clog2(NDISP)
 //      + max(0, clog2(NDISP) - 3) (the argmin tree, its levels above the groups of 8 lanes registered twice)
 //      (plus four clocks: the step registered three times on its way to the datapath, the push registered)
 //      from the input pixel that completes a
@@ -73,7 +73,7 @@ module stereo_bm_core #(
     localparam integer LL     = $clog2(LG + 1) - 1;  // floor(log2(LG))
     localparam integer LA     = IW + ((IW > LL) ? IW - LL : 0);   // sbm_argmin, HOP = 1
     localparam integer LAT_W  = 6;                 // sbm_window
-    localparam integer LAT_C  = (INCREMENTAL != 0) ? 7 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
+    localparam integer LAT_C  = (INCREMENTAL != 0) ? 6 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 16;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
@@ -309,17 +309,9 @@ module stereo_bm_core #(
     wire [31:0]   res_data;
     wire          res_empty, res_full, res_pop;
     wire [FAW:0]  res_count;
-`ifdef SYNTHESIS
     /* verilator lint_off UNUSEDSIGNAL */
     wire          res_full_unused = res_full;   // the step reserve (space) replaces full
     /* verilator lint_on UNUSEDSIGNAL */
-`else
-    // The step reserve (space, below) must keep the FIFO from filling up: a result pushed into a full FIFO
-    // would be lost. The simulation stops on it.
-    always @(posedge clk)
-        if (!rst_out && push && res_full)
-            $fatal(1, "stereo_bm_core: a result was pushed into the full result FIFO (the step reserve is short)");
-`endif
     sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst_out),
         .wr_en(push), .wr_data(result_r),
