@@ -8,8 +8,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: LA + 16 enabled clocks, LA = the argmin tree's (with a
-// second register on each level above the lane groups): max(1, clog2(NDISP)) + max(0, that - clog2(LG)).
+// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 16 enabled clocks.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -30,9 +29,7 @@ module sbm_decide #(
     input  wire [7:0]         cfg_uniq,
     output reg  [15:0]        disp
 );
-    localparam integer LT = (NDISP <= 2) ? 1 : $clog2(NDISP);          // tree levels
-    localparam integer LL = $clog2(LG + 1) - 1;                          // floor(log2(LG)): levels in a group
-    localparam integer LA = LT + ((LT > LL) ? LT - LL : 0);
+    localparam integer LA = (NDISP <= 2) ? 1 : $clog2(NDISP);
     localparam integer NG = (NDISP + LG - 1) / LG;
     wire ec = en[2 * NG];
     localparam integer LAST_I = NDISP - 1;
@@ -51,7 +48,7 @@ module sbm_decide #(
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
             if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1)) u_min (
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG)) u_min (
         .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
