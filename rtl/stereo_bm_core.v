@@ -122,7 +122,7 @@ module stereo_bm_core #(
     wire             en;         // the core's own copy of the datapath enable (below)
     reg [XW-1:0]     r_xi;
     reg [15:0]       r_pix;
-    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub;
+    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old;
     reg [53:0]       r_cfg_new;
     wire [5:0]       r_cap;
     wire [15:0]      r_tex;
@@ -131,21 +131,19 @@ module stereo_bm_core #(
     always @(posedge clk) begin
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
-        r_cfg_new <= st_cfg_new;
+        r_cfg_new <= st_cfg_new; r_first <= st_first; r_old <= st_old;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
     // the cost one per group of LG disparity lanes plus one for its shared registers, for the decision the
-    // same and one more per argmin node above the groups (sbm_argmin), and NFB, NCF and NVL for the delay
-    // lines that run beside the datapath (f*B; texture and uniqueness; the valid flag).
+    // same and one more per argmin node above the groups (sbm_argmin), and NFB for the f*B delay line.
     // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
     // enable register driving them all had a 20 ns route.
     localparam integer LG  = 8;
     localparam integer NG  = (NDISP + LG - 1) / LG;
-    localparam integer NFB = 4, NCF = 3, NVL = 4;
+    localparam integer NFB = 4;
     localparam integer EN_COST = 4, EN_DEC = EN_COST + NG + 1, EN_FB = EN_DEC + 2 * NG + 1;
-    localparam integer EN_CFG = EN_FB + NFB, EN_VAL = EN_CFG + NCF;
-    localparam integer NEN = EN_VAL + NVL;
+    localparam integer NEN = EN_FB + NFB;
     wire [NEN-1:0] en_v;
     genvar ei;
     generate
@@ -159,20 +157,15 @@ module stereo_bm_core #(
     wire [NG:0]     en_cost = en_v[EN_COST +: NG + 1];
     wire [2*NG:0]   en_dec  = en_v[EN_DEC +: 2 * NG + 1];
     wire [NFB-1:0]  en_fb   = en_v[EN_FB +: NFB];
-    wire [NCF-1:0]  en_cfg  = en_v[EN_CFG +: NCF];
-    wire [NVL-1:0]  en_val  = en_v[EN_VAL +: NVL];
     assign en = en_v[0];
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step. The load is a flip-flop (the start step registered), one copy per field (cap, texture,
     // uniqueness, f*B), so no logic and no single register sits in front of these 108 enables. A step
     // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
-    // No reset: a frame's first step from idle (st_first) uses its new configuration and loads cfg_c; cfg_p
-    // is read only by the steps of a frame merged into the one before (st_old), after two loads.
-    // The step's configuration (r_cfg) is a register too, one per field beside its delay line: it is picked
-    // one clock ahead, from the st_* flags and the banks as they are after this clock's load (ld), so that
-    // it equals first ? r_cfg_new : old ? cfg_p : cfg_c in the clock in which en marks the step.
-    reg  [53:0]      cfg_c, cfg_p, r_cfg;
+    // No reset: a frame's first step from idle (r_first) uses r_cfg_new and loads cfg_c; cfg_p is read only
+    // by the steps of a frame merged into the one before (r_old), after two loads.
+    reg  [53:0]      cfg_c, cfg_p;
     initial begin cfg_c = 54'd0; cfg_p = 54'd0; end
     localparam [4*8-1:0] CFG_LO = {8'd48, 8'd32, 8'd24, 8'd0}, CFG_W = {8'd6, 8'd16, 8'd8, 8'd24};
     genvar fi;
@@ -184,13 +177,9 @@ module stereo_bm_core #(
             always @(posedge clk) if (ld) begin
                 cfg_c[LO +: FW] <= r_cfg_new[LO +: FW]; cfg_p[LO +: FW] <= cfg_c[LO +: FW];
             end
-            always @(posedge clk)
-                r_cfg[LO +: FW] <= st_first ? st_cfg_new[LO +: FW]
-                                 : st_old   ? (ld ? cfg_c[LO +: FW] : cfg_p[LO +: FW])
-                                 :            (ld ? r_cfg_new[LO +: FW] : cfg_c[LO +: FW]);
         end
     endgenerate
-    assign {r_cap, r_tex, r_uniq, r_fb} = r_cfg;
+    assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_old ? cfg_p : cfg_c;
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
@@ -239,8 +228,8 @@ module stereo_bm_core #(
 
     wire [15:0] tex_c;
     wire [7:0]  uniq_c;
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C), .NEN(NCF)) u_dcfg (
-        .clk(clk), .en(en_cfg), .d({r_tex, r_uniq}), .q({tex_c, uniq_c}));
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
+        .clk(clk), .en(en), .d({r_tex, r_uniq}), .q({tex_c, uniq_c}));
     // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
     // side to the depth stage, 24 bits wide and about 35 stages long on B)
     wire [23:0] fb_d;
@@ -256,8 +245,7 @@ module stereo_bm_core #(
     sbm_depth u_depth (.clk(clk), .en(en_dep), .disp(disp), .fb(fb_d), .result(result));
 
     wire valid_out;
-    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE), .NEN(NVL)) u_dvalid (
-        .clk(clk), .en(en_val), .d(r_valid), .q(valid_out));
+    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(en), .d(r_valid), .q(valid_out));
 
     // valid_out must not be X after reset (Icarus): the delay line is cleared by running it. The push into
     // the result FIFO is registered with its data (the pipeline's end and the FIFO may sit far apart).
