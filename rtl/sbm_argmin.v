@@ -9,7 +9,11 @@
 // first (nf), and whether the winner is its first (wf) or last (wl) input: when the winner comes from
 // the right (higher) half, the left half's last input is its neighbour only if the winner is the right
 // half's first input, so ex = min(R.ex, R.wf ? L.nl : L.min); mirrored for a winner from the left.
-// Latency: LAT = max(1, clog2(N)) enabled clocks; one result per enabled clock. en may be NEN copies of
+// HOP = 1 registers the outputs of every node above the groups (a level l with 2**l > LG) twice: those
+// nodes join inputs from lane groups spread over the die, and the second register splits the route from a
+// node to its parent into two, so that no route across the die ends in a node's compares.
+// Latency: LAT = max(1, clog2(N)) enabled clocks, plus (HOP = 1) one for each level above the groups,
+// max(0, LAT - floor(log2(LG))); one result per enabled clock. en may be NEN copies of
 // one enable, so that no enable register drives the whole tree. With NEN < 2 * NGL (NGL = ceil(N / LG)
 // groups of LG inputs) a node uses the copy of its first input's group (the last copy if there are fewer).
 // With NEN >= 2 * NGL (LG a power of two) the nodes within a group use its copy en[group], and each node
@@ -22,7 +26,8 @@ module sbm_argmin #(
     parameter integer W  = 14,
     parameter integer IW = 6,   // >= clog2(N), >= 1
     parameter integer LG = 8,   // inputs per enable copy
-    parameter integer NEN = 1   // copies of the enable (see above): 1, up to NGL, or 2 * NGL
+    parameter integer NEN = 1,  // copies of the enable (see above): 1, up to NGL, or 2 * NGL
+    parameter integer HOP = 0   // 1: a second register on the outputs of the nodes above the groups
 ) (
     input  wire           clk,
     input  wire [NEN-1:0] en,
@@ -154,15 +159,35 @@ module sbm_argmin #(
                         vn <= nxt[lvl_off(l-1) + 2*i];
                     end
                 end
-                assign val[lvl_off(l) + i] = v;
-                assign idx[lvl_off(l) + i] = x;
-                assign prv[lvl_off(l) + i] = vp;
-                assign nxt[lvl_off(l) + i] = vn;
-                assign exv[lvl_off(l) + i] = ex;
-                assign nlv[lvl_off(l) + i] = nl;
-                assign nfv[lvl_off(l) + i] = nf;
-                assign wfv[lvl_off(l) + i] = wf;
-                assign wlv[lvl_off(l) + i] = wl;
+                if (HOP != 0 && (1 << l) > LG) begin : g_hop
+                    reg [W-1:0]  v2, vp2, vn2;
+                    reg [IW-1:0] x2;
+                    reg [W:0]    ex2, nl2, nf2;
+                    reg          wf2, wl2;
+                    always @(posedge clk) if (e) begin
+                        v2 <= v; x2 <= x; vp2 <= vp; vn2 <= vn;
+                        ex2 <= ex; nl2 <= nl; nf2 <= nf; wf2 <= wf; wl2 <= wl;
+                    end
+                    assign val[lvl_off(l) + i] = v2;
+                    assign idx[lvl_off(l) + i] = x2;
+                    assign prv[lvl_off(l) + i] = vp2;
+                    assign nxt[lvl_off(l) + i] = vn2;
+                    assign exv[lvl_off(l) + i] = ex2;
+                    assign nlv[lvl_off(l) + i] = nl2;
+                    assign nfv[lvl_off(l) + i] = nf2;
+                    assign wfv[lvl_off(l) + i] = wf2;
+                    assign wlv[lvl_off(l) + i] = wl2;
+                end else begin : g_one
+                    assign val[lvl_off(l) + i] = v;
+                    assign idx[lvl_off(l) + i] = x;
+                    assign prv[lvl_off(l) + i] = vp;
+                    assign nxt[lvl_off(l) + i] = vn;
+                    assign exv[lvl_off(l) + i] = ex;
+                    assign nlv[lvl_off(l) + i] = nl;
+                    assign nfv[lvl_off(l) + i] = nf;
+                    assign wfv[lvl_off(l) + i] = wf;
+                    assign wlv[lvl_off(l) + i] = wl;
+                end
             end
         end
     endgenerate

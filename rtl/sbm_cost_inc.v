@@ -10,10 +10,15 @@
 //   sad[d] = S_d, tex = the same sums over |Lp - cap| of the left view.
 // Column sums of columns x < d (no right pixel) enter the window sum as 0, so nothing undefined ever does.
 // The step at address xa carries column xa - 1 (column W - 1 at xa = 0, after the row's last address).
-// Enables: en is NG + 1 copies of one enable, NG = ceil(NDISP / LG): en[g] clocks lanes g*LG .. g*LG+LG-1
-// (their registers, their share of the column-sum RAM and its addresses), en[NG] the shared registers and
-// the texture sum, so that no enable register drives every lane across the die.
-// Latency: 6 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes one
+// Enables: en is 2 * NG + 1 copies of one enable, NG = ceil(NDISP / LG): en[g] clocks stages 1-3 of lanes
+// g*LG .. g*LG+LG-1 (their registers, their share of the column-sum RAM and its addresses), en[NG + 1 + g]
+// their stages 4-5 (the rings, the window sums and their flags), en[NG] the shared registers and the
+// texture sum, so that no enable register drives every lane across the die, nor all of one group's.
+// Distribution: the inputs come from one place (the window, the row history) and reach every lane group
+// over the die; they are registered first once per range of lane groups (NQ = min(4, NG) ranges) and once
+// for the shared registers, so the route to a group is two flip-flop hops; each group then derives its
+// flags (restart, drop, first column) from its own copies, so no single register drives every lane.
+// Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes one
 // enabled clock before them. Throughput: one column per enabled clock; a column address is read (output
 // registered) 3 enabled clocks before it is written back (4 for BLOCK >= 5, through two output registers),
 // so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
@@ -30,7 +35,7 @@ module sbm_cost_inc #(
     parameter integer LG        = 8     // lanes per enable copy
 ) (
     input  wire                clk,
-    input  wire [(NDISP + LG - 1) / LG:0] en,   // copies of the step enable (see above)
+    input  wire [2 * ((NDISP + LG - 1) / LG):0] en,   // copies of the step enable (see above)
     input  wire [XW-1:0]       xe_in,   // the step's column address, one enabled clock ahead
     input  wire                init_in, // the column sums start with this row
     input  wire                sub_in,  // drop the old row (lold, rold) from the column sums
@@ -55,22 +60,51 @@ module sbm_cost_inc #(
     // output register and reads 3 clocks before.
     localparam integer OUTREG = (BLOCK >= 5) ? 2 : 1;
     wire ec = en[NG];                  // the shared registers' copy
+    localparam integer NQ = (NG < 4) ? NG : 4;
 
     function [PW-1:0] absdiff(input [PW-1:0] a, input [PW-1:0] b);
         absdiff = (a > b) ? a - b : b - a;
     endfunction
 
-    // ---- stage 0: the inputs registered. The left pixels, the drop flag and the column address reach every
-    // lane: each group of LG lanes has its own copy (`keep` on the always block stops the synthesis merging
-    // them), so no register drives all lanes across the die.
+    // ---- stage D: the inputs registered once per range of groups (copy q < NQ, on the enable of the range's
+    // first group) and once for the shared registers (copy NQ); `keep` stops the synthesis merging them
+    wire [(NQ+1)*XW-1:0] xe_q;
+    wire [(NQ+1)*PW-1:0] ln_q, lo_q;
+    wire [NQ:0]          in_q, sb_q;
+    reg  [PW-1:0]        rnew_d, rold_d;
+    reg  [5:0]           cap_d;
+    genvar q;
+    generate
+        for (q = 0; q <= NQ; q = q + 1) begin : g_dist
+            wire e = en[(q < NQ) ? q * NG / NQ : NG];
+            reg [XW-1:0] xe_c;
+            reg [PW-1:0] ln_c, lo_c;
+            reg          in_c, sb_c;
+            (* keep *) always @(posedge clk) if (e) begin
+                xe_c <= xe_in; ln_c <= lnew_in; lo_c <= lold_in; in_c <= init_in; sb_c <= sub_in;
+            end
+            assign xe_q[q*XW +: XW] = xe_c;
+            assign ln_q[q*PW +: PW] = ln_c;
+            assign lo_q[q*PW +: PW] = lo_c;
+            assign in_q[q] = in_c;
+            assign sb_q[q] = sb_c;
+        end
+    endgenerate
+    always @(posedge clk) if (ec) begin
+        rnew_d <= rnew_in; rold_d <= rold_in; cap_d <= cap_in;
+    end
+
+    // ---- stage 0: the shared registers (the right pixels' shift register, the texture sums). The left
+    // pixels, the drop flag and the column address reach every lane: each group of LG lanes has its own
+    // copy, loaded from its range's copy of stage D (`keep`), so no register drives all lanes across the die.
     reg [PW-1:0] rnew, rold, lnew, lold;
     reg [5:0]    cap;
     reg          init, sub;
-    reg [XW-1:0] xa0, xa;              // xa0: the address of this stage's inputs (xe_in one clock later)
+    reg [XW-1:0] xa0, xa;              // xa0: the address of this stage's inputs (stage D's one clock later)
     always @(posedge clk) if (ec) begin
-        xa0 <= xe_in;
-        rnew <= rnew_in; rold <= rold_in; cap <= cap_in; init <= init_in; xa <= xa0;
-        lnew <= lnew_in; lold <= lold_in; sub <= sub_in;    // the texture sums' copy
+        xa0 <= xe_q[NQ*XW +: XW];
+        rnew <= rnew_d; rold <= rold_d; cap <= cap_d; init <= in_q[NQ]; xa <= xa0;
+        lnew <= ln_q[NQ*PW +: PW]; lold <= lo_q[NQ*PW +: PW]; sub <= sb_q[NQ];    // the texture sums' copy
     end
 
     // ---- stage 1: absolute differences of the new and the old row, every disparity
@@ -113,17 +147,24 @@ module sbm_cost_inc #(
     end
 
     // The restart and drop flags of stages 3-5 reach every lane: each lane (and the texture sum, lane
-    // NDISP) has its own copy of them, so a flag's flip-flop drives one lane's bits and the broadcast is a
-    // route between flip-flops.
+    // NDISP) has its own copy of them, loaded from its group's flags (g_init1, g_hsub2, g_first3, below; the
+    // texture sum from the shared ones), so a flag's flip-flop drives one lane's bits and the broadcast is a
+    // route between flip-flops within a group.
     wire [NDISP:0] init2v, hsub3v, first4v;
+    wire [NG-1:0]  g_init1, g_hsub2, g_first3;
     genvar d, g;
     generate
         for (d = 0; d <= NDISP; d = d + 1) begin : g_flags
-            wire e = en[(d < NDISP) ? d / LG : NG];
+            localparam integer GI = (d < NDISP) ? d / LG : 0;
+            wire e = en[(d < NDISP) ? GI : NG];
+            wire e2 = en[(d < NDISP) ? NG + 1 + GI : NG];     // stages 4-5
+            wire fi = (d < NDISP) ? g_init1[GI] : init1;
+            wire fh = (d < NDISP) ? g_hsub2[GI] : hsub2;
+            wire ff = (d < NDISP) ? g_first3[GI] : first3;
             reg i_c, h_c, f_c;
-            (* keep *) always @(posedge clk) if (e) i_c <= init1;
-            (* keep *) always @(posedge clk) if (e) h_c <= hsub2;
-            (* keep *) always @(posedge clk) if (e) f_c <= first3;
+            (* keep *) always @(posedge clk) if (e) i_c <= fi;
+            (* keep *) always @(posedge clk) if (e2) h_c <= fh;
+            (* keep *) always @(posedge clk) if (e2) f_c <= ff;
             assign init2v[d] = i_c;
             assign hsub3v[d] = h_c;
             assign first4v[d] = f_c;
@@ -138,21 +179,32 @@ module sbm_cost_inc #(
         for (g = 0; g < NG; g = g + 1) begin : g_grp
             localparam integer D0 = g * LG;
             localparam integer NL = (NDISP - D0 < LG) ? NDISP - D0 : LG;
+            localparam integer Q = g * NQ / NG;     // the range of groups whose stage-D copy feeds this one
             wire eg = en[g];
             reg [PW-1:0] ln_c, lo_c;
             reg          sb_c, c1_c;
-            // the group's own address line, xe_in delayed: read addresses (as xa0, xa), then as xa1, xa2,
-            // and the write address (as xa3), so that no shared address register reaches every group's RAM
+            // the group's own address line, stage D's copy delayed: read addresses (as xa0, xa), then as
+            // xa1, xa2, and the write address (as xa3), so that no shared address register reaches every
+            // group's RAM; and its own flags from it and its copy of init: i0_c, i1_c (as init, init1),
+            // hs_c (as hsub2), f3_c (as first3)
             reg [XW-1:0] ra_c, ra2_c, a1_c, a2_c, wa_c;
-            (* keep *) always @(posedge clk) if (eg) ln_c <= lnew_in;
-            (* keep *) always @(posedge clk) if (eg) lo_c <= lold_in;
-            (* keep *) always @(posedge clk) if (eg) sb_c <= sub_in;
-            (* keep *) always @(posedge clk) if (eg) ra_c <= xe_in;
+            reg          i0_c, i1_c, hs_c, f3_c;
+            (* keep *) always @(posedge clk) if (eg) ln_c <= ln_q[Q*PW +: PW];
+            (* keep *) always @(posedge clk) if (eg) lo_c <= lo_q[Q*PW +: PW];
+            (* keep *) always @(posedge clk) if (eg) sb_c <= sb_q[Q];
+            (* keep *) always @(posedge clk) if (eg) ra_c <= xe_q[Q*XW +: XW];
             (* keep *) always @(posedge clk) if (eg) ra2_c <= ra_c;
             (* keep *) always @(posedge clk) if (eg) a1_c <= ra2_c;
             (* keep *) always @(posedge clk) if (eg) a2_c <= a1_c;
             (* keep *) always @(posedge clk) if (eg) wa_c <= a2_c;
             (* keep *) always @(posedge clk) if (eg) c1_c <= (a1_c == X_ONE);
+            (* keep *) always @(posedge clk) if (eg) i0_c <= in_q[Q];
+            (* keep *) always @(posedge clk) if (eg) i1_c <= i0_c;
+            (* keep *) always @(posedge clk) if (eg) hs_c <= (a1_c == {XW{1'b0}}) || (a1_c > X_BLOCK);
+            (* keep *) always @(posedge clk) if (eg) f3_c <= c1_c;
+            assign g_init1[g] = i1_c;
+            assign g_hsub2[g] = hs_c;
+            assign g_first3[g] = f3_c;
 
             reg [NL*PW-1:0]     adn1, ado1;
             reg [NL*(PW+1)-1:0] dl2;      // adn - ado, two's complement
@@ -219,7 +271,7 @@ module sbm_cost_inc #(
         for (d = 0; d <= NDISP; d = d + 1) begin : g_ring
             localparam integer RW = (d < NDISP) ? CW : TCW;
             localparam integer RB = d * CW;
-            wire e = en[(d < NDISP) ? d / LG : NG];
+            wire e = en[(d < NDISP) ? NG + 1 + d / LG : NG];
             reg [RW-1:0] ring [0:BLOCK-1];
             // the pointer needs no reset (a word is read BLOCK steps after it was written, at whatever
             // position), only a defined start: so the reset does not reach every lane
@@ -238,7 +290,7 @@ module sbm_cost_inc #(
     integer n;
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
-            if (en[n / LG]) begin
+            if (en[NG + 1 + n / LG]) begin
                 e4[n*SW +: SW] <= {{(SW-CW){1'b0}}, csm3[n*CW +: CW]} -
                                   (hsub3v[n] ? {{(SW-CW){1'b0}}, oldest[n*CW +: CW]} : {SW{1'b0}});
                 s5[n*SW +: SW] <= (first4v[n] ? {SW{1'b0}} : s5[n*SW +: SW]) + e4[n*SW +: SW];

@@ -8,7 +8,8 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: max(1, clog2(NDISP)) + 16 enabled clocks.
+// Output: int16 disparity in 1/16 pixel. Latency: LA + 16 enabled clocks, LA = the argmin tree's (with a
+// second register on each level above the lane groups): max(1, clog2(NDISP)) + max(0, that - clog2(LG)).
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -20,18 +21,23 @@ module sbm_decide #(
     parameter integer LG        = 8
 ) (
     input  wire               clk,
-    input  wire [2 * ((NDISP + LG - 1) / LG):0] en,   // copies of one enable: en[g] for the SADs g*LG..
-                                                // and their part of the tree, en[NG ..] for the tree's nodes
-                                                // above the groups (sbm_argmin), en[2 * NG] for the rest
+    input  wire [2 * ((NDISP + LG - 1) / LG) + 3:0] en,   // copies of one enable: en[g] for the SADs
+                                                // g*LG.. and their part of the tree, en[NG ..] for the tree's
+                                                // nodes above the groups (sbm_argmin), en[2 * NG ..] four for
+                                                // the rest (two for the side-band delay line, one for D0 to
+                                                // D2d, one for D3, the divider and the output)
     input  wire [NDISP*SW-1:0] sad,
     input  wire [TW-1:0]      tex,
     input  wire [15:0]        cfg_tex,
     input  wire [7:0]         cfg_uniq,
     output reg  [15:0]        disp
 );
-    localparam integer LA = (NDISP <= 2) ? 1 : $clog2(NDISP);
+    localparam integer LT = (NDISP <= 2) ? 1 : $clog2(NDISP);          // tree levels
+    localparam integer LL = $clog2(LG + 1) - 1;                          // floor(log2(LG)): levels in a group
+    localparam integer LA = LT + ((LT > LL) ? LT - LL : 0);
     localparam integer NG = (NDISP + LG - 1) / LG;
-    wire ec = en[2 * NG];
+    wire ec = en[2 * NG + 2];     // D0 .. D2d
+    wire ed = en[2 * NG + 3];     // D3, the divider, the output
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
@@ -48,14 +54,14 @@ module sbm_decide #(
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
             if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG)) u_min (
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1)) u_min (
         .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
     wire [15:0]         ctex0;
     wire [7:0]          cuniq0;
-    sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 2)) u_dly (
-        .clk(clk), .en(ec), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
+    sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 2), .NEN(2)) u_dly (
+        .clk(clk), .en(en[2 * NG +: 2]), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
     // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
     // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
     reg [SW-1:0] minsad0;
@@ -191,7 +197,7 @@ module sbm_decide #(
 
     // ---- D3: uniqueness compare; divider stage 0 (quotient bit 7)
     reg uniqfail;    // some D at least two steps from the winner has SAD(D) <= thr
-    always @(posedge clk) if (ec) uniqfail <= !far2[SW] && ({2'b0, far2[SW-1:0]} <= thr2);
+    always @(posedge clk) if (ed) uniqfail <= !far2[SW] && ({2'b0, far2[SW-1:0]} <= thr2);
 
     // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
     reg [SW-1:0] dr   [0:7];
@@ -203,7 +209,7 @@ module sbm_decide #(
     reg          dneg [0:7];
     reg          uon_d;
     integer st;
-    always @(posedge clk) if (ec) begin
+    always @(posedge clk) if (ed) begin
         // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
         dr[0]    <= (a2 >= b2) ? a2 - b2 : a2;
         dq[0]    <= {(a2 >= b2) && !bzero2, 7'd0};
@@ -235,7 +241,7 @@ module sbm_decide #(
     /* verilator lint_off UNUSEDSIGNAL */
     wire [IW+8:0] num  = dneg[7] ? base - qext + 15 : base + qext + 15;   // >> 4 drops num[3:0]
     /* verilator lint_on UNUSEDSIGNAL */
-    always @(posedge clk) if (ec) begin
+    always @(posedge clk) if (ed) begin
         if (dinv[7])      disp <= 16'hFFF0;
         else if (dsub[7]) disp <= {{(16-(IW+5)){1'b0}}, num[IW+8:4]};
         else              disp <= {{(16-(IW+4)){1'b0}}, dbest[7], 4'd0};

@@ -18,8 +18,9 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 40 + 2*clog2(BLOCK) + clog2(NDISP) steps (INCREMENTAL = 1: 45 + clog2(NDISP))
-//      (plus three clocks: the step registered twice, the push registered)
+// Latency: LAT_PIPE = 40 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 46 + LA), LA = clog2(NDISP)
+//      + max(0, clog2(NDISP) - 3) (the argmin tree, its levels above the groups of 8 lanes registered twice)
+//      (plus four clocks: the step registered three times on its way to the datapath, the push registered)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
 //      after it arrives.
@@ -68,9 +69,11 @@ module stereo_bm_core #(
     localparam integer TW     = $clog2(BLOCK * BLOCK * 63 + 1);
     localparam integer IW     = (NDISP <= 2) ? 1 : $clog2(NDISP);
     localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
-    localparam integer LA     = IW;
+    localparam integer LG     = 8;                  // disparity lanes per enable copy (groups)
+    localparam integer LL     = $clog2(LG + 1) - 1;  // floor(log2(LG))
+    localparam integer LA     = IW + ((IW > LL) ? IW - LL : 0);   // sbm_argmin, HOP = 1
     localparam integer LAT_W  = 6;                 // sbm_window
-    localparam integer LAT_C  = (INCREMENTAL != 0) ? 6 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
+    localparam integer LAT_C  = (INCREMENTAL != 0) ? 7 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 16;           // sbm_decide
     localparam integer LAT_Z  = 17;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
@@ -114,58 +117,93 @@ module stereo_bm_core #(
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
 
-    // ---- the step, registered twice: once in sbm_input_ctrl (st_step, st_*: flip-flops, or one multiplexer
-    // of flip-flops), once here (en, r_*). The datapath enable `en` is a flip-flop, not the input handshake,
-    // and the step data are registered in every clock without an enable (the datapath reads them only when
-    // en says it is a step), so that the long routes to a datapath spread over the die run from flip-flop to
-    // flip-flop.
+    // ---- the step, registered three times: in sbm_input_ctrl (st_step, st_*: flip-flops, or one multiplexer
+    // of flip-flops), here for the configuration banks (r_*), and once more for the datapath (d_*), while its
+    // enable passes a two-level tree of flip-flops (below). The step data are registered in every clock
+    // without an enable (the datapath reads them only when en says it is a step), so that the long routes to
+    // a datapath spread over the die run from flip-flop to flip-flop.
     wire             en;         // the core's own copy of the datapath enable (below)
-    reg [XW-1:0]     r_xi;
-    reg [15:0]       r_pix;
+    reg [XW-1:0]     r_xi, d_xi;
+    reg [15:0]       r_pix, d_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old;
-    reg [53:0]       r_cfg_new;
-    wire [5:0]       r_cap;
-    wire [15:0]      r_tex;
-    wire [7:0]       r_uniq;
-    wire [23:0]      r_fb;
+    reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub;
+    reg [53:0]       r_cfg_new, d_cfg;
+    wire [5:0]       d_cap;
+    wire [15:0]      d_tex;
+    wire [7:0]       d_uniq;
+    wire [23:0]      d_fb;
     always @(posedge clk) begin
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
         r_cfg_new <= st_cfg_new; r_first <= st_first; r_old <= st_old;
+        d_xi <= r_xi; d_pix <= r_pix; d_top <= r_top; d_bot <= r_bot; d_botc <= r_botc;
+        d_valid <= r_valid; d_init <= r_init; d_sub <= r_sub;
+        d_cfg <= r_cfg;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
-    // the cost one per group of LG disparity lanes plus one for its shared registers, for the decision the
-    // same and one more per argmin node above the groups (sbm_argmin), and NFB for the f*B delay line.
+    // the cost two per group of LG disparity lanes (stages 1-3, stages 4-5) plus one for its shared
+    // registers, for the decision one per group, one more per argmin node above the groups (sbm_argmin) and
+    // four for the stages after the tree, and NFB, NCF and NVL for the delay lines that run beside the
+    // datapath (f*B; texture and uniqueness; the valid flag).
     // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
     // enable register driving them all had a 20 ns route.
-    localparam integer LG  = 8;
+    // The copies are the leaves of a two-level tree: st_step reaches NQ + 1 kept flip-flops, one for the
+    // lanes of each of NQ ranges of lane groups (their cost and decision copies) and one for the rest, and
+    // each copy is loaded from its range's flip-flop, so that no flip-flop drives copies all over the die.
+    // The datapath thus sees a step two clocks after st_step, one after the banks (r_*): hence d_*.
     localparam integer NG  = (NDISP + LG - 1) / LG;
-    localparam integer NFB = 4;
-    localparam integer EN_COST = 4, EN_DEC = EN_COST + NG + 1, EN_FB = EN_DEC + 2 * NG + 1;
-    localparam integer NEN = EN_FB + NFB;
+    localparam integer NFB = 4, NCF = 3, NVL = 4;
+    localparam integer EN_COST = 4, EN_DEC = EN_COST + 2 * NG + 1, EN_FB = EN_DEC + 2 * NG + 4;
+    localparam integer EN_CFG = EN_FB + NFB, EN_VAL = EN_CFG + NCF;
+    localparam integer NEN = EN_VAL + NVL;
+    localparam integer NQ  = (NG < 4) ? NG : 4;
+    // the tree's first level for enable copy i: a lane group's range, or NQ for the rest
+    function integer en_range(input integer i);
+        integer g;
+        begin
+            g = -1;
+            if (i >= EN_COST && i < EN_COST + NG)        g = i - EN_COST;
+            else if (i > EN_COST + NG && i <= EN_COST + 2 * NG) g = i - EN_COST - NG - 1;  // the lanes' 2nd
+            else if (i >= EN_DEC && i < EN_DEC + NG)     g = i - EN_DEC;        // the groups' argmin nodes
+            else if (i >= EN_DEC + NG && i < EN_DEC + 2 * NG) g = i - EN_DEC - NG;  // the nodes above them
+            en_range = (g < 0) ? NQ : g * NQ / NG;
+        end
+    endfunction
+    wire [NQ:0]    en_1;
     wire [NEN-1:0] en_v;
     genvar ei;
     generate
-        for (ei = 0; ei < NEN; ei = ei + 1) begin : g_en
+        for (ei = 0; ei <= NQ; ei = ei + 1) begin : g_en1
             reg e;
             (* keep *) always @(posedge clk) e <= st_step && !rst_dp;
+            assign en_1[ei] = e;
+        end
+        for (ei = 0; ei < NEN; ei = ei + 1) begin : g_en
+            localparam integer R = en_range(ei);
+            reg e;
+            (* keep *) always @(posedge clk) e <= en_1[R];
             assign en_v[ei] = e;
         end
     endgenerate
     wire          en_win = en_v[1], en_row = en_v[2], en_dep = en_v[3];
-    wire [NG:0]     en_cost = en_v[EN_COST +: NG + 1];
-    wire [2*NG:0]   en_dec  = en_v[EN_DEC +: 2 * NG + 1];
+    wire [2*NG:0]   en_cost = en_v[EN_COST +: 2 * NG + 1];
+    wire [2*NG+3:0] en_dec  = en_v[EN_DEC +: 2 * NG + 4];
     wire [NFB-1:0]  en_fb   = en_v[EN_FB +: NFB];
+    wire [NCF-1:0]  en_cfg  = en_v[EN_CFG +: NCF];
+    wire [NVL-1:0]  en_val  = en_v[EN_VAL +: NVL];
     assign en = en_v[0];
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step. The load is a flip-flop (the start step registered), one copy per field (cap, texture,
     // uniqueness, f*B), so no logic and no single register sits in front of these 108 enables. A step
     // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
-    // No reset: a frame's first step from idle (r_first) uses r_cfg_new and loads cfg_c; cfg_p is read only
-    // by the steps of a frame merged into the one before (r_old), after two loads.
+    // No reset: a frame's first step from idle (st_first) uses its new configuration and loads cfg_c; cfg_p
+    // is read only by the steps of a frame merged into the one before (st_old), after two loads.
+    // The step's configuration (r_cfg, a multiplexer of flip-flops) is registered into d_cfg in the clock of
+    // the load, before it, one clock ahead of the datapath's enable.
     reg  [53:0]      cfg_c, cfg_p;
+    wire [53:0]      r_cfg;
     initial begin cfg_c = 54'd0; cfg_p = 54'd0; end
     localparam [4*8-1:0] CFG_LO = {8'd48, 8'd32, 8'd24, 8'd0}, CFG_W = {8'd6, 8'd16, 8'd8, 8'd24};
     genvar fi;
@@ -179,11 +217,12 @@ module stereo_bm_core #(
             end
         end
     endgenerate
-    assign {r_cap, r_tex, r_uniq, r_fb} = r_first ? r_cfg_new : r_old ? cfg_p : cfg_c;
+    assign r_cfg = r_first ? r_cfg_new : r_old ? cfg_p : cfg_c;
+    assign {d_cap, d_tex, d_uniq, d_fb} = d_cfg;
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
-    sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(r_cap), .q(cap_w));
+    sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(d_cap), .q(cap_w));
 
     wire [NDISP*SW-1:0] sad;
     wire [TW-1:0]       tex;
@@ -191,30 +230,31 @@ module stereo_bm_core #(
         if (INCREMENTAL == 0) begin : g_trees
             wire [BLOCK*PW-1:0] lp, rp;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-                .clk(clk), .en(en_win), .st_xi(r_xi), .st_pix(r_pix),
-                .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
+                .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
+                .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
                 .lp(lp), .rp(rp));
             sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
                 .clk(clk), .en(en_cost[NG]), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
             /* verilator lint_off UNUSEDSIGNAL */
-            wire unused_inc = r_init ^ r_sub ^ en_row ^ (^en_cost[NG-1:0]);   // the incremental cost's
+            // the incremental cost's inputs and its lane groups' enables
+            wire unused_inc = d_init ^ d_sub ^ en_row ^ (^en_cost[NG-1:0]) ^ (^en_cost[2*NG:NG+1]);
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_inc
             // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
             wire [PW-1:0] lnew, rnew, lold, rold;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-                .clk(clk), .en(en_win), .st_xi(r_xi), .st_pix(r_pix),
-                .st_top(r_top), .st_bot(r_bot), .st_botc(r_botc), .st_cap(r_cap),
+                .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
+                .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
                 .lp(lnew), .rp(rnew));
             // the column address two steps ahead (the row history's read), one step ahead (the cost's
             // column-sum read), then at the window's output
             wire [XW-1:0] xa_pre, xe, xa;
             wire          init_w, sub_w;
-            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 2)) u_dxa (.clk(clk), .en(en_row), .d(r_xi), .q(xa_pre));
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 2)) u_dxa (.clk(clk), .en(en_row), .d(d_xi), .q(xa_pre));
             sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxe (.clk(clk), .en(en_row), .d(xa_pre), .q(xe));
             sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxb (.clk(clk), .en(en_row), .d(xe), .q(xa));
             sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
-                .clk(clk), .en(en_row), .d({r_init, r_sub}), .q({init_w, sub_w}));
+                .clk(clk), .en(en_row), .d({d_init, d_sub}), .q({init_w, sub_w}));
             sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW)) u_rows (
                 .clk(clk), .en(en_row), .raddr(xa_pre), .xa(xa), .lnew(lnew), .rnew(rnew),
                 .lold(lold), .rold(rold));
@@ -228,13 +268,13 @@ module stereo_bm_core #(
 
     wire [15:0] tex_c;
     wire [7:0]  uniq_c;
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C)) u_dcfg (
-        .clk(clk), .en(en), .d({r_tex, r_uniq}), .q({tex_c, uniq_c}));
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C), .NEN(NCF)) u_dcfg (
+        .clk(clk), .en(en_cfg), .d({d_tex, d_uniq}), .q({tex_c, uniq_c}));
     // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
     // side to the depth stage, 24 bits wide and about 35 stages long on B)
     wire [23:0] fb_d;
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
-        .clk(clk), .en(en_fb), .d(r_fb), .q(fb_d));
+        .clk(clk), .en(en_fb), .d(d_fb), .q(fb_d));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),
@@ -245,7 +285,8 @@ module stereo_bm_core #(
     sbm_depth u_depth (.clk(clk), .en(en_dep), .disp(disp), .fb(fb_d), .result(result));
 
     wire valid_out;
-    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE)) u_dvalid (.clk(clk), .en(en), .d(r_valid), .q(valid_out));
+    sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE), .NEN(NVL)) u_dvalid (
+        .clk(clk), .en(en_val), .d(d_valid), .q(valid_out));
 
     // valid_out must not be X after reset (Icarus): the delay line is cleared by running it. The push into
     // the result FIFO is registered with its data (the pipeline's end and the FIFO may sit far apart).
@@ -268,18 +309,26 @@ module stereo_bm_core #(
     wire [31:0]   res_data;
     wire          res_empty, res_full, res_pop;
     wire [FAW:0]  res_count;
+`ifdef SYNTHESIS
     /* verilator lint_off UNUSEDSIGNAL */
     wire          res_full_unused = res_full;   // the step reserve (space) replaces full
     /* verilator lint_on UNUSEDSIGNAL */
+`else
+    // The step reserve (space, below) must keep the FIFO from filling up: a result pushed into a full FIFO
+    // would be lost. The simulation stops on it.
+    always @(posedge clk)
+        if (!rst_out && push && res_full)
+            $fatal(1, "stereo_bm_core: a result was pushed into the full result FIFO (the step reserve is short)");
+`endif
     sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst_out),
         .wr_en(push), .wr_data(result_r),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
-    // A step's enable reaches the datapath two clocks later, its result (at most one per step) is pushed
-    // one clock after that, and `space` sees the count one clock late: four entries in reserve for the
-    // steps not yet counted (the count grows by <= 1 a clock).
-    localparam integer SPACE_I = FIFO_DEPTH - 4;
+    // A step's enable reaches the datapath three clocks later (st_step, the tree's two levels), its result
+    // (at most one per step) is pushed one clock after that, and `space` sees the count one clock late: five
+    // entries in reserve for the steps not yet counted (the count grows by <= 1 a clock).
+    localparam integer SPACE_I = FIFO_DEPTH - 5;
     localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
     reg space_r;
     always @(posedge clk) space_r <= !rst_out && (res_count < SPACE_LIMIT);

@@ -2,7 +2,7 @@
 
 For every input vector: the minimum and its index (ties to the largest index), the winner's neighbours,
 and the far minimum (smallest value at least two indices from the winner) used by the uniqueness test.
-N, W, IW (and LG, NEN: the enable's copies, all driven alike) come from the HDL parameters, passed in
+N, W, IW (and LG, NEN: the enable's copies, all driven alike; HOP) come from the HDL parameters, passed in
 SBM_ARGMIN (JSON) by tests/test_rtl_argmin.py."""
 from __future__ import annotations
 
@@ -18,7 +18,9 @@ from cocotb.triggers import FallingEdge
 P = json.loads(os.environ.get("SBM_ARGMIN", '{"N": 8, "W": 6, "IW": 3}'))
 N, W = P["N"], P["W"]
 EN_ALL = (1 << P.get("NEN", 1)) - 1    # every copy of the enable
-LAT = 1 if N <= 2 else (N - 1).bit_length()
+LEVELS = 1 if N <= 2 else (N - 1).bit_length()
+# HOP: the levels above the groups of LG inputs (2**l > LG) take one more clock each
+LAT = LEVELS + (max(0, LEVELS - (P.get("LG", 8).bit_length() - 1)) if P.get("HOP") else 0)
 SEED = int(os.environ.get("SBM_SEED", "5"))
 
 Result = tuple[int, int, int, int, int | None]   # min, index, prev, next, far (None: no such input)

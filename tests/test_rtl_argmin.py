@@ -15,11 +15,15 @@ SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, 
          {"N": 64, "W": 14, "IW": 6},
          # the enable as copies, the nodes above the groups with their own (NEN = 2 * ceil(N / LG)),
          # with pass-through nodes above the groups
-         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22}]
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22},
+         # the nodes above the groups registered twice (HOP): configuration A's tree, and the one above
+         {"N": 64, "W": 14, "IW": 6, "LG": 8, "NEN": 16, "HOP": 1},
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1}]
 
 
 def size_id(size: dict) -> str:
-    return f"n{size['N']}-w{size['W']}" + (f"-en{size['NEN']}" if "NEN" in size else "")
+    return (f"n{size['N']}-w{size['W']}" + (f"-en{size['NEN']}" if "NEN" in size else "")
+            + ("-hop" if size.get("HOP") else ""))
 
 
 @pytest.mark.parametrize("sim", SIMS)
