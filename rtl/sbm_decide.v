@@ -82,6 +82,8 @@ module sbm_decide #(
     // ---- D1: neighbours, product minsad * uR, texture check
     reg [SW:0]         far1;
     reg [SW-1:0]       minsad1, p1, n1;
+    reg [SW-1:0]       pm1, nm1;      // SAD(best -+ 1) - minsad (>= 0: minsad is the minimum)
+    reg                pz1, nz1;      // SAD(best -+ 1) == minsad
     reg [IW-1:0]       best1;
     reg                inside1, texfail1, uon1;
     reg [SW+7:0]       prod1;
@@ -91,6 +93,10 @@ module sbm_decide #(
         best1    <= best0;
         p1       <= prev0;
         n1       <= next0;
+        pm1      <= prev0 - minsad0;
+        nm1      <= next0 - minsad0;
+        pz1      <= (prev0 == minsad0);
+        nz1      <= (next0 == minsad0);
         inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
         texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < ctex0);
         uon1     <= (cuniq0 != 8'd0);
@@ -109,7 +115,7 @@ module sbm_decide #(
     reg [IW-1:0]       best1a;
     reg                inside1a, texfail1a, uon1a, neg1a, bzero1a;
     reg [SW-1:0]       a1a, b1a;
-    wire [SW-1:0]  pmax = (p1 > n1) ? p1 : n1;
+    wire           pgt = (p1 > n1);   // then max(p, n) - c = pm1 (one compare picks, no subtraction after it)
     wire [PH-1:0]  ph1 = prod1[SW+7:16];
     wire [15:0]    pl1 = prod1[15:0];
     always @(posedge clk) if (ec) begin
@@ -125,8 +131,8 @@ module sbm_decide #(
         uon1a     <= uon1;
         neg1a     <= p1 < n1;
         a1a       <= (p1 > n1) ? p1 - n1 : n1 - p1;
-        b1a       <= pmax - minsad1;
-        bzero1a   <= (pmax == minsad1);
+        b1a       <= pgt ? pm1 : nm1;
+        bzero1a   <= pgt ? pz1 : nz1;
     end
 
     // ---- D2b: ph * DIV100_M and pl * DIV100_M

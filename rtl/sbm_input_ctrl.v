@@ -324,7 +324,9 @@ module sbm_input_ctrl #(
         end else begin
             inc <= step && valid_now;
             inflight <= inflight_nxt;
-            drained  <= (inflight_nxt == {IFW{1'b0}});
+            // inflight_nxt == 0 without its adder: 0 and no change, or 1 and a push only
+            drained  <= (inflight == {IFW{1'b0}} && inc == push) ||
+                        (inflight == {{(IFW-1){1'b0}}, 1'b1} && !inc && push);
             if (err_clear) err <= 5'd0;
             else err <= err | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
                               {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};

@@ -62,8 +62,9 @@ module sbm_output #(
     // computed for the next position from per-frame bounds, so the FIFO pop waits for no adder. With
     // n = xo + 1: n >= X0 and n + R < ow  <=>  xo >= X0 - 1 and xo < ow - R - 1 (the same for rows).
     reg [DIM_W-1:0] xo, yo;
-    reg [DIM_W:0]   ow_lm1, oh_last, ow_lim, oh_lim;    // width - 2, height - 1, width - R - 1 (height alike)
+    reg [DIM_W:0]   ow_lm1, oh_lm1, ow_lim, oh_lim;     // width - 2, height - 2, width - R - 1 (height alike)
     reg             yin;
+    reg             last_y;          // yo is the last row (a register set with yo: no compare on the emit path)
     // The position's flags for the emit logic: inside the valid region (two copies: one for the emit
     // decision, one for the data multiplexer, each placed beside its loads; `keep` on their blocks stops
     // the synthesis merging them), last column, first beat of the frame.
@@ -86,7 +87,7 @@ module sbm_output #(
     wire xin_next = x_lo_ok && ($signed(xo_e) < $signed(ow_lim));
     wire yin_next = y_lo_ok && ($signed(yo_e) < $signed(oh_lim));
     wire next_last_x = (xo_e == ow_lm1);      // the next column is the last
-    wire last_y   = (yo_e == oh_last);
+    wire next_last_y = (yo_e == oh_lm1);      // the next row is the last
 
     // The result FIFO's head through a register slice, so that the FIFO's pop (and its count, empty and
     // full) depends only on the slice's registered ready, and the raster's emit only on the slice.
@@ -109,15 +110,16 @@ module sbm_output #(
         if (rst) begin
             active <= 1'b0;
             xo <= 0; yo <= 0; yin <= 1'b0;
-            last_x <= 1'b0; first <= 1'b0;
-            ow_lm1 <= 0; oh_last <= 0; ow_lim <= 0; oh_lim <= 0;
+            last_x <= 1'b0; first <= 1'b0; last_y <= 1'b0;
+            ow_lm1 <= 0; oh_lm1 <= 0; ow_lim <= 0; oh_lim <= 0;
         end else begin
             if (desc_take) begin
                 active <= 1'b1; xo <= 0; yo <= 0;
                 yin <= 1'b0;                              // column 0 < X0 and row 0 < R
                 first <= 1'b1;
                 last_x <= (dw_e == 1);
-                ow_lm1  <= dw_e - TWO_E;         oh_last <= dh_e - 1'b1;
+                last_y <= (dh_e == 1);
+                ow_lm1  <= dw_e - TWO_E;         oh_lm1  <= dh_e - TWO_E;
                 ow_lim  <= dw_e - R_E - 1'b1;  oh_lim  <= dh_e - R_E - 1'b1;
             end
             if (emit) begin
@@ -126,6 +128,7 @@ module sbm_output #(
                     xo <= 0;
                     yo <= yo + 1'b1;
                     yin <= yin_next;
+                    last_y <= next_last_y;
                     last_x <= (ow_lm1 == {(DIM_W + 1){1'b1}});   // width 1
                     if (last_y) active <= 1'b0;
                 end else begin
