@@ -9,6 +9,8 @@
 // first (nf), and whether the winner is its first (wf) or last (wl) input: when the winner comes from
 // the right (higher) half, the left half's last input is its neighbour only if the winner is the right
 // half's first input, so ex = min(R.ex, R.wf ? L.nl : L.min); mirrored for a winner from the left.
+// FAR = 0 leaves the far minimum out (far_min = 0, far_none = 1): a node is then one compare and the
+// multiplexers of its winner, its index and the neighbours (sbm_uniq tests uniqueness after the tree).
 // HOP = 1 registers the outputs of every node above the groups (a level l with 2**l > LG) twice: those
 // nodes join inputs from lane groups spread over the die, and the second register splits the route from a
 // node to its parent into two, so that no route across the die ends in a node's compares.
@@ -27,7 +29,8 @@ module sbm_argmin #(
     parameter integer IW = 6,   // >= clog2(N), >= 1
     parameter integer LG = 8,   // inputs per enable copy
     parameter integer NEN = 1,  // copies of the enable (see above): 1, up to NGL, or 2 * NGL
-    parameter integer HOP = 0   // 1: a second register on the outputs of the nodes above the groups
+    parameter integer HOP = 0,  // 1: a second register on the outputs of the nodes above the groups
+    parameter integer FAR = 1   // 0: no far minimum (far_min = 0, far_none = 1), a compare per node only
 ) (
     input  wire           clk,
     input  wire [NEN-1:0] en,
@@ -85,10 +88,12 @@ module sbm_argmin #(
     // W+1-bit minima: the top bit set means "no input" (larger than every value)
     localparam [W:0] NONE = {1'b1, {W{1'b0}}};
     wire [W:0]    exv [0:TOTAL-1];
+    /* verilator lint_off UNUSEDSIGNAL */       // read only by the nodes' far minima (FAR = 1)
     wire [W:0]    nlv [0:TOTAL-1];
     wire [W:0]    nfv [0:TOTAL-1];
     wire          wfv [0:TOTAL-1];
     wire          wlv [0:TOTAL-1];
+    /* verilator lint_on UNUSEDSIGNAL */
 
     // a <= b as the borrow of b - a: a carry chain (CCU2C on ECP5), which the synthesis tools otherwise
     // turn into several levels of LUTs and routes between them. On W+1 bits: the minima's width.
@@ -118,75 +123,56 @@ module sbm_argmin #(
         end
         for (l = 1; l <= LAT; l = l + 1) begin : g_lvl
             for (i = 0; i < lvl_n(l); i = i + 1) begin : g_node
-                localparam integer GE = node_en(l, i);
-                wire         e = en[GE];
+                localparam integer GE  = node_en(l, i);
+                localparam integer CMP = (2 * i + 1 < lvl_n(l - 1)) ? 1 : 0;   // two inputs (else: pass)
+                localparam integer IL  = lvl_off(l-1) + 2*i;                  // left operand (lower indices)
+                localparam integer IR  = IL + CMP;                            // right operand
+                localparam integer O   = lvl_off(l) + i;
+                localparam integer H   = (HOP != 0 && (1 << l) > LG) ? 1 : 0; // the second register
+                wire e = en[GE];
+                // The right operand holds the larger indices: it wins ties. A pass-through node "picks" left.
+                wire [W:0] lmin = {1'b0, val[IL]}, rmin = {1'b0, val[IR]};
+                wire right = (CMP != 0) && le_borrow(rmin, lmin);
                 reg [W-1:0]  v, vp, vn;
                 reg [IW-1:0] x;
-                reg [W:0]    ex, nl, nf;
-                reg          wf, wl;
-                if (2 * i + 1 < lvl_n(l - 1)) begin : g_cmp
-                    localparam integer IL = lvl_off(l-1) + 2*i;      // left operand (lower indices)
-                    localparam integer IR = IL + 1;                  // right operand
-                    // The right operand holds the larger indices: it wins ties.
-                    wire [W:0] lmin = {1'b0, val[IL]}, rmin = {1'b0, val[IR]};
-                    wire right = le_borrow(rmin, lmin);
-                    // winner from the right: min(R.ex, R.wf ? L.nl : L.min); from the left, mirrored. Both
-                    // candidates' compares run side by side on registers (no multiplexer in front of a
-                    // compare); the flags, the compares and `right` then pick.
-                    wire [W:0] ex_r = wfv[IR] ? min2(exv[IR], nlv[IL]) : min2(exv[IR], lmin);
-                    wire [W:0] ex_l = wlv[IL] ? min2(exv[IL], nfv[IR]) : min2(exv[IL], rmin);
-                    always @(posedge clk) if (e) begin
-                        ex <= right ? ex_r : ex_l;
-                        nl <= min2(lmin, nlv[IR]);
-                        nf <= min2(nfv[IL], rmin);
-                        wf <= !right && wfv[IL];
-                        wl <= right && wlv[IR];
-                        v <= right ? val[IR] : val[IL];
-                        x <= right ? idx[IR] : idx[IL];
-                        vp <= right ? prv[IR] : prv[IL];
-                        vn <= right ? nxt[IR] : nxt[IL];
-                    end
-                end else begin : g_pass
-                    always @(posedge clk) if (e) begin
-                        ex <= exv[lvl_off(l-1) + 2*i];
-                        nl <= nlv[lvl_off(l-1) + 2*i];
-                        nf <= nfv[lvl_off(l-1) + 2*i];
-                        wf <= wfv[lvl_off(l-1) + 2*i];
-                        wl <= wlv[lvl_off(l-1) + 2*i];
-                        v <= val[lvl_off(l-1) + 2*i];
-                        x <= idx[lvl_off(l-1) + 2*i];
-                        vp <= prv[lvl_off(l-1) + 2*i];
-                        vn <= nxt[lvl_off(l-1) + 2*i];
-                    end
+                always @(posedge clk) if (e) begin
+                    v  <= right ? val[IR] : val[IL];
+                    x  <= right ? idx[IR] : idx[IL];
+                    vp <= right ? prv[IR] : prv[IL];
+                    vn <= right ? nxt[IR] : nxt[IL];
                 end
-                if (HOP != 0 && (1 << l) > LG) begin : g_hop
-                    reg [W-1:0]  v2, vp2, vn2;
-                    reg [IW-1:0] x2;
-                    reg [W:0]    ex2, nl2, nf2;
-                    reg          wf2, wl2;
-                    always @(posedge clk) if (e) begin
-                        v2 <= v; x2 <= x; vp2 <= vp; vn2 <= vn;
-                        ex2 <= ex; nl2 <= nl; nf2 <= nf; wf2 <= wf; wl2 <= wl;
+                sbm_delay #(.WIDTH(3 * W + IW), .LAT(H)) u_hop (
+                    .clk(clk), .en(e), .d({v, x, vp, vn}), .q({val[O], idx[O], prv[O], nxt[O]}));
+                if (FAR != 0) begin : g_far
+                    reg [W:0] ex, nl, nf;
+                    reg       wf, wl;
+                    if (CMP != 0) begin : g_cmp
+                        // winner from the right: min(R.ex, R.wf ? L.nl : L.min); from the left, mirrored.
+                        // Both candidates' compares run side by side on registers (no multiplexer in front
+                        // of a compare); the flags, the compares and `right` then pick.
+                        wire [W:0] ex_r = wfv[IR] ? min2(exv[IR], nlv[IL]) : min2(exv[IR], lmin);
+                        wire [W:0] ex_l = wlv[IL] ? min2(exv[IL], nfv[IR]) : min2(exv[IL], rmin);
+                        always @(posedge clk) if (e) begin
+                            ex <= right ? ex_r : ex_l;
+                            nl <= min2(lmin, nlv[IR]);
+                            nf <= min2(nfv[IL], rmin);
+                            wf <= !right && wfv[IL];
+                            wl <= right && wlv[IR];
+                        end
+                    end else begin : g_pass
+                        always @(posedge clk) if (e) begin
+                            ex <= exv[IL]; nl <= nlv[IL]; nf <= nfv[IL]; wf <= wfv[IL]; wl <= wlv[IL];
+                        end
                     end
-                    assign val[lvl_off(l) + i] = v2;
-                    assign idx[lvl_off(l) + i] = x2;
-                    assign prv[lvl_off(l) + i] = vp2;
-                    assign nxt[lvl_off(l) + i] = vn2;
-                    assign exv[lvl_off(l) + i] = ex2;
-                    assign nlv[lvl_off(l) + i] = nl2;
-                    assign nfv[lvl_off(l) + i] = nf2;
-                    assign wfv[lvl_off(l) + i] = wf2;
-                    assign wlv[lvl_off(l) + i] = wl2;
-                end else begin : g_one
-                    assign val[lvl_off(l) + i] = v;
-                    assign idx[lvl_off(l) + i] = x;
-                    assign prv[lvl_off(l) + i] = vp;
-                    assign nxt[lvl_off(l) + i] = vn;
-                    assign exv[lvl_off(l) + i] = ex;
-                    assign nlv[lvl_off(l) + i] = nl;
-                    assign nfv[lvl_off(l) + i] = nf;
-                    assign wfv[lvl_off(l) + i] = wf;
-                    assign wlv[lvl_off(l) + i] = wl;
+                    sbm_delay #(.WIDTH(3 * W + 5), .LAT(H)) u_hop_far (
+                        .clk(clk), .en(e), .d({ex, nl, nf, wf, wl}),
+                        .q({exv[O], nlv[O], nfv[O], wfv[O], wlv[O]}));
+                end else begin : g_nofar
+                    assign exv[O] = NONE;
+                    assign nlv[O] = NONE;
+                    assign nfv[O] = NONE;
+                    assign wfv[O] = 1'b1;
+                    assign wlv[O] = 1'b1;
                 end
             end
         end

@@ -2,8 +2,9 @@
 //   winner     minimum SAD, ties to the largest disparity (sbm_argmin)
 //   texture    invalid if tex < cfg_tex (PREFILTER = 1 only)
 //   uniqueness invalid if some D with |D - best| >= 2 has SAD(D) <= minsad + floor(minsad * uR / 100)
-//              (uR = 0: off); floor(x / 100) as (x * 1374389535) >> 37, exact for x < 2**31; the smallest
-//              such SAD comes from the argmin tree (far_min), so one compare decides
+//              (uR = 0: off); floor(x / 100) as (x * 1374389535) >> 37, exact for x < 2**31; the SAD
+//              vector waits in LUT RAM (sbm_lut_delay) for the threshold, then every SAD is compared
+//              with it in its own lane (sbm_uniq), so the argmin tree carries no far minimum
 //   sub-pixel  (SUBPIXEL = 1, 0 < best < NDISP-1) q = trunc((p - n) * 256 / den), den = 2 (max(p, n) - c),
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
@@ -21,11 +22,12 @@ module sbm_decide #(
     parameter integer LG        = 8
 ) (
     input  wire               clk,
-    input  wire [2 * ((NDISP + LG - 1) / LG) + 3:0] en,   // copies of one enable: en[g] for the SADs
+    input  wire [3 * ((NDISP + LG - 1) / LG) + 3:0] en,   // copies of one enable: en[g] for the SADs
                                                 // g*LG.. and their part of the tree, en[NG ..] for the tree's
                                                 // nodes above the groups (sbm_argmin), en[2 * NG ..] four for
                                                 // the rest (two for the side-band delay line, one for D0 to
-                                                // D2d, one for D3, the divider and the output)
+                                                // D2d, one for the divider and the output), en[2 * NG + 4 + g]
+                                                // for group g's SAD delay line and uniqueness lanes
     input  wire [NDISP*SW-1:0] sad,
     input  wire [TW-1:0]      tex,
     input  wire [15:0]        cfg_tex,
@@ -37,16 +39,19 @@ module sbm_decide #(
     localparam integer LA = LT + ((LT > LL) ? LT - LL : 0);
     localparam integer NG = (NDISP + LG - 1) / LG;
     wire ec = en[2 * NG + 2];     // D0 .. D2d
-    wire ed = en[2 * NG + 3];     // D3, the divider, the output
+    wire ed = en[2 * NG + 3];     // the divider, the output, the uniqueness test's last OR
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
     localparam integer DIV100_S = 37;
 
     // ---- argmin, with the side-band delayed alongside
-    wire [SW-1:0] minsad_t, prev_t, next_t, far_t;
+    wire [SW-1:0] minsad_t, prev_t, next_t;
     wire [IW-1:0] best_t;
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [SW-1:0] far_t;          // FAR = 0: no far minimum (sbm_uniq below)
     wire          farnone_t;
+    /* verilator lint_on UNUSEDSIGNAL */
     // The SAD vector registered at the tree's input: the cost lanes that drive it are spread over the die,
     // and this register lets the first tree level sit together (a route, then a compare and multiplexers).
     reg [NDISP*SW-1:0] sad_r;
@@ -54,7 +59,7 @@ module sbm_decide #(
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
             if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1)) u_min (
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1), .FAR(0)) u_min (
         .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
@@ -67,20 +72,17 @@ module sbm_decide #(
     reg [SW-1:0] minsad0;
     reg [IW-1:0] best0;
     reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
-    reg [SW:0]   far_e0;          // min SAD(D) over |D - best| >= 2; top bit: there is no such D
     always @(posedge clk) if (ec) begin
         minsad0 <= minsad_t;
         best0   <= best_t;
         prev0   <= prev_t;
         next0   <= next_t;
-        far_e0  <= {farnone_t, far_t};
     end
-    // The uniqueness test needs only the smallest SAD away from the winner (far), not the SAD vector: it
-    // travels with the threshold's pipeline below, uniqueness fails if far <= thr (OpenCV breaks on the
-    // first D with SAD(D) <= thr, so the smallest such SAD decides).
+    // The uniqueness test (sbm_uniq) compares the SAD vector, delayed to meet the threshold (thr2, D2d),
+    // with it: LA + 6 enabled clocks from sad_r, in LUT RAM. OpenCV breaks on the first D with
+    // SAD(D) <= thr; any such D fails the pixel.
 
     // ---- D1: neighbours, product minsad * uR, texture check
-    reg [SW:0]         far1;
     reg [SW-1:0]       minsad1, p1, n1;
     reg [SW-1:0]       pm1, nm1;      // SAD(best -+ 1) - minsad (>= 0: minsad is the minimum)
     reg                pz1, nz1;      // SAD(best -+ 1) == minsad
@@ -88,7 +90,6 @@ module sbm_decide #(
     reg                inside1, texfail1, uon1;
     reg [SW+7:0]       prod1;
     always @(posedge clk) if (ec) begin
-        far1     <= far_e0;
         minsad1  <= minsad0;
         best1    <= best0;
         p1       <= prev0;
@@ -106,7 +107,6 @@ module sbm_decide #(
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
     // enough for one DSP block (x split at bit 16, the 31-bit constant at bit 16); sub-pixel operands
     localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
-    reg [SW:0]         far1a;
     reg [PH+14:0]      pp_hh1a;             // ph * DIV100_M[30:16]
     reg [PH+15:0]      pp_hl1a;             // ph * DIV100_M[15:0]
     reg [30:0]         pp_lh1a;             // pl * DIV100_M[30:16]
@@ -119,7 +119,6 @@ module sbm_decide #(
     wire [PH-1:0]  ph1 = prod1[SW+7:16];
     wire [15:0]    pl1 = prod1[15:0];
     always @(posedge clk) if (ec) begin
-        far1a     <= far1;
         pp_hh1a   <= ph1 * DIV100_M[30:16];
         pp_hl1a   <= ph1 * DIV100_M[15:0];
         pp_lh1a   <= pl1 * DIV100_M[30:16];
@@ -136,7 +135,6 @@ module sbm_decide #(
     end
 
     // ---- D2b: ph * DIV100_M and pl * DIV100_M
-    reg [SW:0]         far1m;
     reg [PH+30:0]      pph1m;               // ph * DIV100_M
     reg [46:0]         ppl1m;               // pl * DIV100_M
     reg [SW-1:0]       minsad1m;
@@ -144,7 +142,6 @@ module sbm_decide #(
     reg                inside1m, texfail1m, uon1m, neg1m, bzero1m;
     reg [SW-1:0]       a1m, b1m;
     always @(posedge clk) if (ec) begin
-        far1m     <= far1a;
         pph1m     <= {pp_hh1a, 16'd0} + {15'd0, pp_hl1a};
         ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
         minsad1m  <= minsad1a;
@@ -159,7 +156,6 @@ module sbm_decide #(
     end
 
     // ---- D2c: the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
-    reg [SW:0]         far1b;
     reg [SW+1:0]       frac1b;
     reg [SW-1:0]       minsad1b;
     reg [IW-1:0]       best1b;
@@ -169,7 +165,6 @@ module sbm_decide #(
     wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
     always @(posedge clk) if (ec) begin
-        far1b     <= far1m;
         frac1b    <= prod_m[DIV100_S +: SW+2];
         minsad1b  <= minsad1m;
         best1b    <= best1m;
@@ -183,13 +178,11 @@ module sbm_decide #(
     end
 
     // ---- D2d: uniqueness threshold
-    reg [SW:0]         far2;
     reg [SW+1:0]       thr2;
     reg [IW-1:0]       best2;
     reg                inside2, texfail2, uon2, neg2, bzero2;
     reg [SW-1:0]       a2, b2;
     always @(posedge clk) if (ec) begin
-        far2     <= far1b;
         thr2     <= {2'b0, minsad1b} + frac1b;
         best2    <= best1b;
         inside2  <= inside1b;
@@ -201,9 +194,22 @@ module sbm_decide #(
         bzero2   <= bzero1b;
     end
 
-    // ---- D3: uniqueness compare; divider stage 0 (quotient bit 7)
-    reg uniqfail;    // some D at least two steps from the winner has SAD(D) <= thr
-    always @(posedge clk) if (ed) uniqfail <= !far2[SW] && ({2'b0, far2[SW-1:0]} <= thr2);
+    // ---- the uniqueness test: some D at least two steps from the winner has SAD(D) <= thr; uniqfail
+    // comes 4 enabled clocks after thr2, with divider stage 3 (read by stage 4)
+    wire [NDISP*SW-1:0] sad_d;
+    genvar g;
+    generate
+        for (g = 0; g < NG; g = g + 1) begin : g_sdly
+            localparam integer NL = (NDISP - g * LG < LG) ? NDISP - g * LG : LG;
+            sbm_lut_delay #(.WIDTH(NL * SW), .LAT(LA + 6)) u_sdly (
+                .clk(clk), .en(en[2 * NG + 4 + g]), .d(sad_r[g*LG*SW +: NL*SW]), .q(sad_d[g*LG*SW +: NL*SW]));
+        end
+    endgenerate
+    wire uniqfail;
+    sbm_uniq #(.N(NDISP), .W(SW), .TW(SW + 2), .IW(IW), .LG(LG)) u_uniq (
+        .clk(clk), .en({ed, en[2 * NG + 4 +: NG]}), .idx(best1b), .in(sad_d), .thr(thr2), .fail(uniqfail));
+
+    // ---- D3: divider stage 0 (quotient bit 7)
 
     // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
     reg [SW-1:0] dr   [0:7];
@@ -213,7 +219,7 @@ module sbm_decide #(
     reg          dinv [0:7];
     reg          dsub [0:7];
     reg          dneg [0:7];
-    reg          uon_d;
+    reg          dun  [0:3];      // uniqueness on, to stage 3
     integer st;
     always @(posedge clk) if (ed) begin
         // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
@@ -222,7 +228,7 @@ module sbm_decide #(
         db[0]    <= b2;
         dbest[0] <= best2;
         dinv[0]  <= texfail2;
-        uon_d    <= uon2;
+        dun[0]   <= uon2;
         dsub[0]  <= (SUBPIXEL != 0) && inside2 && !bzero2;
         dneg[0]  <= neg2;
         for (st = 1; st < 8; st = st + 1) begin
@@ -235,7 +241,8 @@ module sbm_decide #(
             end
             db[st]    <= db[st-1];
             dbest[st] <= dbest[st-1];
-            dinv[st]  <= (st == 1) ? (dinv[0] || (uon_d && uniqfail)) : dinv[st-1];
+            dinv[st]  <= (st == 4) ? (dinv[3] || (dun[3] && uniqfail)) : dinv[st-1];
+            if (st < 4) dun[st] <= dun[st-1];
             dsub[st]  <= dsub[st-1];
             dneg[st]  <= dneg[st-1];
         end

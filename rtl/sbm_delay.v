@@ -16,7 +16,7 @@ module sbm_delay #(
         if (LAT == 0) begin : g_wire
             assign q = d;
             /* verilator lint_off UNUSEDSIGNAL */
-            wire unused_en = ^en;
+            wire unused_en = ^en ^ clk;
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_regs
             reg [WIDTH-1:0] r [0:LAT-1];

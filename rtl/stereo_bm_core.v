@@ -143,9 +143,10 @@ module stereo_bm_core #(
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
     // the cost two per group of LG disparity lanes (stages 1-3, stages 4-5) plus one for its shared
-    // registers, for the decision one per group, one more per argmin node above the groups (sbm_argmin) and
-    // four for the stages after the tree, and NFB, NCF and NVL for the delay lines that run beside the
-    // datapath (f*B; texture and uniqueness; the valid flag).
+    // registers, for the decision one per group, one more per argmin node above the groups (sbm_argmin),
+    // four for the stages after the tree and one more per group for the uniqueness test (sbm_uniq), and
+    // NFB, NCF and NVL for the delay lines that run beside the datapath (f*B; texture and uniqueness; the
+    // valid flag).
     // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
     // enable register driving them all had a 20 ns route.
     // The copies are the leaves of a two-level tree: st_step reaches NQ + 1 kept flip-flops, one for the
@@ -154,7 +155,7 @@ module stereo_bm_core #(
     // The datapath thus sees a step two clocks after st_step, one after the banks (r_*): hence d_*.
     localparam integer NG  = (NDISP + LG - 1) / LG;
     localparam integer NFB = 4, NCF = 3, NVL = 4;
-    localparam integer EN_COST = 4, EN_DEC = EN_COST + 2 * NG + 1, EN_FB = EN_DEC + 2 * NG + 4;
+    localparam integer EN_COST = 4, EN_DEC = EN_COST + 2 * NG + 1, EN_FB = EN_DEC + 3 * NG + 4;
     localparam integer EN_CFG = EN_FB + NFB, EN_VAL = EN_CFG + NCF;
     localparam integer NEN = EN_VAL + NVL;
     localparam integer NQ  = (NG < 4) ? NG : 4;
@@ -167,6 +168,7 @@ module stereo_bm_core #(
             else if (i > EN_COST + NG && i <= EN_COST + 2 * NG) g = i - EN_COST - NG - 1;  // the lanes' 2nd
             else if (i >= EN_DEC && i < EN_DEC + NG)     g = i - EN_DEC;        // the groups' argmin nodes
             else if (i >= EN_DEC + NG && i < EN_DEC + 2 * NG) g = i - EN_DEC - NG;  // the nodes above them
+            else if (i >= EN_DEC + 2 * NG + 4 && i < EN_DEC + 3 * NG + 4) g = i - EN_DEC - 2 * NG - 4;  // uniq.
             en_range = (g < 0) ? NQ : g * NQ / NG;
         end
     endfunction
@@ -188,7 +190,7 @@ module stereo_bm_core #(
     endgenerate
     wire          en_win = en_v[1], en_row = en_v[2], en_dep = en_v[3];
     wire [2*NG:0]   en_cost = en_v[EN_COST +: 2 * NG + 1];
-    wire [2*NG+3:0] en_dec  = en_v[EN_DEC +: 2 * NG + 4];
+    wire [3*NG+3:0] en_dec  = en_v[EN_DEC +: 3 * NG + 4];
     wire [NFB-1:0]  en_fb   = en_v[EN_FB +: NFB];
     wire [NCF-1:0]  en_cfg  = en_v[EN_CFG +: NCF];
     wire [NVL-1:0]  en_val  = en_v[EN_VAL +: NVL];

@@ -2,7 +2,7 @@
 
 For every input vector: the minimum and its index (ties to the largest index), the winner's neighbours,
 and the far minimum (smallest value at least two indices from the winner) used by the uniqueness test.
-N, W, IW (and LG, NEN: the enable's copies, all driven alike; HOP) come from the HDL parameters, passed in
+N, W, IW (and LG, NEN: the enable's copies, all driven alike; HOP; FAR) come from the HDL parameters, passed in
 SBM_ARGMIN (JSON) by tests/test_rtl_argmin.py."""
 from __future__ import annotations
 
@@ -22,6 +22,7 @@ LEVELS = 1 if N <= 2 else (N - 1).bit_length()
 # HOP: the levels above the groups of LG inputs (2**l > LG) take one more clock each
 LAT = LEVELS + (max(0, LEVELS - (P.get("LG", 8).bit_length() - 1)) if P.get("HOP") else 0)
 SEED = int(os.environ.get("SBM_SEED", "5"))
+FAR = P.get("FAR", 1) != 0      # FAR = 0: no far minimum (far_none always set)
 
 Result = tuple[int, int, int, int, int | None]   # min, index, prev, next, far (None: no such input)
 
@@ -32,7 +33,7 @@ def expected(v: list[int]) -> Result:
     best = max(i for i, x in enumerate(v) if x == m)
     prev = v[best - 1] if best > 0 else v[best]
     nxt = v[best + 1] if best < N - 1 else v[best]
-    far = [x for i, x in enumerate(v) if abs(i - best) >= 2]
+    far = [x for i, x in enumerate(v) if abs(i - best) >= 2] if FAR else []
     return m, best, prev, nxt, (min(far) if far else None)
 
 

@@ -18,12 +18,16 @@ SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, 
          {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22},
          # the nodes above the groups registered twice (HOP): configuration A's tree, and the one above
          {"N": 64, "W": 14, "IW": 6, "LG": 8, "NEN": 16, "HOP": 1},
-         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1}]
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1},
+         # without the far minimum (FAR = 0, the core's tree: sbm_uniq tests uniqueness): B's tree, and
+         # one with pass-through nodes
+         {"N": 128, "W": 14, "IW": 7, "LG": 8, "NEN": 32, "HOP": 1, "FAR": 0},
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1, "FAR": 0}]
 
 
 def size_id(size: dict) -> str:
     return (f"n{size['N']}-w{size['W']}" + (f"-en{size['NEN']}" if "NEN" in size else "")
-            + ("-hop" if size.get("HOP") else ""))
+            + ("-hop" if size.get("HOP") else "") + ("-nofar" if size.get("FAR") == 0 else ""))
 
 
 @pytest.mark.parametrize("sim", SIMS)
@@ -31,5 +35,5 @@ def size_id(size: dict) -> str:
 def test_argmin(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.test_argmin", {"SBM_ARGMIN": json.dumps(size)}, test_dir=tmp_path,
-                     toplevel="sbm_argmin", sources=[runner.RTL_DIR / "sbm_argmin.v"])
+                     toplevel="sbm_argmin", sources=[runner.RTL_DIR / "sbm_argmin.v", runner.RTL_DIR / "sbm_delay.v"])
     assert run.passed, f"argmin tests failed; log and results.xml in {tmp_path}"

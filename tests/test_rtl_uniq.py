@@ -1,0 +1,24 @@
+"""The uniqueness test alone (sbm_uniq: some input two or more indices from the winner at or below the
+threshold) against brute force, for sizes with a partial last group, on both simulators."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tb import runner
+
+from .rtl_helpers import SIMS, need_sim
+
+SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, "LG": 2},
+         {"N": 22, "W": 6, "TW": 8, "IW": 5, "LG": 8},
+         {"N": 128, "W": 14, "TW": 16, "IW": 7, "LG": 8}]      # configuration B's
+
+
+@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" for s in SIZES])
+def test_uniq(sim, size, tmp_path):
+    need_sim(sim)
+    run = runner.run(sim, size, "tb.test_uniq", {"SBM_UNIQ": json.dumps(size)}, test_dir=tmp_path,
+                     toplevel="sbm_uniq", sources=[runner.RTL_DIR / "sbm_uniq.v"])
+    assert run.passed, f"uniqueness tests failed; log and results.xml in {tmp_path}"
