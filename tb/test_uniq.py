@@ -66,6 +66,8 @@ async def random_cases_with_stalls(dut):
     dut.en.value = 0
     dut["in"].value = 0
     dut.thr.value = 0
+    await edge
+    dut.en.value = EN_ALL            # one enabled clock ahead: the first case's winner into U0
     dut.idx.value = todo[0][1]
     await edge
     pending: deque[Case] = deque()
