@@ -2,8 +2,10 @@
 //   Z = floor((32 * fb + d) / (2 * d)) for d > 0 (16 * fb / d rounded to nearest, halves up),
 //   saturating at 65535; d <= 0 (invalid, or zero disparity) gives Z = 0 (no depth).
 // fb = focal length in pixels x baseline in the depth unit, 24-bit unsigned. One sbm_divider
-// (30-bit dividend, 17-bit divisor, 16-bit quotient). Output: {Z[15:0], d[15:0]}.
-// Latency: 17 enabled clocks; one result per enabled clock.
+// (30-bit dividend, 17-bit divisor, 16-bit quotient), behind a register of its operands: the dividend's
+// adder and the divider's saturation compare are two carry chains, and fb arrives from a delay line that
+// starts at the input side. Output: {Z[15:0], d[15:0]}.
+// Latency: 18 enabled clocks; one result per enabled clock.
 `default_nettype none
 module sbm_depth (
     input  wire        clk,
@@ -12,13 +14,19 @@ module sbm_depth (
     input  wire [23:0] fb,
     output wire [31:0] result
 );
-    wire        pos = !disp[15] && (disp != 16'd0);
-    wire [29:0] num = {1'b0, fb, 5'd0} + {15'd0, disp[14:0]};
-    wire [16:0] den = {1'b0, disp[14:0], 1'b0};
+    reg         pos;
+    reg  [29:0] num;
+    reg  [15:0] disp_r;
+    always @(posedge clk) if (en) begin
+        pos    <= !disp[15] && (disp != 16'd0);
+        num    <= {1'b0, fb, 5'd0} + {15'd0, disp[14:0]};
+        disp_r <= disp;
+    end
+    wire [16:0] den = {1'b0, disp_r[14:0], 1'b0};
     wire [15:0] quo;
     wire [16:0] tag;
     sbm_divider #(.NW(30), .DW(17), .QW(16), .TW(17)) u_div (
-        .clk(clk), .en(en), .num(num), .den(den), .tag_in({pos, disp}), .quo(quo), .tag_out(tag));
+        .clk(clk), .en(en), .num(num), .den(den), .tag_in({pos, disp_r}), .quo(quo), .tag_out(tag));
     assign result = {tag[16] ? quo : 16'd0, tag[15:0]};
 endmodule
 `default_nettype wire

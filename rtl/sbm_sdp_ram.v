@@ -22,6 +22,8 @@ module sbm_sdp_ram #(
     parameter integer DEPTH = 640,
     parameter integer AW    = 10,
     parameter integer OUTREG = 0,
+    parameter integer AREG  = 0,     // address register levels: 0, 1 or 2 (above)
+    parameter integer AGRP  = 6,     // slices per first-level address register (AREG = 2)
     parameter integer SLICE = (DEPTH <= 512) ? 36 : (DEPTH <= 1024) ? 18 : (DEPTH <= 2048) ? 9 :
                               (DEPTH <= 4096) ? 4 : (DEPTH <= 8192) ? 2 : 1
 ) (
@@ -34,6 +36,8 @@ module sbm_sdp_ram #(
     output reg  [WIDTH-1:0] rdata
 );
     localparam integer NS = (WIDTH + SLICE - 1) / SLICE;   // slices; the last may be narrower
+    localparam integer NAG = (AREG >= 2) ? (NS + AGRP - 1) / AGRP : 1;   // first-level address registers
+    wire [NAG*AW-1:0] wa1_v, ra1_v;
     reg [WIDTH-1:0] q;
     genvar si;
     generate
@@ -41,6 +45,26 @@ module sbm_sdp_ram #(
             localparam integer LO = si * SLICE;
             localparam integer SW = (WIDTH - LO < SLICE) ? WIDTH - LO : SLICE;
             (* no_rw_check *) reg [SW-1:0] mem [0:DEPTH-1];
+            wire [AW-1:0] wa, ra;     // this slice's addresses
+            if (AREG == 0) begin : g_a0
+                assign wa = waddr;
+                assign ra = raddr;
+            end else begin : g_areg
+                wire [AW-1:0] wa_g, ra_g;   // the group's copy (AREG = 2), else the ports
+                if (AREG >= 2) begin : g_a2
+                    assign wa_g = wa1_v[(si / AGRP) * AW +: AW];
+                    assign ra_g = ra1_v[(si / AGRP) * AW +: AW];
+                end else begin : g_a1
+                    assign wa_g = waddr;
+                    assign ra_g = raddr;
+                end
+                reg [AW-1:0] wa2, ra2;
+                initial begin wa2 = {AW{1'b0}}; ra2 = {AW{1'b0}}; end
+                (* keep *) always @(posedge clk) if (we) wa2 <= wa_g;
+                (* keep *) always @(posedge clk) if (re) ra2 <= ra_g;
+                assign wa = wa2;
+                assign ra = ra2;
+            end
 `ifndef SYNTHESIS
             // Contents and q start at zero in simulation only (no X in Icarus). Synthesis cannot give a
             // block RAM's output an initial value; it would emulate one with a multiplexer on every output
@@ -53,13 +77,29 @@ module sbm_sdp_ram #(
                 q[LO +: SW] = {SW{1'b0}};
             end
 `endif
-            always @(posedge clk) if (we) mem[waddr] <= wdata[LO +: SW];
+            always @(posedge clk) if (we) mem[wa] <= wdata[LO +: SW];
 `ifdef SYNTHESIS
-            always @(posedge clk) if (re) q[LO +: SW] <= mem[raddr];
+            always @(posedge clk) if (re) q[LO +: SW] <= mem[ra];
 `else
             always @(posedge clk)
-                if (re) q[LO +: SW] <= mem[raddr] ^ {SW{we && (raddr == waddr)}};   // collision: garbage
+                if (re) q[LO +: SW] <= mem[ra] ^ {SW{we && (ra == wa)}};   // collision: garbage
 `endif
+        end
+        // the first level of the address registers (AREG = 2): one per group of AGRP slices
+        if (AREG < 2) begin : g_no_agrp
+            assign wa1_v = {NAG*AW{1'b0}};
+            assign ra1_v = {NAG*AW{1'b0}};
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire unused_a1 = ^wa1_v ^ ^ra1_v;
+            /* verilator lint_on UNUSEDSIGNAL */
+        end
+        for (si = 0; si < ((AREG >= 2) ? NAG : 0); si = si + 1) begin : g_agrp
+            reg [AW-1:0] wa1, ra1;
+            initial begin wa1 = {AW{1'b0}}; ra1 = {AW{1'b0}}; end
+            (* keep *) always @(posedge clk) if (we) wa1 <= waddr;
+            (* keep *) always @(posedge clk) if (re) ra1 <= raddr;
+            assign wa1_v[si * AW +: AW] = wa1;
+            assign ra1_v[si * AW +: AW] = ra1;
         end
     endgenerate
     generate

@@ -18,7 +18,7 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 40 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 46 + LA), LA = clog2(NDISP)
+// Latency: LAT_PIPE = 41 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 47 + LA), LA = clog2(NDISP)
 //      + max(0, clog2(NDISP) - 3) (the argmin tree, its levels above the groups of 8 lanes registered twice)
 //      (plus four clocks: the step registered three times on its way to the datapath, the push registered)
 //      from the input pixel that completes a
@@ -75,7 +75,7 @@ module stereo_bm_core #(
     localparam integer LAT_W  = 6;                 // sbm_window
     localparam integer LAT_C  = (INCREMENTAL != 0) ? 7 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 16;           // sbm_decide
-    localparam integer LAT_Z  = 17;                // sbm_depth
+    localparam integer LAT_Z  = 18;                // sbm_depth
     localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
@@ -248,17 +248,18 @@ module stereo_bm_core #(
                 .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
                 .lp(lnew), .rp(rnew));
-            // the column address two steps ahead (the row history's read), one step ahead (the cost's
-            // column-sum read), then at the window's output
-            wire [XW-1:0] xa_pre, xe, xa;
+            // the column address four steps ahead of the window's output (the row history's read, through
+            // its two address register levels), two steps ahead (its write), one step ahead (the cost's
+            // column-sum read)
+            wire [XW-1:0] xa_r, xa_pre, xe;
             wire          init_w, sub_w;
-            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 2)) u_dxa (.clk(clk), .en(en_row), .d(d_xi), .q(xa_pre));
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 4)) u_dxr (.clk(clk), .en(en_row), .d(d_xi), .q(xa_r));
+            sbm_delay #(.WIDTH(XW), .LAT(2)) u_dxa (.clk(clk), .en(en_row), .d(xa_r), .q(xa_pre));
             sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxe (.clk(clk), .en(en_row), .d(xa_pre), .q(xe));
-            sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxb (.clk(clk), .en(en_row), .d(xe), .q(xa));
             sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
                 .clk(clk), .en(en_row), .d({d_init, d_sub}), .q({init_w, sub_w}));
-            sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW)) u_rows (
-                .clk(clk), .en(en_row), .raddr(xa_pre), .xa(xa), .lnew(lnew), .rnew(rnew),
+            sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW), .AREG(2)) u_rows (
+                .clk(clk), .en(en_row), .raddr(xa_r), .waddr(xa_pre), .lnew(lnew), .rnew(rnew),
                 .lold(lold), .rold(rold));
             sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
                            .CW(CW), .SW(SW), .TW(TW), .LG(LG)) u_cost (
