@@ -18,8 +18,9 @@
 // over the die; they are registered first once per range of lane groups (NQ = min(4, NG) ranges) and once
 // for the shared registers, so the route to a group is two flip-flop hops; each group then derives its
 // flags (restart, drop, first column) from its own copies, so no single register drives every lane.
-// Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes one
-// enabled clock before them. Throughput: one column per enabled clock; a column address is read (output
+// Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
+// enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes its
+// addresses through a register per slice (sbm_sdp_ram AREG = 1), so no address register drives them all. Throughput: one column per enabled clock; a column address is read (output
 // registered) 3 enabled clocks before it is written back (4 for BLOCK >= 5, through two output registers),
 // so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
 `default_nettype none
@@ -36,7 +37,7 @@ module sbm_cost_inc #(
 ) (
     input  wire                clk,
     input  wire [2 * ((NDISP + LG - 1) / LG):0] en,   // copies of the step enable (see above)
-    input  wire [XW-1:0]       xe_in,   // the step's column address, one enabled clock ahead
+    input  wire [XW-1:0]       xe_in,   // the step's column address, two enabled clocks ahead
     input  wire                init_in, // the column sums start with this row
     input  wire                sub_in,  // drop the old row (lold, rold) from the column sums
     input  wire [PW-1:0]       lnew_in,
@@ -100,9 +101,10 @@ module sbm_cost_inc #(
     reg [PW-1:0] rnew, rold, lnew, lold;
     reg [5:0]    cap;
     reg          init, sub;
-    reg [XW-1:0] xa0, xa;              // xa0: the address of this stage's inputs (stage D's one clock later)
+    reg [XW-1:0] xa00, xa0, xa;        // xa0: the address of this stage's inputs (stage D's one clock later)
     always @(posedge clk) if (ec) begin
-        xa0 <= xe_q[NQ*XW +: XW];
+        xa00 <= xe_q[NQ*XW +: XW];
+        xa0 <= xa00;
         rnew <= rnew_d; rold <= rold_d; cap <= cap_d; init <= in_q[NQ]; xa <= xa0;
         lnew <= ln_q[NQ*PW +: PW]; lold <= lo_q[NQ*PW +: PW]; sub <= sb_q[NQ];    // the texture sums' copy
     end
@@ -183,20 +185,20 @@ module sbm_cost_inc #(
             wire eg = en[g];
             reg [PW-1:0] ln_c, lo_c;
             reg          sb_c, c1_c;
-            // the group's own address line, stage D's copy delayed: read addresses (as xa0, xa), then as
-            // xa1, xa2, and the write address (as xa3), so that no shared address register reaches every
-            // group's RAM; and its own flags from it and its copy of init: i0_c, i1_c (as init, init1),
-            // hs_c (as hsub2), f3_c (as first3)
-            reg [XW-1:0] ra_c, ra2_c, a1_c, a2_c, wa_c;
+            // the group's own address line, stage D's copy delayed: rb_c (as xa00), read addresses (as
+            // xa0, xa), then as xa1, xa2 (the write address one step ahead, as the RAM's slices register
+            // it), so that no shared address register reaches every group's RAM; and its own flags from it
+            // and its copy of init: i0_c, i1_c (as init, init1), hs_c (as hsub2), f3_c (as first3)
+            reg [XW-1:0] rb_c, ra_c, ra2_c, a1_c, a2_c;
             reg          i0_c, i1_c, hs_c, f3_c;
             (* keep *) always @(posedge clk) if (eg) ln_c <= ln_q[Q*PW +: PW];
             (* keep *) always @(posedge clk) if (eg) lo_c <= lo_q[Q*PW +: PW];
             (* keep *) always @(posedge clk) if (eg) sb_c <= sb_q[Q];
-            (* keep *) always @(posedge clk) if (eg) ra_c <= xe_q[Q*XW +: XW];
+            (* keep *) always @(posedge clk) if (eg) rb_c <= xe_q[Q*XW +: XW];
+            (* keep *) always @(posedge clk) if (eg) ra_c <= rb_c;
             (* keep *) always @(posedge clk) if (eg) ra2_c <= ra_c;
             (* keep *) always @(posedge clk) if (eg) a1_c <= ra2_c;
             (* keep *) always @(posedge clk) if (eg) a2_c <= a1_c;
-            (* keep *) always @(posedge clk) if (eg) wa_c <= a2_c;
             (* keep *) always @(posedge clk) if (eg) c1_c <= (a1_c == X_ONE);
             (* keep *) always @(posedge clk) if (eg) i0_c <= in_q[Q];
             (* keep *) always @(posedge clk) if (eg) i1_c <= i0_c;
@@ -227,10 +229,10 @@ module sbm_cost_inc #(
                     cs3[m*CW +: CW] <= (init2v[D0 + m] ? {CW{1'b0}} : rd2[m*CW +: CW]) +
                                        {{(CW-PW-1){dl2[m*(PW+1) + PW]}}, dl2[m*(PW+1) +: PW+1]};
             end
-            sbm_sdp_ram #(.WIDTH(NL * CW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(OUTREG)) u_cols (
+            sbm_sdp_ram #(.WIDTH(NL * CW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(OUTREG), .AREG(1)) u_cols (
                 .clk(clk),
-                .we(eg), .waddr(wa_c), .wdata(cs3),
-                .re(eg), .raddr((OUTREG == 2) ? ra_c : ra2_c), .rdata(rd2)
+                .we(eg), .waddr(a2_c), .wdata(cs3),
+                .re(eg), .raddr((OUTREG == 2) ? rb_c : ra_c), .rdata(rd2)
             );
             // disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones)
             for (d = 0; d < NL; d = d + 1) begin : g_mask

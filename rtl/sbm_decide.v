@@ -79,8 +79,10 @@ module sbm_decide #(
         next0   <= next_t;
     end
     // The uniqueness test (sbm_uniq) compares the SAD vector, delayed to meet the threshold (thr2, D2d),
-    // with it: LA + 6 enabled clocks from sad_r, in LUT RAM. OpenCV breaks on the first D with
-    // SAD(D) <= thr; any such D fails the pixel.
+    // with it: LA + 7 enabled clocks from the cost's SADs (LA + 6 from sad_r), in LUT RAM. The delay takes
+    // the cost's outputs, not sad_r, so that the tree's input register has the tree as its only load (and
+    // is not pulled toward the uniqueness lanes). OpenCV breaks on the first D with SAD(D) <= thr; any such
+    // D fails the pixel.
 
     // ---- D1: neighbours, product minsad * uR, texture check
     reg [SW-1:0]       minsad1, p1, n1;
@@ -201,8 +203,8 @@ module sbm_decide #(
     generate
         for (g = 0; g < NG; g = g + 1) begin : g_sdly
             localparam integer NL = (NDISP - g * LG < LG) ? NDISP - g * LG : LG;
-            sbm_lut_delay #(.WIDTH(NL * SW), .LAT(LA + 6)) u_sdly (
-                .clk(clk), .en(en[2 * NG + 4 + g]), .d(sad_r[g*LG*SW +: NL*SW]), .q(sad_d[g*LG*SW +: NL*SW]));
+            sbm_lut_delay #(.WIDTH(NL * SW), .LAT(LA + 7)) u_sdly (
+                .clk(clk), .en(en[2 * NG + 4 + g]), .d(sad[g*LG*SW +: NL*SW]), .q(sad_d[g*LG*SW +: NL*SW]));
         end
     endgenerate
     wire uniqfail;

@@ -249,13 +249,11 @@ module stereo_bm_core #(
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
                 .lp(lnew), .rp(rnew));
             // the column address four steps ahead of the window's output (the row history's read, through
-            // its two address register levels), two steps ahead (its write), one step ahead (the cost's
-            // column-sum read)
-            wire [XW-1:0] xa_r, xa_pre, xe;
+            // its two address register levels), two steps ahead (its write, the cost's column address)
+            wire [XW-1:0] xa_r, xa_pre;
             wire          init_w, sub_w;
             sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 4)) u_dxr (.clk(clk), .en(en_row), .d(d_xi), .q(xa_r));
             sbm_delay #(.WIDTH(XW), .LAT(2)) u_dxa (.clk(clk), .en(en_row), .d(xa_r), .q(xa_pre));
-            sbm_delay #(.WIDTH(XW), .LAT(1)) u_dxe (.clk(clk), .en(en_row), .d(xa_pre), .q(xe));
             sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
                 .clk(clk), .en(en_row), .d({d_init, d_sub}), .q({init_w, sub_w}));
             sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW), .AREG(2)) u_rows (
@@ -263,7 +261,7 @@ module stereo_bm_core #(
                 .lold(lold), .rold(rold));
             sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
                            .CW(CW), .SW(SW), .TW(TW), .LG(LG)) u_cost (
-                .clk(clk), .en(en_cost), .xe_in(xe), .init_in(init_w), .sub_in(sub_w),
+                .clk(clk), .en(en_cost), .xe_in(xa_pre), .init_in(init_w), .sub_in(sub_w),
                 .lnew_in(lnew), .rnew_in(rnew), .lold_in(lold), .rold_in(rold), .cap_in(cap_w),
                 .sad(sad), .tex(tex));
         end
