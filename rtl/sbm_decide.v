@@ -213,7 +213,8 @@ module sbm_decide #(
 
     // ---- D3: divider stage 0 (quotient bit 7)
 
-    // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k.
+    // Divider pipeline: stage k holds the remainder r < b and quotient bits 7 .. 7-k, shifted in at the
+    // bottom (dq[k][k:0]; a bit set in place would map to a synchronous set driven by the compare).
     reg [SW-1:0] dr   [0:7];
     reg [SW-1:0] db   [0:7];
     reg [7:0]    dq   [0:7];
@@ -226,7 +227,7 @@ module sbm_decide #(
     always @(posedge clk) if (ed) begin
         // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
         dr[0]    <= (a2 >= b2) ? a2 - b2 : a2;
-        dq[0]    <= {(a2 >= b2) && !bzero2, 7'd0};
+        dq[0]    <= {7'd0, (a2 >= b2) && !bzero2};
         db[0]    <= b2;
         dbest[0] <= best2;
         dinv[0]  <= texfail2;
@@ -236,10 +237,10 @@ module sbm_decide #(
         for (st = 1; st < 8; st = st + 1) begin
             if ({dr[st-1], 1'b0} >= {1'b0, db[st-1]}) begin
                 dr[st] <= {dr[st-1][SW-2:0], 1'b0} - db[st-1];
-                dq[st] <= dq[st-1] | (8'd1 << (7 - st));
+                dq[st] <= {dq[st-1][6:0], 1'b1};
             end else begin
                 dr[st] <= {dr[st-1][SW-2:0], 1'b0};
-                dq[st] <= dq[st-1];
+                dq[st] <= {dq[st-1][6:0], 1'b0};
             end
             db[st]    <= db[st-1];
             dbest[st] <= dbest[st-1];

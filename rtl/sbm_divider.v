@@ -1,7 +1,9 @@
 // sbm_divider: fully pipelined unsigned saturating divider, one quotient per enabled clock.
 //   quo = floor(num / den), or all ones (2**QW - 1) when the quotient does not fit QW bits or den = 0.
 // Restoring division, one quotient bit per stage: stage 0 registers the operands and the saturation test
-// (num >= den * 2**QW); stages 1..QW each decide one bit, most significant first.
+// (num >= den * 2**QW); stages 1..QW each decide one bit, most significant first, shifted in at the bottom
+// of the quotient (a bit set in place maps to a flip-flop's synchronous set, driven by the compare's carry
+// chain: the late endpoints of A's routes on d2e1ace and f17ea9c).
 // Latency: QW + 1 enabled clocks. The side-band input `tag` travels with its operands (e.g. a valid flag).
 `default_nettype none
 module sbm_divider #(
@@ -42,10 +44,10 @@ module sbm_divider #(
             // bit QW-i: subtract den << (QW-i) if it fits
             if ({{(CW-RW){1'b0}}, r[i-1]} >= ({{(CW-DW){1'b0}}, d[i-1]} << (QW - i))) begin
                 r[i] <= r[i-1] - ({{(RW-DW){1'b0}}, d[i-1]} << (QW - i));
-                q[i] <= q[i-1] | ({{(QW-1){1'b0}}, 1'b1} << (QW - i));
+                q[i] <= (q[i-1] << 1) | {{(QW-1){1'b0}}, 1'b1};
             end else begin
                 r[i] <= r[i-1];
-                q[i] <= q[i-1];
+                q[i] <= q[i-1] << 1;
             end
             d[i]   <= d[i-1];
             sat[i] <= sat[i-1];
