@@ -19,10 +19,11 @@
 // for the shared registers, so the route to a group is two flip-flop hops; each group then derives its
 // flags (restart, drop, first column) from its own copies, so no single register drives every lane.
 // Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
-// enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes its
-// addresses through a register per slice (sbm_sdp_ram AREG = 1), so no address register drives them all. Throughput: one column per enabled clock; a column address is read (output
-// registered) 3 enabled clocks before it is written back (4 for BLOCK >= 5, through two output registers),
-// so rows need >= 4 columns (>= 5; the core requires BLOCK + 1).
+// enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes
+// its addresses through a register per slice (sbm_sdp_ram AREG = 1), so no address register drives them all.
+// Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks
+// before it is written back (4 for BLOCK >= 5, through two output registers), so rows need >= 4 columns
+// (>= 5; the core requires BLOCK + 1).
 `default_nettype none
 module sbm_cost_inc #(
     parameter integer MAX_WIDTH = 640,
