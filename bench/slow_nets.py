@@ -34,9 +34,10 @@ def load_report(report: Path) -> dict:
     return json.loads(report.read_text())
 
 
-def load_nets(report: Path) -> list[dict]:
-    """The report's per-net timing entries; a clear error if the report is missing or not detailed."""
-    nets = load_report(report).get("detailed_net_timings")
+def load_nets(report: Path, data: dict | None = None) -> list[dict]:
+    """The report's per-net timing entries (from `data` if already read); a clear error if the report is
+    missing or not detailed."""
+    nets = (data if data is not None else load_report(report)).get("detailed_net_timings")
     if nets is None:
         raise SystemExit(f"{report} has no net timings: rerun bench.synth with --detailed")
     if not nets:
@@ -144,7 +145,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--depth", type=int, default=3, help="instance levels of the table by module")
     a = ap.parse_args(argv)
     path = a.report or OUT_DIR / f"{a.config}.pnr.json"
-    print(summarise(load_nets(path), a.min_ns, a.top, a.depth, load_report(path)))
+    report = load_report(path)
+    print(summarise(load_nets(path, report), a.min_ns, a.top, a.depth, report))
     return 0
 
 

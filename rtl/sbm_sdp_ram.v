@@ -50,18 +50,12 @@ module sbm_sdp_ram #(
                 assign wa = waddr;
                 assign ra = raddr;
             end else begin : g_areg
-                wire [AW-1:0] wa_g, ra_g;   // the group's copy (AREG = 2), else the ports
-                if (AREG >= 2) begin : g_a2
-                    assign wa_g = wa1_v[(si / AGRP) * AW +: AW];
-                    assign ra_g = ra1_v[(si / AGRP) * AW +: AW];
-                end else begin : g_a1
-                    assign wa_g = waddr;
-                    assign ra_g = raddr;
-                end
+                // the slice's own copy, loaded from its group's (AREG = 2) or the ports (AREG = 1: wa1_v)
+                localparam integer G = (AREG >= 2) ? si / AGRP : 0;
                 reg [AW-1:0] wa2, ra2;
                 initial begin wa2 = {AW{1'b0}}; ra2 = {AW{1'b0}}; end
-                (* keep *) always @(posedge clk) if (we) wa2 <= wa_g;
-                (* keep *) always @(posedge clk) if (re) ra2 <= ra_g;
+                (* keep *) always @(posedge clk) if (we) wa2 <= wa1_v[G*AW +: AW];
+                (* keep *) always @(posedge clk) if (re) ra2 <= ra1_v[G*AW +: AW];
                 assign wa = wa2;
                 assign ra = ra2;
             end
@@ -85,21 +79,25 @@ module sbm_sdp_ram #(
                 if (re) q[LO +: SW] <= mem[ra] ^ {SW{we && (ra == wa)}};   // collision: garbage
 `endif
         end
-        // the first level of the address registers (AREG = 2): one per group of AGRP slices
-        if (AREG < 2) begin : g_no_agrp
-            assign wa1_v = {NAG*AW{1'b0}};
-            assign ra1_v = {NAG*AW{1'b0}};
-            /* verilator lint_off UNUSEDSIGNAL */
-            wire unused_a1 = ^wa1_v ^ ^ra1_v;
-            /* verilator lint_on UNUSEDSIGNAL */
-        end
-        for (si = 0; si < ((AREG >= 2) ? NAG : 0); si = si + 1) begin : g_agrp
-            reg [AW-1:0] wa1, ra1;
-            initial begin wa1 = {AW{1'b0}}; ra1 = {AW{1'b0}}; end
-            (* keep *) always @(posedge clk) if (we) wa1 <= waddr;
-            (* keep *) always @(posedge clk) if (re) ra1 <= raddr;
-            assign wa1_v[si * AW +: AW] = wa1;
-            assign ra1_v[si * AW +: AW] = ra1;
+        // the first level of the address registers: one per group of AGRP slices (AREG = 2), else the
+        // ports as they are
+        if (AREG >= 2) begin : g_agrp
+            for (si = 0; si < NAG; si = si + 1) begin : g_grp
+                reg [AW-1:0] wa1, ra1;
+                initial begin wa1 = {AW{1'b0}}; ra1 = {AW{1'b0}}; end
+                (* keep *) always @(posedge clk) if (we) wa1 <= waddr;
+                (* keep *) always @(posedge clk) if (re) ra1 <= raddr;
+                assign wa1_v[si * AW +: AW] = wa1;
+                assign ra1_v[si * AW +: AW] = ra1;
+            end
+        end else begin : g_aport
+            assign wa1_v = waddr;
+            assign ra1_v = raddr;
+            if (AREG == 0) begin : g_unused
+                /* verilator lint_off UNUSEDSIGNAL */
+                wire unused_a1 = ^wa1_v ^ ^ra1_v;   // AREG = 0: the slices take the ports directly
+                /* verilator lint_on UNUSEDSIGNAL */
+            end
         end
     endgenerate
     generate
