@@ -14,8 +14,11 @@
 // HOP = 1 registers the outputs of every node above the groups (a level l with 2**l > LG) twice: those
 // nodes join inputs from lane groups spread over the die, and the second register splits the route from a
 // node to its parent into two, so that no route across the die ends in a node's compares.
+// SPLIT = 1 gives the first level two clocks: its compares are registered (a copy for each multiplexed
+// field, so no compare drives all of a node's multiplexers) beside a register on the inputs, and the
+// multiplexers pick in the next clock, so no input route ends in a compare and a wide multiplexer at once.
 // Latency: LAT = max(1, clog2(N)) enabled clocks, plus (HOP = 1) one for each level above the groups,
-// max(0, LAT - floor(log2(LG))); one result per enabled clock. en may be NEN copies of
+// max(0, LAT - floor(log2(LG))), plus SPLIT; one result per enabled clock. en may be NEN copies of
 // one enable, so that no enable register drives the whole tree. With NEN < 2 * NGL (NGL = ceil(N / LG)
 // groups of LG inputs) a node uses the copy of its first input's group (the last copy if there are fewer).
 // With NEN >= 2 * NGL (LG a power of two) the nodes within a group use its copy en[group], and each node
@@ -30,7 +33,8 @@ module sbm_argmin #(
     parameter integer LG = 8,   // inputs per enable copy
     parameter integer NEN = 1,  // copies of the enable (see above): 1, up to NGL, or 2 * NGL
     parameter integer HOP = 0,  // 1: a second register on the outputs of the nodes above the groups
-    parameter integer FAR = 1   // 0: no far minimum (far_min = 0, far_none = 1), a compare per node only
+    parameter integer FAR = 1,  // 0: no far minimum (far_min = 0, far_none = 1), a compare per node only
+    parameter integer SPLIT = 0 // 1: the first level's compares registered, its multiplexers a clock later
 ) (
     input  wire           clk,
     input  wire [NEN-1:0] en,
@@ -108,13 +112,22 @@ module sbm_argmin #(
         min2 = le_borrow(a, b) ? a : b;
     endfunction
 
+    // the leaves: the inputs, or (SPLIT = 1) the inputs registered beside the first level's compares
+    wire [N*W-1:0] leaf;
     genvar l, i;
     generate
         for (i = 0; i < N; i = i + 1) begin : g_in
-            assign val[i] = in[i*W +: W];
+            if (SPLIT != 0) begin : g_reg
+                reg [W-1:0] r;
+                always @(posedge clk) if (en[node_en(1, i / 2)]) r <= in[i*W +: W];
+                assign leaf[i*W +: W] = r;
+            end else begin : g_wire
+                assign leaf[i*W +: W] = in[i*W +: W];
+            end
+            assign val[i] = leaf[i*W +: W];
             assign idx[i] = i[IW-1:0];
-            assign prv[i] = in[((i > 0) ? i - 1 : 0)*W +: W];
-            assign nxt[i] = in[((i < N - 1) ? i + 1 : N - 1)*W +: W];
+            assign prv[i] = leaf[((i > 0) ? i - 1 : 0)*W +: W];
+            assign nxt[i] = leaf[((i < N - 1) ? i + 1 : N - 1)*W +: W];
             assign exv[i] = NONE;
             assign nlv[i] = NONE;
             assign nfv[i] = NONE;
@@ -131,15 +144,30 @@ module sbm_argmin #(
                 localparam integer H   = (HOP != 0 && (1 << l) > LG) ? 1 : 0; // the second register
                 wire e = en[GE];
                 // The right operand holds the larger indices: it wins ties. A pass-through node "picks" left.
+                /* verilator lint_off UNUSEDSIGNAL */  // unread by a SPLIT first level without FAR
                 wire [W:0] lmin = {1'b0, val[IL]}, rmin = {1'b0, val[IR]};
-                wire right = (CMP != 0) && le_borrow(rmin, lmin);
+                /* verilator lint_on UNUSEDSIGNAL */
+                // the picks of the winner, its index, its neighbours (the far minimum takes the first)
+                wire [3:0] right;
+                if (SPLIT != 0 && l == 1) begin : g_split
+                    // the compare a clock early, on the inputs (the leaves are their registered copy)
+                    wire cmp_in = (CMP != 0) && le_borrow({1'b0, in[IR*W +: W]}, {1'b0, in[IL*W +: W]});
+                    reg rv, rx, rp, rn;
+                    (* keep *) always @(posedge clk) if (e) rv <= cmp_in;
+                    (* keep *) always @(posedge clk) if (e) rx <= cmp_in;
+                    (* keep *) always @(posedge clk) if (e) rp <= cmp_in;
+                    (* keep *) always @(posedge clk) if (e) rn <= cmp_in;
+                    assign right = {rn, rp, rx, rv};
+                end else begin : g_cmp1
+                    assign right = {4{(CMP != 0) && le_borrow(rmin, lmin)}};
+                end
                 reg [W-1:0]  v, vp, vn;
                 reg [IW-1:0] x;
                 always @(posedge clk) if (e) begin
-                    v  <= right ? val[IR] : val[IL];
-                    x  <= right ? idx[IR] : idx[IL];
-                    vp <= right ? prv[IR] : prv[IL];
-                    vn <= right ? nxt[IR] : nxt[IL];
+                    v  <= right[0] ? val[IR] : val[IL];
+                    x  <= right[1] ? idx[IR] : idx[IL];
+                    vp <= right[2] ? prv[IR] : prv[IL];
+                    vn <= right[3] ? nxt[IR] : nxt[IL];
                 end
                 sbm_delay #(.WIDTH(3 * W + IW), .LAT(H)) u_hop (
                     .clk(clk), .en(e), .d({v, x, vp, vn}), .q({val[O], idx[O], prv[O], nxt[O]}));
@@ -153,11 +181,11 @@ module sbm_argmin #(
                         wire [W:0] ex_r = wfv[IR] ? min2(exv[IR], nlv[IL]) : min2(exv[IR], lmin);
                         wire [W:0] ex_l = wlv[IL] ? min2(exv[IL], nfv[IR]) : min2(exv[IL], rmin);
                         always @(posedge clk) if (e) begin
-                            ex <= right ? ex_r : ex_l;
+                            ex <= right[0] ? ex_r : ex_l;
                             nl <= min2(lmin, nlv[IR]);
                             nf <= min2(nfv[IL], rmin);
-                            wf <= !right && wfv[IL];
-                            wl <= right && wlv[IR];
+                            wf <= !right[0] && wfv[IL];
+                            wl <= right[0] && wlv[IR];
                         end
                     end else begin : g_pass
                         always @(posedge clk) if (e) begin

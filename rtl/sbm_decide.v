@@ -10,7 +10,8 @@
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
 // Output: int16 disparity in 1/16 pixel. Latency: LA + 16 enabled clocks, LA = the argmin tree's (with a
-// second register on each level above the lane groups): max(1, clog2(NDISP)) + max(0, that - clog2(LG)).
+// second register on each level above the lane groups, and its first level in two clocks):
+// max(1, clog2(NDISP)) + max(0, that - clog2(LG)) + 1.
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -36,7 +37,7 @@ module sbm_decide #(
 );
     localparam integer LT = (NDISP <= 2) ? 1 : $clog2(NDISP);          // tree levels
     localparam integer LL = $clog2(LG + 1) - 1;                          // floor(log2(LG)): levels in a group
-    localparam integer LA = LT + ((LT > LL) ? LT - LL : 0);
+    localparam integer LA = LT + ((LT > LL) ? LT - LL : 0) + 1;       // sbm_argmin, HOP = 1, SPLIT = 1
     localparam integer NG = (NDISP + LG - 1) / LG;
     wire ec = en[2 * NG + 2];     // D0 .. D2d
     wire ed = en[2 * NG + 3];     // the divider, the output, the uniqueness test's last OR
@@ -53,13 +54,14 @@ module sbm_decide #(
     wire          farnone_t;
     /* verilator lint_on UNUSEDSIGNAL */
     // The SAD vector registered at the tree's input: the cost lanes that drive it are spread over the die,
-    // and this register lets the first tree level sit together (a route, then a compare and multiplexers).
+    // and this register lets the first tree level sit together (a route, then the first level's compares;
+    // the tree registers them and its inputs again before their multiplexers, SPLIT = 1).
     reg [NDISP*SW-1:0] sad_r;
     integer n;
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
             if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1), .FAR(0)) u_min (
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1), .FAR(0), .SPLIT(1)) u_min (
         .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;

@@ -19,7 +19,8 @@
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
 // Latency: LAT_PIPE = 41 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 47 + LA), LA = clog2(NDISP)
-//      + max(0, clog2(NDISP) - 3) (the argmin tree, its levels above the groups of 8 lanes registered twice)
+//      + max(0, clog2(NDISP) - 3) + 1 (the argmin tree: its levels above the groups of 8 lanes registered
+//      twice, its first level's compares registered before their multiplexers)
 //      (plus four clocks: the step registered three times on its way to the datapath, the push registered)
 //      from the input pixel that completes a
 //      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
@@ -71,7 +72,7 @@ module stereo_bm_core #(
     localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
     localparam integer LG     = 8;                  // disparity lanes per enable copy (groups)
     localparam integer LL     = $clog2(LG + 1) - 1;  // floor(log2(LG))
-    localparam integer LA     = IW + ((IW > LL) ? IW - LL : 0);   // sbm_argmin, HOP = 1
+    localparam integer LA     = IW + ((IW > LL) ? IW - LL : 0) + 1;   // sbm_argmin, HOP = 1, SPLIT = 1
     localparam integer LAT_W  = 6;                 // sbm_window
     localparam integer LAT_C  = (INCREMENTAL != 0) ? 7 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
     localparam integer LAT_D  = LA + 16;           // sbm_decide

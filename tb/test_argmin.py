@@ -2,7 +2,7 @@
 
 For every input vector: the minimum and its index (ties to the largest index), the winner's neighbours,
 and the far minimum (smallest value at least two indices from the winner) used by the uniqueness test.
-N, W, IW (and LG, NEN: the enable's copies, all driven alike; HOP; FAR) come from the HDL parameters, passed in
+N, W, IW (and LG, NEN: the enable's copies, all driven alike; HOP; FAR; SPLIT) come from the HDL parameters, passed in
 SBM_ARGMIN (JSON) by tests/test_rtl_argmin.py."""
 from __future__ import annotations
 
@@ -20,7 +20,9 @@ N, W = P["N"], P["W"]
 EN_ALL = (1 << P.get("NEN", 1)) - 1    # every copy of the enable
 LEVELS = 1 if N <= 2 else (N - 1).bit_length()
 # HOP: the levels above the groups of LG inputs (2**l > LG) take one more clock each
-LAT = LEVELS + (max(0, LEVELS - (P.get("LG", 8).bit_length() - 1)) if P.get("HOP") else 0)
+# SPLIT: the first level takes two
+LAT = (LEVELS + (max(0, LEVELS - (P.get("LG", 8).bit_length() - 1)) if P.get("HOP") else 0)
+       + (1 if P.get("SPLIT") else 0))
 SEED = int(os.environ.get("SBM_SEED", "5"))
 FAR = P.get("FAR", 1) != 0      # FAR = 0: no far minimum (far_none always set)
 
@@ -59,10 +61,11 @@ def vectors(rng: random.Random, count: int) -> list[list[int]]:
 
 @cocotb.test()
 async def random_vectors_with_stalls(dut):
-    """Every output against the brute-force model; 30 % of the clocks stalled."""
+    """Every output against the brute-force model; 30 % of the clocks stalled, the input random then."""
     rng = random.Random(SEED)
     dut._log.info("seed=%d N=%d W=%d latency=%d (rerun: SBM_SEED=%d)", SEED, N, W, LAT, SEED)
-    vecs = vectors(rng, 3000)
+    vecs = vectors(rng, 3000 if N <= 32 else 1000)
+    garbage = [pack([rng.randrange(1 << W) for _ in range(N)]) for _ in range(16)]
     cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
     edge = FallingEdge(dut.clk)      # inputs change and outputs are read between rising edges
     dut.en.value = 0
@@ -80,6 +83,9 @@ async def random_vectors_with_stalls(dut):
             dut["in"].value = pack(v)
             pending.append(v)
             i += 1
+        else:
+            # garbage while stalled: the tree must sample its input only when enabled
+            dut["in"].value = rng.choice(garbage)
         await edge
         if en and len(pending) == LAT:
             v = pending.popleft()

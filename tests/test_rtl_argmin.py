@@ -22,12 +22,18 @@ SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, 
          # without the far minimum (FAR = 0, the core's tree: sbm_uniq tests uniqueness): B's tree, and
          # one with pass-through nodes
          {"N": 128, "W": 14, "IW": 7, "LG": 8, "NEN": 32, "HOP": 1, "FAR": 0},
-         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1, "FAR": 0}]
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1, "FAR": 0},
+         # the first level in two clocks (SPLIT): the core's tree for B, one with the far minimum and
+         # pass-through nodes, one of a single input
+         {"N": 128, "W": 14, "IW": 7, "LG": 8, "NEN": 32, "HOP": 1, "FAR": 0, "SPLIT": 1},
+         {"N": 22, "W": 6, "IW": 5, "LG": 2, "NEN": 22, "HOP": 1, "SPLIT": 1},
+         {"N": 1, "W": 4, "IW": 1, "SPLIT": 1}]
 
 
 def size_id(size: dict) -> str:
     return (f"n{size['N']}-w{size['W']}" + (f"-en{size['NEN']}" if "NEN" in size else "")
-            + ("-hop" if size.get("HOP") else "") + ("-nofar" if size.get("FAR") == 0 else ""))
+            + ("-hop" if size.get("HOP") else "") + ("-nofar" if size.get("FAR") == 0 else "")
+            + ("-split" if size.get("SPLIT") else ""))
 
 
 @pytest.mark.parametrize("sim", SIMS)
