@@ -26,13 +26,13 @@ module sbm_decide #(
     input  wire [3 * ((NDISP + LG - 1) / LG) + 3:0] en,   // copies of one enable: en[g] for the SADs
                                                 // g*LG.. and their part of the tree, en[NG ..] for the tree's
                                                 // nodes above the groups (sbm_argmin), en[2 * NG ..] four for
-                                                // the rest (two for the side-band delay line, one for D0 to
+                                                // the rest (two for the texture's delay line, one for D0 to
                                                 // D2d, one for the divider and the output), en[2 * NG + 4 + g]
                                                 // for group g's SAD delay line and uniqueness lanes
     input  wire [NDISP*SW-1:0] sad,
-    input  wire [TW-1:0]      tex,
-    input  wire [15:0]        cfg_tex,
-    input  wire [7:0]         cfg_uniq,
+    input  wire [TW-1:0]      tex,            // with sad
+    input  wire [15:0]        cfg_tex,        // LA + 2 enabled clocks after sad (with the tree's result, at
+    input  wire [7:0]         cfg_uniq,       // D1's input): the caller's delay line carries them that far
     output reg  [15:0]        disp
 );
     localparam integer LT = (NDISP <= 2) ? 1 : $clog2(NDISP);          // tree levels
@@ -65,10 +65,8 @@ module sbm_decide #(
         .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
-    wire [15:0]         ctex0;
-    wire [7:0]          cuniq0;
-    sbm_delay #(.WIDTH(TW + 24), .LAT(LA + 2), .NEN(2)) u_dly (
-        .clk(clk), .en(en[2 * NG +: 2]), .d({tex, cfg_tex, cfg_uniq}), .q({tex0, ctex0, cuniq0}));
+    sbm_delay #(.WIDTH(TW), .LAT(LA + 2), .NEN(2)) u_dly (
+        .clk(clk), .en(en[2 * NG +: 2]), .d(tex), .q(tex0));
     // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
     // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
     reg [SW-1:0] minsad0;
@@ -103,9 +101,9 @@ module sbm_decide #(
         pz1      <= (prev0 == minsad0);
         nz1      <= (next0 == minsad0);
         inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
-        texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < ctex0);
-        uon1     <= (cuniq0 != 8'd0);
-        prod1    <= minsad0 * cuniq0;
+        texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < cfg_tex);
+        uon1     <= (cfg_uniq != 8'd0);
+        prod1    <= minsad0 * cfg_uniq;
     end
 
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
@@ -181,13 +179,22 @@ module sbm_decide #(
         bzero1b   <= bzero1m;
     end
 
-    // ---- D2d: uniqueness threshold
-    reg [SW+1:0]       thr2;
+    // ---- D2d: uniqueness threshold, as NT kept copies (each toward its lane groups of sbm_uniq, so that no
+    // register drives all groups' threshold registers across the die)
+    localparam integer NT = (NG < 4) ? NG : 4;
+    wire [NT*(SW+2)-1:0] thr2;
+    genvar t;
+    generate
+        for (t = 0; t < NT; t = t + 1) begin : g_thr
+            reg [SW+1:0] r;
+            (* keep *) always @(posedge clk) if (ec) r <= {2'b0, minsad1b} + frac1b;
+            assign thr2[t*(SW+2) +: SW+2] = r;
+        end
+    endgenerate
     reg [IW-1:0]       best2;
     reg                inside2, texfail2, uon2, neg2, bzero2;
     reg [SW-1:0]       a2, b2;
     always @(posedge clk) if (ec) begin
-        thr2     <= {2'b0, minsad1b} + frac1b;
         best2    <= best1b;
         inside2  <= inside1b;
         texfail2 <= texfail1b;
@@ -210,7 +217,7 @@ module sbm_decide #(
         end
     endgenerate
     wire uniqfail;
-    sbm_uniq #(.N(NDISP), .W(SW), .TW(SW + 2), .IW(IW), .LG(LG)) u_uniq (
+    sbm_uniq #(.N(NDISP), .W(SW), .TW(SW + 2), .IW(IW), .LG(LG), .NT(NT)) u_uniq (
         .clk(clk), .en({ed, en[2 * NG + 4 +: NG]}), .idx(best1b), .in(sad_d), .thr(thr2), .fail(uniqfail));
 
     // ---- D3: divider stage 0 (quotient bit 7)

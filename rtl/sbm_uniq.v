@@ -7,19 +7,21 @@
 // |d - idx| >= 2 registered; U2 each lane's compare and mask; U3 the OR of each group; U4 the OR of the
 // groups. Latency: 4 enabled clocks from in and thr to fail (5 from idx); one result per enabled clock.
 // en is NG + 1 copies of one enable (NG = ceil(N / LG)): en[g] for the lanes of group g, en[NG] for U4.
+// thr is NT copies of one threshold (registers placed toward their groups): group g reads copy g * NT / NG.
 `default_nettype none
 module sbm_uniq #(
     parameter integer N  = 64,
     parameter integer W  = 14,     // input width
     parameter integer TW = 16,     // threshold width (> W)
     parameter integer IW = 6,      // >= clog2(N), >= 1
-    parameter integer LG = 8       // inputs per enable copy
+    parameter integer LG = 8,      // inputs per enable copy
+    parameter integer NT = 1       // copies of the threshold, 1 .. ceil(N / LG)
 ) (
     input  wire                       clk,
     input  wire [(N + LG - 1) / LG:0] en,
     input  wire [IW-1:0]              idx,    // the winner, one enabled clock ahead of in and thr
     input  wire [N*W-1:0]             in,
-    input  wire [TW-1:0]              thr,
+    input  wire [NT*TW-1:0]           thr,
     output reg                        fail
 );
     localparam integer NG = (N + LG - 1) / LG;
@@ -35,7 +37,7 @@ module sbm_uniq #(
             wire [NL-1:0]  f2;         // U2: lane d fails
             reg            o3;         // U3
             (* keep *) always @(posedge clk) if (e) x0 <= idx;
-            (* keep *) always @(posedge clk) if (e) t1 <= thr;
+            (* keep *) always @(posedge clk) if (e) t1 <= thr[(g * NT / NG) * TW +: TW];
             for (d = 0; d < NL; d = d + 1) begin : g_lane
                 localparam integer DD = D0 + d;
                 reg [W-1:0] s1;

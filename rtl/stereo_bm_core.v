@@ -155,7 +155,7 @@ module stereo_bm_core #(
     // each copy is loaded from its range's flip-flop, so that no flip-flop drives copies all over the die.
     // The datapath thus sees a step two clocks after st_step, one after the banks (r_*): hence d_*.
     localparam integer NG  = (NDISP + LG - 1) / LG;
-    localparam integer NFB = 4, NCF = 3, NVL = 4;
+    localparam integer NFB = 8, NCF = 6, NVL = 4;
     localparam integer EN_COST = 4, EN_DEC = EN_COST + 2 * NG + 1, EN_FB = EN_DEC + 3 * NG + 4;
     localparam integer EN_CFG = EN_FB + NFB, EN_VAL = EN_CFG + NCF;
     localparam integer NEN = EN_VAL + NVL;
@@ -270,7 +270,8 @@ module stereo_bm_core #(
 
     wire [15:0] tex_c;
     wire [7:0]  uniq_c;
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C), .NEN(NCF)) u_dcfg (
+    // the texture and uniqueness thresholds to the decision's D1 (sbm_decide: LA + 2 steps after the SADs)
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LA + 2), .NEN(NCF)) u_dcfg (
         .clk(clk), .en(en_cfg), .d({d_tex, d_uniq}), .q({tex_c, uniq_c}));
     // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
     // side to the depth stage, 24 bits wide and about 35 stages long on B)

@@ -12,11 +12,15 @@ from .rtl_helpers import SIMS, need_sim
 
 SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, "LG": 2},
          {"N": 22, "W": 6, "TW": 8, "IW": 5, "LG": 8},
-         {"N": 128, "W": 14, "TW": 16, "IW": 7, "LG": 8}]      # configuration B's
+         {"N": 128, "W": 14, "TW": 16, "IW": 7, "LG": 8},
+         # the threshold as copies (NT): configuration B's (4 copies for 16 groups), 3 for 3 groups
+         {"N": 128, "W": 14, "TW": 16, "IW": 7, "LG": 8, "NT": 4},
+         {"N": 22, "W": 6, "TW": 8, "IW": 5, "LG": 8, "NT": 3}]
 
 
 @pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" for s in SIZES])
+@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" + (f"-nt{s['NT']}" if "NT" in s else "")
+                                              for s in SIZES])
 def test_uniq(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.test_uniq", {"SBM_UNIQ": json.dumps(size)}, test_dir=tmp_path,
