@@ -20,7 +20,8 @@
 // flags (restart, drop, first column) from its own copies, so no single register drives every lane.
 // Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
 // enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes
-// its addresses through a register per slice (sbm_sdp_ram AREG = 1), so no address register drives them all.
+// its addresses from the group's own registers. (With a register per slice, sbm_sdp_ram AREG = 1, B's
+// route was more congested: 18,576 to 19,940 overused wires at router2's iteration 4, 10,424 without.)
 // Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks
 // before it is written back (4 for BLOCK >= 5, through two output registers), so rows need >= 4 columns
 // (>= 5; the core requires BLOCK + 1).
@@ -187,10 +188,10 @@ module sbm_cost_inc #(
             reg [PW-1:0] ln_c, lo_c;
             reg          sb_c, c1_c;
             // the group's own address line, stage D's copy delayed: rb_c (as xa00), read addresses (as
-            // xa0, xa), then as xa1, xa2 (the write address one step ahead, as the RAM's slices register
-            // it), so that no shared address register reaches every group's RAM; and its own flags from it
+            // xa0, xa), then as xa1, xa2, xa3 (the write address), so that no shared address register
+            // reaches every group's RAM; and its own flags from it
             // and its copy of init: i0_c, i1_c (as init, init1), hs_c (as hsub2), f3_c (as first3)
-            reg [XW-1:0] rb_c, ra_c, ra2_c, a1_c, a2_c;
+            reg [XW-1:0] rb_c, ra_c, ra2_c, a1_c, a2_c, wa_c;
             reg          i0_c, i1_c, hs_c, f3_c;
             (* keep *) always @(posedge clk) if (eg) ln_c <= ln_q[Q*PW +: PW];
             (* keep *) always @(posedge clk) if (eg) lo_c <= lo_q[Q*PW +: PW];
@@ -200,6 +201,7 @@ module sbm_cost_inc #(
             (* keep *) always @(posedge clk) if (eg) ra2_c <= ra_c;
             (* keep *) always @(posedge clk) if (eg) a1_c <= ra2_c;
             (* keep *) always @(posedge clk) if (eg) a2_c <= a1_c;
+            (* keep *) always @(posedge clk) if (eg) wa_c <= a2_c;
             (* keep *) always @(posedge clk) if (eg) c1_c <= (a1_c == X_ONE);
             (* keep *) always @(posedge clk) if (eg) i0_c <= in_q[Q];
             (* keep *) always @(posedge clk) if (eg) i1_c <= i0_c;
@@ -230,10 +232,10 @@ module sbm_cost_inc #(
                     cs3[m*CW +: CW] <= (init2v[D0 + m] ? {CW{1'b0}} : rd2[m*CW +: CW]) +
                                        {{(CW-PW-1){dl2[m*(PW+1) + PW]}}, dl2[m*(PW+1) +: PW+1]};
             end
-            sbm_sdp_ram #(.WIDTH(NL * CW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(OUTREG), .AREG(1)) u_cols (
+            sbm_sdp_ram #(.WIDTH(NL * CW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(OUTREG)) u_cols (
                 .clk(clk),
-                .we(eg), .waddr(a2_c), .wdata(cs3),
-                .re(eg), .raddr((OUTREG == 2) ? rb_c : ra_c), .rdata(rd2)
+                .we(eg), .waddr(wa_c), .wdata(cs3),
+                .re(eg), .raddr((OUTREG == 2) ? ra_c : ra2_c), .rdata(rd2)
             );
             // disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones)
             for (d = 0; d < NL; d = d + 1) begin : g_mask
