@@ -21,7 +21,8 @@
 // Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
 // enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes
 // its addresses from the group's own registers. (With a register per slice, sbm_sdp_ram AREG = 1, B's
-// route was more congested: 18,576 to 19,940 overused wires at router2's iteration 4, 10,424 without.)
+// route was more congested: 26,896 overused wires at router2's iteration 3 against 17,378 without, a5ff90d
+// against 8c05fa5, placer seed 2.)
 // Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks
 // before it is written back (4 for BLOCK >= 5, through two output registers), so rows need >= 4 columns
 // (>= 5; the core requires BLOCK + 1).
