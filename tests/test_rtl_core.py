@@ -228,25 +228,26 @@ def test_incremental_prefilter_none(sim, tmp_path):
     run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, "random", "random", seed=91)
 
 
-# ---- the synthesis reference configurations' own parameters (bench/synth.py CONFIGS): their memories are
-# laid out differently from the small test cores' (B, MAX_WIDTH 1920: block-RAM slices 9 bits wide, ten per
-# lane group's column-sum word, its address registers doubled; the row history's addresses through two
-# register levels), so each is simulated as it is synthesised, on frames wider than 1,024 columns (the
-# RAMs' upper address bit) and a narrower one after them.
+# ---- the synthesis reference configurations' own parameters (bench/synth.py CONFIGS). Their memories are
+# laid out differently from the small test cores' (block-RAM slices 18 bits wide for A's 640 columns, 9 bits
+# for B's 1920: ten per lane group's column-sum word, its address registers doubled), so each is simulated
+# as it is synthesised: a frame of the full width (for B, the RAMs' upper address bit), a narrower one and a
+# narrow one after them, with other run-time settings per frame and stalls on both sides.
 @pytest.mark.verilator
-def test_configuration_b_verilator(tmp_path):
-    """Configuration B (1920 wide, 128 disparities, block 15, xsobel) on two wide frames and a narrow one,
-    stalls on both sides, bit-exact with the model."""
+@pytest.mark.parametrize("name", ["A", "B"])
+def test_reference_configuration_verilator(name, tmp_path):
     from bench.synth import CONFIGS
 
-    b = CONFIGS["B"]
-    cfg = BMConfig(ndisp=b["NDISP"], block=b["BLOCK"])
-    sizes = [(1920, cfg.block + 2), (1100, cfg.block + 3), (300, cfg.block + 1)]
-    frames = synthetic_frames(cfg, sizes, seed=131, settings=[(31, 10, 15), (63, 0, 0), (20, 5, 30)])
+    conf = CONFIGS[name]
+    cfg = BMConfig(ndisp=conf["NDISP"], block=conf["BLOCK"])
+    full = conf["MAX_WIDTH"]
+    sizes = [(full, cfg.block + 2), (full * 4 // 7, cfg.block + 3), (cfg.ndisp + cfg.block + 40, cfg.block + 1)]
+    seed = 131 + len(name) * ord(name)
+    frames = synthetic_frames(cfg, sizes, seed=seed, settings=[(31, 10, 15), (63, 0, 0), (20, 5, 30)])
     assert all((f.expected >= 0).sum() > 200 for f in frames[:2])
-    params = core_params(cfg, max_width=b["MAX_WIDTH"], incremental=True)
-    assert {k: params[k] for k in b} == b
-    run_frames("verilator", params, frames, tmp_path, "random", "random", seed=131)
+    params = core_params(cfg, max_width=full, incremental=True)
+    assert {k: params[k] for k in conf} == conf
+    run_frames("verilator", params, frames, tmp_path, "random", "random", seed=seed)
 
 
 STREAM_FLOW = [("none", "none"), ("random", "heavy"), ("heavy", "random")]
