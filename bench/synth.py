@@ -37,6 +37,9 @@ CONFIGS = {
 # so that Fmax is the core's register-to-register speed, not the reach of the package pins.
 WRAPPER = Path(__file__).with_name("sbm_synth_top.v")
 TOPS = {"divider": "sbm_divider"}
+# nextpnr's router per configuration when --router is not given: router2 for B, on which router1 had 28 %
+# of its arcs left unrouted after 69 minutes (docs/timing-history.md); router1 elsewhere
+ROUTERS = {"B": "router2", "B-trees": "router2"}
 DEFAULT_TOP = "sbm_synth_top"
 DEVICE = {"family": "ecp5", "part": "LFE5U-85F", "nextpnr": "--85k", "package": "CABGA381", "speed": 8}
 OUT_DIR = PROJECT_ROOT / "build" / "synth"
@@ -171,8 +174,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--config", default="all", choices=[*CONFIGS, "all"])
     ap.add_argument("--no-pnr", action="store_true", help="synthesis only")
     ap.add_argument("--freq", type=float, default=150.0, help="target clock for nextpnr (MHz)")
-    ap.add_argument("--router", default="router1", choices=("router1", "router2"),
-                    help="nextpnr's router (router2 is faster on large, congested designs such as B)")
+    ap.add_argument("--router", default=None, choices=("router1", "router2"),
+                    help="nextpnr's router (default: router2 for B and B-trees, which it routes faster, "
+                         "router1 for the others)")
     ap.add_argument("--seed", type=int, default=None,
                     help="nextpnr's placer seed (its default if not given); Fmax varies by about +-10 %% with it")
     ap.add_argument("--detailed", action="store_true",
@@ -186,7 +190,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")
     for n in names:
-        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route)
+        r = run_config(n, not a.no_pnr, a.freq, a.router or ROUTERS.get(n, "router1"), a.seed, a.detailed,
+                       not a.no_route)
         fmax = "-" if r["fmax_mhz"] is None else f"{r['fmax_mhz']:.1f}"
         note = "" if r["fits"] in (None, True) else f"  does not fit/route: {r.get('pnr_error', '')}"
         if r["fits"] and not r["routed"]:

@@ -24,3 +24,23 @@ def test_smoke_configuration_synthesises_and_routes():
     assert cells["DP16KD"] + cells["TRELLIS_DPR16X4"] > 0, "the line buffer should map to a RAM, not registers"
     assert 0 < saved["lut"] < 20000 and 0 < saved["ff"] < 20000
     assert saved["fmax_mhz"] and saved["fmax_mhz"] > 20
+
+
+@pytest.mark.parametrize("argv,expected", [
+    (["--config", "B"], [("B", "router2")]),
+    (["--config", "A"], [("A", "router1")]),
+    (["--config", "all"], [("A", "router1"), ("B", "router2")]),
+    (["--config", "B", "--router", "router1"], [("B", "router1")]),
+])
+def test_router_default_per_configuration(argv, expected, monkeypatch, capsys):
+    """`make synth CONFIG=B` routes with router2 unless told otherwise (router1 does not finish B)."""
+    calls = []
+
+    def fake_run_config(name, pnr, freq, router, *rest):
+        calls.append((name, router))
+        return {"lut": 1, "ff": 1, "bram": 0, "dsp": 0, "fmax_mhz": None, "fits": None, "routed": False,
+                "synth_s": 0.0}
+
+    monkeypatch.setattr(synth, "run_config", fake_run_config)
+    assert synth.main(argv) == 0
+    assert calls == expected
