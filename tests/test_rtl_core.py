@@ -236,6 +236,7 @@ def test_incremental_prefilter_none(sim, tmp_path):
 @pytest.mark.verilator
 @pytest.mark.parametrize("name", ["A", "B"])
 def test_reference_configuration_verilator(name, tmp_path):
+    """The core built as `make synth CONFIG=<name>` builds it, bit-exact with the model."""
     from bench.synth import CONFIGS
 
     conf = CONFIGS[name]
