@@ -20,10 +20,10 @@
 // flags (restart, drop, first column) from its own copies, so no single register drives every lane.
 // Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
 // enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes
-// its addresses from the group's own registers, two copies of each (one per half of the RAMs) from 6 RAMs
-// on. (With a register per slice, sbm_sdp_ram AREG = 1, B's
+// its addresses from the group's own registers. (With a register per slice, sbm_sdp_ram AREG = 1, B's
 // route was more congested: 26,896 overused wires at router2's iteration 3 against 17,378 without, a5ff90d
-// against 8c05fa5, placer seed 2.)
+// against 8c05fa5, placer seed 2. Two copies per group, one per half of its RAMs, were more congested too:
+// 20,302 at iteration 3 and 9,083 at 8, 0c62d12, same seed.)
 // Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks
 // before it is written back (4 for BLOCK >= 5, through two output registers), so rows need >= 4 columns
 // (>= 5; the core requires BLOCK + 1).
@@ -64,13 +64,6 @@ module sbm_cost_inc #(
     // is read 4 enabled clocks before it is written back. BLOCK 3 allows rows of 4 columns: it keeps one
     // output register and reads 3 clocks before.
     localparam integer OUTREG = (BLOCK >= 5) ? 2 : 1;
-    // A group's column-sum RAM is CS_NS block RAMs side by side (sbm_sdp_ram's slices); from 6 on (B: 10,
-    // which the placer spreads along a row of the die) the group's address registers are doubled, one copy
-    // per half of the slices (sbm_sdp_ram NAP).
-    localparam integer CS_SLICE = (MAX_WIDTH <= 512) ? 36 : (MAX_WIDTH <= 1024) ? 18 : (MAX_WIDTH <= 2048) ? 9 :
-                                  (MAX_WIDTH <= 4096) ? 4 : (MAX_WIDTH <= 8192) ? 2 : 1;
-    localparam integer CS_NS = (LG * CW + CS_SLICE - 1) / CS_SLICE;
-    localparam integer NAP = (CS_NS >= 6) ? 2 : 1;
     wire ec = en[NG];                  // the shared registers' copy
     localparam integer NQ = (NG < 4) ? NG : 4;
 
@@ -165,7 +158,7 @@ module sbm_cost_inc #(
     // route between flip-flops within a group.
     wire [NDISP:0] init2v, hsub3v, first4v;
     wire [NG-1:0]  g_init1, g_hsub2, g_first3;
-    genvar d, g, ap;
+    genvar d, g;
     generate
         for (d = 0; d <= NDISP; d = d + 1) begin : g_flags
             localparam integer GI = (d < NDISP) ? d / LG : 0;
@@ -200,7 +193,7 @@ module sbm_cost_inc #(
             // xa0, xa), then as xa1, xa2, xa3 (the write address), so that no shared address register
             // reaches every group's RAM; and its own flags from it
             // and its copy of init: i0_c, i1_c (as init, init1), hs_c (as hsub2), f3_c (as first3)
-            reg [XW-1:0] rb_c, ra_c, ra2_c, a1_c, a2_c;
+            reg [XW-1:0] rb_c, ra_c, ra2_c, a1_c, a2_c, wa_c;
             reg          i0_c, i1_c, hs_c, f3_c;
             (* keep *) always @(posedge clk) if (eg) ln_c <= ln_q[Q*PW +: PW];
             (* keep *) always @(posedge clk) if (eg) lo_c <= lo_q[Q*PW +: PW];
@@ -210,21 +203,7 @@ module sbm_cost_inc #(
             (* keep *) always @(posedge clk) if (eg) ra2_c <= ra_c;
             (* keep *) always @(posedge clk) if (eg) a1_c <= ra2_c;
             (* keep *) always @(posedge clk) if (eg) a2_c <= a1_c;
-            // the RAM's addresses: NAP write-address copies (wa), and the read address (ra_c, or ra2_c
-            // with one output register) with NAP - 1 copies beside it, one per range of the RAM's slices
-            wire [NAP*XW-1:0] wa_v, ra_v;
-            for (ap = 0; ap < NAP; ap = ap + 1) begin : g_ap
-                reg [XW-1:0] wa;
-                (* keep *) always @(posedge clk) if (eg) wa <= a2_c;
-                assign wa_v[ap*XW +: XW] = wa;
-                if (ap == 0) begin : g_chain
-                    assign ra_v[XW-1:0] = (OUTREG == 2) ? ra_c : ra2_c;
-                end else begin : g_copy
-                    reg [XW-1:0] ra;
-                    (* keep *) always @(posedge clk) if (eg) ra <= (OUTREG == 2) ? rb_c : ra_c;
-                    assign ra_v[ap*XW +: XW] = ra;
-                end
-            end
+            (* keep *) always @(posedge clk) if (eg) wa_c <= a2_c;
             (* keep *) always @(posedge clk) if (eg) c1_c <= (a1_c == X_ONE);
             (* keep *) always @(posedge clk) if (eg) i0_c <= in_q[Q];
             (* keep *) always @(posedge clk) if (eg) i1_c <= i0_c;
@@ -255,10 +234,10 @@ module sbm_cost_inc #(
                     cs3[m*CW +: CW] <= (init2v[D0 + m] ? {CW{1'b0}} : rd2[m*CW +: CW]) +
                                        {{(CW-PW-1){dl2[m*(PW+1) + PW]}}, dl2[m*(PW+1) +: PW+1]};
             end
-            sbm_sdp_ram #(.WIDTH(NL * CW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(OUTREG), .NAP(NAP)) u_cols (
+            sbm_sdp_ram #(.WIDTH(NL * CW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(OUTREG)) u_cols (
                 .clk(clk),
-                .we(eg), .waddr(wa_v), .wdata(cs3),
-                .re(eg), .raddr(ra_v), .rdata(rd2)
+                .we(eg), .waddr(wa_c), .wdata(cs3),
+                .re(eg), .raddr((OUTREG == 2) ? ra_c : ra2_c), .rdata(rd2)
             );
             // disparities with a right pixel at this column: bit d set for columns >= d (shifts in ones)
             for (d = 0; d < NL; d = d + 1) begin : g_mask

@@ -18,9 +18,7 @@
 // width, with a multiplexer behind every output bit whose select (a registered address bit) reaches them all.
 // Addresses: AREG = 0 takes them from the ports as they are (0 cycles). AREG = 1 registers them once per slice
 // (+1 cycle on both addresses), AREG = 2 once per group of AGRP slices and then per slice (+2), so that a
-// slice's address register can sit beside it when the slices are placed far apart. NAP > 1 (AREG = 0 only):
-// the ports carry NAP copies of each address side by side, and slice si takes copy si * NAP / NS, so the
-// caller's address registers can be split per range of slices without a register level of their own.
+// slice's address register can sit beside it when the slices are placed far apart.
 `default_nettype none
 module sbm_sdp_ram #(
     parameter integer WIDTH = 16,
@@ -28,17 +26,16 @@ module sbm_sdp_ram #(
     parameter integer AW    = 10,
     parameter integer OUTREG = 0,
     parameter integer AREG  = 0,     // address register levels: 0, 1 or 2 (above)
-    parameter integer NAP   = 1,     // copies of each address on the ports (AREG = 0 only; above)
     parameter integer AGRP  = 6,     // slices per first-level address register (AREG = 2)
     parameter integer SLICE = (DEPTH <= 512) ? 36 : (DEPTH <= 1024) ? 18 : (DEPTH <= 2048) ? 9 :
                               (DEPTH <= 4096) ? 4 : (DEPTH <= 8192) ? 2 : 1
 ) (
     input  wire             clk,
     input  wire             we,
-    input  wire [NAP*AW-1:0] waddr,
+    input  wire [AW-1:0]    waddr,
     input  wire [WIDTH-1:0] wdata,
     input  wire             re,
-    input  wire [NAP*AW-1:0] raddr,
+    input  wire [AW-1:0]    raddr,
     output reg  [WIDTH-1:0] rdata
 );
     localparam integer NS = (WIDTH + SLICE - 1) / SLICE;   // slices; the last may be narrower
@@ -53,9 +50,8 @@ module sbm_sdp_ram #(
             (* no_rw_check *) reg [SW-1:0] mem [0:DEPTH-1];
             wire [AW-1:0] wa, ra;     // this slice's addresses
             if (AREG == 0) begin : g_a0
-                localparam integer C = si * NAP / NS;   // the port copy this slice takes
-                assign wa = waddr[C*AW +: AW];
-                assign ra = raddr[C*AW +: AW];
+                assign wa = waddr;
+                assign ra = raddr;
             end else begin : g_areg
                 // the slice's own copy, loaded from its group's (AREG = 2) or the ports (AREG = 1: wa1_v)
                 localparam integer G = (AREG >= 2) ? si / AGRP : 0;
@@ -92,14 +88,14 @@ module sbm_sdp_ram #(
             for (si = 0; si < NAG; si = si + 1) begin : g_grp
                 reg [AW-1:0] wa1, ra1;
                 initial begin wa1 = {AW{1'b0}}; ra1 = {AW{1'b0}}; end
-                (* keep *) always @(posedge clk) if (we) wa1 <= waddr[AW-1:0];
-                (* keep *) always @(posedge clk) if (re) ra1 <= raddr[AW-1:0];
+                (* keep *) always @(posedge clk) if (we) wa1 <= waddr;
+                (* keep *) always @(posedge clk) if (re) ra1 <= raddr;
                 assign wa1_v[si * AW +: AW] = wa1;
                 assign ra1_v[si * AW +: AW] = ra1;
             end
         end else begin : g_aport
-            assign wa1_v = waddr[AW-1:0];   // NAP = 1 whenever AREG > 0
-            assign ra1_v = raddr[AW-1:0];
+            assign wa1_v = waddr;
+            assign ra1_v = raddr;
             if (AREG == 0) begin : g_unused
                 /* verilator lint_off UNUSEDSIGNAL */
                 wire unused_a1 = ^wa1_v ^ ^ra1_v;   // AREG = 0: the slices take the ports directly

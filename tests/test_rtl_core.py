@@ -230,9 +230,9 @@ def test_incremental_prefilter_none(sim, tmp_path):
 
 # ---- the synthesis reference configurations' own parameters (bench/synth.py CONFIGS). Their memories are
 # laid out differently from the small test cores' (block-RAM slices 18 bits wide for A's 640 columns, 9 bits
-# for B's 1920: ten per lane group's column-sum word, its address registers doubled), so each is simulated
-# as it is synthesised: a frame of the full width (for B, the RAMs' upper address bit), a narrower one and a
-# narrow one after them, with other run-time settings per frame and stalls on both sides.
+# for B's 1920: ten per lane group's column-sum word, the row history's 24 behind two address levels), so
+# each is simulated as it is synthesised: a frame of the full width (for B, the RAMs' upper address bit), a
+# narrower one and a narrow one after them, with other run-time settings per frame and stalls on both sides.
 @pytest.mark.verilator
 @pytest.mark.parametrize("name", ["A", "B"])
 def test_reference_configuration_verilator(name, tmp_path):
