@@ -41,6 +41,11 @@ TOPS = {"divider": "sbm_divider"}
 # of its arcs left unrouted after 69 minutes (docs/timing-history.md); router1 elsewhere
 ROUTERS = {"B": "router2", "B-trees": "router2"}
 DEFAULT_TOP = "sbm_synth_top"
+
+
+def router_for(name: str, router: str | None = None) -> str:
+    """The router to use for a configuration: the one asked for, else ROUTERS' choice, else router1."""
+    return router or ROUTERS.get(name, "router1")
 DEVICE = {"family": "ecp5", "part": "LFE5U-85F", "nextpnr": "--85k", "package": "CABGA381", "speed": 8}
 OUT_DIR = PROJECT_ROOT / "build" / "synth"
 RTL = PROJECT_ROOT / "rtl"
@@ -104,9 +109,10 @@ def run_nextpnr(cmd: list[str], log_path: Path) -> tuple[int, dict]:
     return proc.returncode, {}
 
 
-def run_config(name: str, pnr: bool, freq: float, router: str = "router1", seed: int | None = None,
+def run_config(name: str, pnr: bool, freq: float, router: str | None = None, seed: int | None = None,
                detailed: bool = False, route: bool = True) -> dict:
     params = CONFIGS[name]
+    router = router_for(name, router)
     OUT_DIR.mkdir(parents=True, exist_ok=True)
     net = OUT_DIR / f"{name}.netlist.json"
     ys = OUT_DIR / f"{name}.ys"
@@ -190,8 +196,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")
     for n in names:
-        r = run_config(n, not a.no_pnr, a.freq, a.router or ROUTERS.get(n, "router1"), a.seed, a.detailed,
-                       not a.no_route)
+        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route)
         fmax = "-" if r["fmax_mhz"] is None else f"{r['fmax_mhz']:.1f}"
         note = "" if r["fits"] in (None, True) else f"  does not fit/route: {r.get('pnr_error', '')}"
         if r["fits"] and not r["routed"]:

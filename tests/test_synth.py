@@ -32,12 +32,12 @@ def test_smoke_configuration_synthesises_and_routes():
     (["--config", "all"], [("A", "router1"), ("B", "router2")]),
     (["--config", "B", "--router", "router1"], [("B", "router1")]),
 ])
-def test_router_default_per_configuration(argv, expected, monkeypatch, capsys):
+def test_router_default_per_configuration(argv, expected, monkeypatch):
     """`make synth CONFIG=B` routes with router2 unless told otherwise (router1 does not finish B)."""
     calls = []
 
     def fake_run_config(name, pnr, freq, router, *rest):
-        calls.append((name, router))
+        calls.append((name, synth.router_for(name, router)))   # as run_config resolves it
         return {"lut": 1, "ff": 1, "bram": 0, "dsp": 0, "fmax_mhz": None, "fits": None, "routed": False,
                 "synth_s": 0.0}
 
