@@ -112,22 +112,24 @@ module sbm_argmin #(
         min2 = le_borrow(a, b) ? a : b;
     endfunction
 
-    // the leaves: the inputs, or (SPLIT = 1) the inputs registered beside the first level's compares
-    wire [N*W-1:0] leaf;
+    // the leaves: the inputs, or (SPLIT = 1) the inputs registered beside the first level's compares.
+    // One word per leaf, not one packed vector: Icarus re-evaluates every reader of a vector when any part
+    // of it changes, which made each clock cost N x 3N part selects (about 150x slower at N = 128).
+    wire [W-1:0] leaf [0:N-1];
     genvar l, i;
     generate
         for (i = 0; i < N; i = i + 1) begin : g_in
             if (SPLIT != 0) begin : g_reg
                 reg [W-1:0] r;
                 always @(posedge clk) if (en[node_en(1, i / 2)]) r <= in[i*W +: W];
-                assign leaf[i*W +: W] = r;
+                assign leaf[i] = r;
             end else begin : g_wire
-                assign leaf[i*W +: W] = in[i*W +: W];
+                assign leaf[i] = in[i*W +: W];
             end
-            assign val[i] = leaf[i*W +: W];
+            assign val[i] = leaf[i];
             assign idx[i] = i[IW-1:0];
-            assign prv[i] = leaf[((i > 0) ? i - 1 : 0)*W +: W];
-            assign nxt[i] = leaf[((i < N - 1) ? i + 1 : N - 1)*W +: W];
+            assign prv[i] = leaf[(i > 0) ? i - 1 : 0];
+            assign nxt[i] = leaf[(i < N - 1) ? i + 1 : N - 1];
             assign exv[i] = NONE;
             assign nlv[i] = NONE;
             assign nfv[i] = NONE;
