@@ -19,11 +19,9 @@
 // for the shared registers, so the route to a group is two flip-flop hops; each group then derives its
 // flags (restart, drop, first column) from its own copies, so no single register drives every lane.
 // Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
-// enabled clocks before them. Each group's column-sum RAM (B: 10 block RAMs along a row of the die) takes
-// its addresses from the group's own registers. (With a register per slice, sbm_sdp_ram AREG = 1, B's
-// route was more congested: 26,896 overused wires at router2's iteration 3 against 17,378 without, a5ff90d
-// against 8c05fa5, placer seed 2. Two copies per group, one per half of its RAMs, were more congested too:
-// 20,302 at iteration 3 and 9,083 at 8, 0c62d12, same seed.)
+// enabled clocks before them. Each group's column-sum RAM takes its addresses from the group's own
+// registers (sbm_sdp_ram AREG = 0): a register per RAM slice adds wires that the router must bring to every
+// block RAM of the group (docs/timing-history.md has the measurements behind this choice).
 // Throughput: one column per enabled clock; a column address is read (output registered) 3 enabled clocks
 // before it is written back (4 for BLOCK >= 5, through two output registers), so rows need >= 4 columns
 // (>= 5; the core requires BLOCK + 1).

@@ -2,8 +2,8 @@
 //   quo = floor(num / den), or all ones (2**QW - 1) when the quotient does not fit QW bits or den = 0.
 // Restoring division, one quotient bit per stage: stage 0 registers the operands and the saturation test
 // (num >= den * 2**QW); stages 1..QW each decide one bit, most significant first, shifted in at the bottom
-// of the quotient (a bit set in place maps to a flip-flop's synchronous set, driven by the compare's carry
-// chain: the late endpoints of A's routes on d2e1ace and f17ea9c).
+// of the quotient, so that each compare's carry chain drives a flip-flop's data input (a bit set in place
+// would map to a flip-flop's synchronous set, a slower path on ECP5).
 // Latency: QW + 1 enabled clocks. The side-band input `tag` travels with its operands (e.g. a valid flag).
 `default_nettype none
 module sbm_divider #(

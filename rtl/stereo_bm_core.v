@@ -148,8 +148,8 @@ module stereo_bm_core #(
     // four for the stages after the tree and one more per group for the uniqueness test (sbm_uniq), and
     // NFB, NCF and NVL for the delay lines that run beside the datapath (f*B; texture and uniqueness; the
     // valid flag).
-    // B's datapath has about 32,000 enabled flip-flops spread over the whole die; one
-    // enable register driving them all had a 20 ns route.
+    // A large configuration's datapath has tens of thousands of enabled flip-flops spread over the whole
+    // die; one enable register driving them all would need a route far longer than the clock period.
     // The copies are the leaves of a two-level tree: st_step reaches NQ + 1 kept flip-flops, one for the
     // lanes of each of NQ ranges of lane groups (their cost and decision copies) and one for the rest, and
     // each copy is loaded from its range's flip-flop, so that no flip-flop drives copies all over the die.
