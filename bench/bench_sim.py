@@ -29,7 +29,7 @@ HARNESS = Path(__file__).with_name("harness.cpp")
 def build_harness(params: dict, out: Path) -> tuple[Path, float]:
     runner.check_simulator("verilator")
     exe = out / "harness"
-    cmd = ["verilator", "--cc", "--exe", "--build", "-O3", "--x-assign", "fast", "--x-initial", "fast",
+    cmd = ["verilator", "--cc", "--exe", "--build", f"-I{runner.RTL_DIR}", "-O3", "--x-assign", "fast", "--x-initial", "fast",
            "-Wno-fatal", "-Wno-lint", f"-I{runner.RTL_DIR}", "--top-module", runner.TOPLEVEL, "-Mdir", str(out),
            "-o", "harness"]   # the C++ flags of the cocotb builds (verilated.mk's -Os), for a fair ratio
     fixes = runner.verilator_make_fixes()

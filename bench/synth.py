@@ -72,7 +72,7 @@ def rel(path: Path) -> str:
 def yosys_script(params: dict, json_out: Path, top: str = DEFAULT_TOP) -> str:
     files = " ".join(rel(p) for p in [*sorted(RTL.glob("*.v")), WRAPPER])
     chparam = " ".join(f"-set {k} {v}" for k, v in params.items())
-    return (f"read_verilog -defer {files}\nchparam {chparam} {top}\n"
+    return (f"read_verilog -defer -I{rel(RTL)} {files}\nchparam {chparam} {top}\n"
             f"synth_ecp5 -top {top} -json {rel(json_out)}\nstat\n")
 
 

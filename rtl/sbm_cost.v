@@ -5,7 +5,7 @@
 // The right view's last NDISP-1 column stacks are kept in a shift register; each disparity has BLOCK
 // absolute differences, a registered column-sum adder tree and a registered tree over the last BLOCK
 // column sums.
-// Latency: 1 + 2 * max(1, clog2(BLOCK)) enabled clocks (absolute differences registered, then the two
+// Latency: sbm_lat_c(0, BLOCK) enabled clocks (sbm_pipeline.vh) (absolute differences registered, then the two
 // trees). Throughput: one window per enabled clock.
 `default_nettype none
 module sbm_cost #(

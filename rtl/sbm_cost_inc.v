@@ -10,7 +10,7 @@
 //   sad[d] = S_d, tex = the same sums over |Lp - cap| of the left view.
 // Column sums of columns x < d (no right pixel) enter the window sum as 0, so nothing undefined ever does.
 // The step at address xa carries column xa - 1 (column W - 1 at xa = 0, after the row's last address).
-// Enables: en is 2 * NG + 1 copies of one enable, NG = ceil(NDISP / LG): en[g] clocks stages 1-3 of lanes
+// Enables: en is 2 * NG + 1 copies of one enable (sbm_pipeline.vh, sbm_en_cost_*), NG = ceil(NDISP / LG): en[g] clocks stages 1-3 of lanes
 // g*LG .. g*LG+LG-1 (their registers, their share of the column-sum RAM and its addresses), en[NG + 1 + g]
 // their stages 4-5 (the rings, the window sums and their flags), en[NG] the shared registers and the
 // texture sum, so that no enable register drives every lane across the die, nor all of one group's.
@@ -18,7 +18,7 @@
 // over the die; they are registered first once per range of lane groups (NQ = min(4, NG) ranges) and once
 // for the shared registers, so the route to a group is two flip-flop hops; each group then derives its
 // flags (restart, drop, first column) from its own copies, so no single register drives every lane.
-// Latency: 7 enabled clocks from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
+// Latency: sbm_lat_c(1, BLOCK) enabled clocks (sbm_pipeline.vh) from (lnew, rnew, lold, rold) to sad/tex; xe_in, the column address, comes two
 // enabled clocks before them. Each group's column-sum RAM takes its addresses from the group's own
 // registers (sbm_sdp_ram AREG = 0): a register per RAM slice adds wires that the router must bring to every
 // block RAM of the group (docs/timing-history.md has the measurements behind this choice).
@@ -50,7 +50,11 @@ module sbm_cost_inc #(
     output wire [NDISP*SW-1:0] sad,
     output wire [TW-1:0]       tex
 );
-    localparam integer NG  = (NDISP + LG - 1) / LG;
+`include "sbm_pipeline.vh"
+    localparam integer NG  = sbm_ng(NDISP);
+    generate
+        `SBM_REQUIRE(g_bad_lg, LG == SBM_LG, "sbm_cost_inc: LG must be sbm_pipeline.vh's SBM_LG")
+    endgenerate
     localparam integer TCW = $clog2(BLOCK * 63 + 1);   // texture column-sum width
     localparam integer RA  = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
     localparam integer BLOCK_M1 = BLOCK - 1;
@@ -62,7 +66,7 @@ module sbm_cost_inc #(
     // is read 4 enabled clocks before it is written back. BLOCK 3 allows rows of 4 columns: it keeps one
     // output register and reads 3 clocks before.
     localparam integer OUTREG = (BLOCK >= 5) ? 2 : 1;
-    wire ec = en[NG];                  // the shared registers' copy
+    wire ec = en[sbm_en_cost_shared(NDISP)];   // the shared registers' copy
     localparam integer NQ = (NG < 4) ? NG : 4;
 
     function [PW-1:0] absdiff(input [PW-1:0] a, input [PW-1:0] b);
@@ -79,7 +83,7 @@ module sbm_cost_inc #(
     genvar q;
     generate
         for (q = 0; q <= NQ; q = q + 1) begin : g_dist
-            wire e = en[(q < NQ) ? q * NG / NQ : NG];
+            wire e = en[(q < NQ) ? sbm_en_cost_front(q * NG / NQ) : sbm_en_cost_shared(NDISP)];
             reg [XW-1:0] xe_c;
             reg [PW-1:0] ln_c, lo_c;
             reg          in_c, sb_c;
@@ -115,12 +119,12 @@ module sbm_cost_inc #(
     reg [PW-1:0] rn_sr [1:NDISP-1];     // right view, columns x-1 .. x-(NDISP-1), new and old row
     reg [PW-1:0] ro_sr [1:NDISP-1];
     integer k;
-    always @(posedge clk) if (en[0]) begin
+    always @(posedge clk) if (en[sbm_en_cost_front(0)]) begin
         rn_sr[1] <= rnew; ro_sr[1] <= rold;
     end
     always @(posedge clk)
         for (k = 2; k < NDISP; k = k + 1)
-            if (en[k / LG]) begin
+            if (en[sbm_en_cost_front(k / LG)]) begin
                 rn_sr[k] <= rn_sr[k-1]; ro_sr[k] <= ro_sr[k-1];
             end
 
@@ -160,8 +164,8 @@ module sbm_cost_inc #(
     generate
         for (d = 0; d <= NDISP; d = d + 1) begin : g_flags
             localparam integer GI = (d < NDISP) ? d / LG : 0;
-            wire e = en[(d < NDISP) ? GI : NG];
-            wire e2 = en[(d < NDISP) ? NG + 1 + GI : NG];     // stages 4-5
+            wire e = en[(d < NDISP) ? sbm_en_cost_front(GI) : sbm_en_cost_shared(NDISP)];
+            wire e2 = en[(d < NDISP) ? sbm_en_cost_back(NDISP, GI) : sbm_en_cost_shared(NDISP)];     // stages 4-5
             wire fi = (d < NDISP) ? g_init1[GI] : init1;
             wire fh = (d < NDISP) ? g_hsub2[GI] : hsub2;
             wire ff = (d < NDISP) ? g_first3[GI] : first3;
@@ -184,7 +188,7 @@ module sbm_cost_inc #(
             localparam integer D0 = g * LG;
             localparam integer NL = (NDISP - D0 < LG) ? NDISP - D0 : LG;
             localparam integer Q = g * NQ / NG;     // the range of groups whose stage-D copy feeds this one
-            wire eg = en[g];
+            wire eg = en[sbm_en_cost_front(g)];
             reg [PW-1:0] ln_c, lo_c;
             reg          sb_c, c1_c;
             // the group's own address line, stage D's copy delayed: rb_c (as xa00), read addresses (as
@@ -276,7 +280,7 @@ module sbm_cost_inc #(
         for (d = 0; d <= NDISP; d = d + 1) begin : g_ring
             localparam integer RW = (d < NDISP) ? CW : TCW;
             localparam integer RB = d * CW;
-            wire e = en[(d < NDISP) ? NG + 1 + d / LG : NG];
+            wire e = en[(d < NDISP) ? sbm_en_cost_back(NDISP, d / LG) : sbm_en_cost_shared(NDISP)];
             reg [RW-1:0] ring [0:BLOCK-1];
             // the pointer needs no reset (a word is read BLOCK steps after it was written, at whatever
             // position), only a defined start: so the reset does not reach every lane
@@ -295,7 +299,7 @@ module sbm_cost_inc #(
     integer n;
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
-            if (en[NG + 1 + n / LG]) begin
+            if (en[sbm_en_cost_back(NDISP, n / LG)]) begin
                 e4[n*SW +: SW] <= {{(SW-CW){1'b0}}, csm3[n*CW +: CW]} -
                                   (hsub3v[n] ? {{(SW-CW){1'b0}}, oldest[n*CW +: CW]} : {SW{1'b0}});
                 s5[n*SW +: SW] <= (first4v[n] ? {SW{1'b0}} : s5[n*SW +: SW]) + e4[n*SW +: SW];

@@ -9,9 +9,9 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: LA + 16 enabled clocks, LA = the argmin tree's (with a
-// second register on each level above the lane groups, and its first level in two clocks):
-// max(1, clog2(NDISP)) + max(0, that - clog2(LG)) + 1.
+// Output: int16 disparity in 1/16 pixel. Latency: sbm_pipeline.vh's sbm_lat_d: LA + 16 enabled clocks,
+// LA = sbm_lat_argmin, the argmin tree's (a second register on each level above the lane groups, its first
+// level in two clocks).
 `default_nettype none
 module sbm_decide #(
     parameter integer NDISP     = 64,
@@ -23,7 +23,7 @@ module sbm_decide #(
     parameter integer LG        = 8
 ) (
     input  wire               clk,
-    input  wire [3 * ((NDISP + LG - 1) / LG) + 3:0] en,   // copies of one enable: en[g] for the SADs
+    input  wire [3 * ((NDISP + LG - 1) / LG) + 3:0] en,   // copies of one enable (sbm_pipeline.vh, sbm_en_dec_*): en[g] for the SADs
                                                 // g*LG.. and their part of the tree, en[NG ..] for the tree's
                                                 // nodes above the groups (sbm_argmin), en[2 * NG ..] four for
                                                 // the rest (two for the texture's delay line, one for D0 to
@@ -35,12 +35,14 @@ module sbm_decide #(
     input  wire [7:0]         cfg_uniq,       // D1's input): the caller's delay line carries them that far
     output reg  [15:0]        disp
 );
-    localparam integer LT = (NDISP <= 2) ? 1 : $clog2(NDISP);          // tree levels
-    localparam integer LL = $clog2(LG + 1) - 1;                          // floor(log2(LG)): levels in a group
-    localparam integer LA = LT + ((LT > LL) ? LT - LL : 0) + 1;       // sbm_argmin, HOP = 1, SPLIT = 1
-    localparam integer NG = (NDISP + LG - 1) / LG;
-    wire ec = en[2 * NG + 2];     // D0 .. D2d
-    wire ed = en[2 * NG + 3];     // the divider, the output, the uniqueness test's last OR
+`include "sbm_pipeline.vh"
+    localparam integer LA = sbm_lat_argmin(NDISP);     // sbm_argmin, HOP = 1, SPLIT = 1
+    localparam integer NG = sbm_ng(NDISP);
+    generate
+        `SBM_REQUIRE(g_bad_lg, LG == SBM_LG, "sbm_decide: LG must be sbm_pipeline.vh's SBM_LG")
+    endgenerate
+    wire ec = en[sbm_en_dec_ctl(NDISP)];     // D0 .. D2d
+    wire ed = en[sbm_en_dec_out(NDISP)];     // the divider, the output, the uniqueness test's last OR
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
     localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
@@ -60,13 +62,13 @@ module sbm_decide #(
     integer n;
     always @(posedge clk)
         for (n = 0; n < NDISP; n = n + 1)
-            if (en[n / LG]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
-    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(2 * NG), .HOP(1), .FAR(0), .SPLIT(1)) u_min (
-        .clk(clk), .en(en[2*NG-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
+            if (en[sbm_en_dec_group(n / LG)]) sad_r[n*SW +: SW] <= sad[n*SW +: SW];
+    sbm_argmin #(.N(NDISP), .W(SW), .IW(IW), .LG(LG), .NEN(sbm_en_dec_tree_n(NDISP)), .HOP(1), .FAR(0), .SPLIT(1)) u_min (
+        .clk(clk), .en(en[sbm_en_dec_tree_n(NDISP)-1:0]), .in(sad_r), .min_val(minsad_t), .min_idx(best_t), .min_prev(prev_t),
         .min_next(next_t), .far_min(far_t), .far_none(farnone_t));
     wire [TW-1:0]       tex0;
     sbm_delay #(.WIDTH(TW), .LAT(LA + 2), .NEN(2)) u_dly (
-        .clk(clk), .en(en[2 * NG +: 2]), .d(tex), .q(tex0));
+        .clk(clk), .en(en[sbm_en_dec_tex(NDISP) +: 2]), .d(tex), .q(tex0));
     // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
     // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
     reg [SW-1:0] minsad0;
@@ -213,12 +215,12 @@ module sbm_decide #(
         for (g = 0; g < NG; g = g + 1) begin : g_sdly
             localparam integer NL = (NDISP - g * LG < LG) ? NDISP - g * LG : LG;
             sbm_lut_delay #(.WIDTH(NL * SW), .LAT(LA + 7)) u_sdly (
-                .clk(clk), .en(en[2 * NG + 4 + g]), .d(sad[g*LG*SW +: NL*SW]), .q(sad_d[g*LG*SW +: NL*SW]));
+                .clk(clk), .en(en[sbm_en_dec_uniq(NDISP, g)]), .d(sad[g*LG*SW +: NL*SW]), .q(sad_d[g*LG*SW +: NL*SW]));
         end
     endgenerate
     wire uniqfail;
     sbm_uniq #(.N(NDISP), .W(SW), .TW(SW + 2), .IW(IW), .LG(LG), .NT(NT)) u_uniq (
-        .clk(clk), .en({ed, en[2 * NG + 4 +: NG]}), .idx(best1b), .in(sad_d), .thr(thr2), .fail(uniqfail));
+        .clk(clk), .en({ed, en[sbm_en_dec_uniq(NDISP, 0) +: NG]}), .idx(best1b), .in(sad_d), .thr(thr2), .fail(uniqfail));
 
     // ---- D3: divider stage 0 (quotient bit 7)
 

@@ -5,7 +5,7 @@
 // (30-bit dividend, 17-bit divisor, 16-bit quotient), behind a register of its operands: the dividend's
 // adder and the divider's saturation compare are two carry chains, and fb arrives from a delay line that
 // starts at the input side. Output: {Z[15:0], d[15:0]}.
-// Latency: 18 enabled clocks; one result per enabled clock.
+// Latency: SBM_LAT_Z enabled clocks (sbm_pipeline.vh); one result per enabled clock.
 `default_nettype none
 module sbm_depth (
     input  wire        clk,

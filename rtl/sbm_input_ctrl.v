@@ -32,7 +32,8 @@ module sbm_input_ctrl #(
     parameter integer FLUSH_WAIT = 16,
     parameter integer IFW        = 8,
     parameter integer DESC_DEPTH = 2,        // entries of the output side's descriptor FIFO
-    parameter integer TOP_ROW    = BLOCK   // st_top when the step's row is this (the prefiltered top row is 0)
+    parameter integer TOP_ROW    = BLOCK,  // st_top when the step's row is this (the prefiltered top row is 0)
+    parameter integer CFG_W      = 54      // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -64,7 +65,8 @@ module sbm_input_ctrl #(
     output wire             st_valid,
     output wire             st_init,    // the step's column starts a frame's column sums (incremental cost)
     output wire             st_sub,     // the step's column sums drop the row BLOCK rows up (incremental)
-    output wire [53:0]      st_cfg_new, // {cap, tex, uniq, fb} sampled for a frame that starts at this step
+    output wire [CFG_W-1:0] st_cfg_new, // the configuration word (sbm_pipeline.vh SBM_CFG_*) sampled for a
+                                        // frame that starts at this step
     output wire             st_start,   // the step starts a frame (from idle or merged)
     output wire             st_first,   // the step starts a frame from idle
     output wire             st_old,     // the step's centre belongs to the frame before (merged frames)
@@ -77,6 +79,10 @@ module sbm_input_ctrl #(
     output reg  [4:0]       err,
     output wire             busy
 );
+`include "sbm_pipeline.vh"
+    generate
+        `SBM_REQUIRE(g_bad_cfg_w, CFG_W == SBM_CFG_W, "sbm_input_ctrl: CFG_W must be sbm_pipeline.vh's SBM_CFG_W")
+    endgenerate
     localparam integer R   = BLOCK / 2;
     localparam integer LAG = R + 1;
     localparam integer X0  = NDISP - 1 + R;
@@ -235,7 +241,8 @@ module sbm_input_ctrl #(
     wire           old_nxt = merged && (yi == 0);              // old at the next position of a running frame
     wire [YW-1:0]  fh_y    = {1'b0, fh};
     wire           row_ok  = old_nxt || (yi >= Y_LAGR && yi <= fh_y);   // rows of (x+1, yi) and of (0, yi+1)
-    wire           col_ok  = (xi >= X_LAGX0_M1) && ({{(DIM_W-XW){1'b0}}, xi} < fw);   // x+1 in [LAGX0, w]
+    localparam integer XPAD = (DIM_W > XW) ? DIM_W - XW : 1;   // xi widened to fw's width (at least one bit)
+    wire           col_ok  = (xi >= X_LAGX0_M1) && ({{XPAD{1'b0}}, xi} < fw);   // x+1 in [LAGX0, w]
     wire           bt_col  = old_nxt || (yi == fh_y);
     wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (yi == Y_TOP), bt_col,
                               bt_col && (old_nxt ? fh_prev_odd : fh[0])};
@@ -275,7 +282,7 @@ module sbm_input_ctrl #(
     reg [15:0]    p_pix;
     reg [3:0]     p_flags, p_fmerge;
     reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall;
-    reg [53:0]    p_cfg_new;
+    reg [CFG_W-1:0] p_cfg_new;
     always @(posedge clk) begin
         st_step   <= step && !rst;
         p_pad     <= pad;
@@ -289,7 +296,10 @@ module sbm_input_ctrl #(
         p_init_xy <= init_xy;
         p_sub_xy  <= sub_xy;
         p_fh_tall <= fh_tall;
-        p_cfg_new <= {q_cap, q_tex, q_uniq, q_fb};
+        p_cfg_new[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W]   <= q_cap;
+        p_cfg_new[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W]   <= q_tex;
+        p_cfg_new[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W] <= q_uniq;
+        p_cfg_new[SBM_CFG_FB_LO +: SBM_CFG_FB_W]     <= q_fb;
     end
     assign st_xi      = p_start ? {XW{1'b0}} : p_xi;
     assign st_pix     = p_pad ? 16'd0 : p_pix;

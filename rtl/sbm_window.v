@@ -10,7 +10,7 @@
 // is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
 // PREFILTER = 0 (none): the raw 8-bit pixels.
 //
-// Latency: 6 enabled clocks from a step to lp/rp (the rows' horizontal differences, their Sobel sums,
+// Latency: SBM_LAT_W enabled clocks (sbm_pipeline.vh) from a step to lp/rp (the rows' horizontal differences, their Sobel sums,
 // the clamp's compares and its multiplexer are registered apart).
 // Throughput: one column per enabled clock.
 `default_nettype none

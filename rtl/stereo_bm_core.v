@@ -18,13 +18,10 @@
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
 //      with the row that enters and the row that leaves (sbm_rowhist): two absolute differences per
 //      disparity and clock. Both give the same outputs.
-// Latency: LAT_PIPE = 41 + 2*clog2(BLOCK) + LA steps (INCREMENTAL = 1: 47 + LA), LA = clog2(NDISP)
-//      + max(0, clog2(NDISP) - 3) + 1 (the argmin tree: its levels above the groups of 8 lanes registered
-//      twice, its first level's compares registered before their multiplexers)
-//      (plus four clocks: the step registered three times on its way to the datapath, the push registered)
-//      from the input pixel that completes a
-//      window to its result entering the output FIFO; a centre completes BLOCK/2 + 1 rows and columns
-//      after it arrives.
+// Latency: LAT_PIPE steps (sbm_pipeline.vh: sbm_lat_pipe; the table in docs/architecture.md), plus four
+//      clocks (the step registered three times on its way to the datapath, the push registered), from the
+//      input pixel that completes a window to its result entering the output FIFO; a centre completes
+//      BLOCK/2 + 1 rows and columns after it arrives.
 // Reset: rst is synchronous and registered inside (the core leaves reset one clock after rst falls;
 //      s_axis_tready is low in reset).
 // Faults: see sbm_input_ctrl (status bits); every started frame yields exactly width x height outputs.
@@ -62,6 +59,7 @@ module stereo_bm_core #(
     output wire [4:0]       status_err,     // sticky: {orphan, sof, long, short, cfg}
     output wire             busy
 );
+`include "sbm_pipeline.vh"
     localparam integer XW     = (MAX_WIDTH <= 2) ? 1 : $clog2(MAX_WIDTH);
     localparam integer PW     = (PREFILTER != 0) ? 7 : 8;
     localparam integer PMAX   = (PREFILTER != 0) ? 126 : 255;
@@ -69,18 +67,35 @@ module stereo_bm_core #(
     localparam integer SW     = $clog2(BLOCK * BLOCK * PMAX + 1);
     localparam integer TW     = $clog2(BLOCK * BLOCK * 63 + 1);
     localparam integer IW     = (NDISP <= 2) ? 1 : $clog2(NDISP);
-    localparam integer LC     = (BLOCK <= 2) ? 1 : $clog2(BLOCK);
-    localparam integer LG     = 8;                  // disparity lanes per enable copy (groups)
-    localparam integer LL     = $clog2(LG + 1) - 1;  // floor(log2(LG))
-    localparam integer LA     = IW + ((IW > LL) ? IW - LL : 0) + 1;   // sbm_argmin, HOP = 1, SPLIT = 1
-    localparam integer LAT_W  = 6;                 // sbm_window
-    localparam integer LAT_C  = (INCREMENTAL != 0) ? 7 : 2 * LC + 1;   // sbm_cost_inc / sbm_cost
-    localparam integer LAT_D  = LA + 16;           // sbm_decide
-    localparam integer LAT_Z  = 18;                // sbm_depth
-    localparam integer LAT_PIPE = LAT_W + LAT_C + LAT_D + LAT_Z;
+    localparam integer LG     = SBM_LG;
+    localparam integer LA     = sbm_lat_argmin(NDISP);
+    localparam integer LAT_W  = SBM_LAT_W;
+    localparam integer LAT_C  = sbm_lat_c(INCREMENTAL, BLOCK);
+    localparam integer LAT_D  = sbm_lat_d(NDISP);
+    localparam integer LAT_PIPE = sbm_lat_pipe(INCREMENTAL, BLOCK, NDISP);
     localparam integer FAW    = $clog2(FIFO_DEPTH);
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
     localparam integer DESC_DEPTH = 2;           // frame descriptors between the input and output sides
+
+    // ---- parameter checks: a configuration outside these ranges stops the elaboration with the message
+    generate
+        `SBM_REQUIRE(g_bad_block, BLOCK % 2 == 1 && BLOCK >= 3 && BLOCK <= 21,
+                     "stereo_bm_core: BLOCK must be odd and 3 .. 21")
+        `SBM_REQUIRE(g_bad_ndisp, NDISP >= 2, "stereo_bm_core: NDISP must be at least 2")
+        `SBM_REQUIRE(g_bad_max_width, NDISP + BLOCK <= MAX_WIDTH,
+                     "stereo_bm_core: MAX_WIDTH must be at least NDISP + BLOCK (a frame needs a valid column)")
+        `SBM_REQUIRE(g_bad_dim_w, DIM_W <= 30 && MAX_WIDTH < (1 << DIM_W),
+                     "stereo_bm_core: DIM_W must hold MAX_WIDTH (MAX_WIDTH < 2**DIM_W) and be at most 30")
+        `SBM_REQUIRE(g_bad_prefilter, PREFILTER == 0 || PREFILTER == 1,
+                     "stereo_bm_core: PREFILTER must be 0 (none) or 1 (xsobel)")
+        `SBM_REQUIRE(g_bad_subpixel, SUBPIXEL == 0 || SUBPIXEL == 1, "stereo_bm_core: SUBPIXEL must be 0 or 1")
+        `SBM_REQUIRE(g_bad_incremental, INCREMENTAL == 0 || INCREMENTAL == 1,
+                     "stereo_bm_core: INCREMENTAL must be 0 (trees) or 1 (column sums)")
+        `SBM_REQUIRE(g_bad_fifo_depth, FIFO_DEPTH >= 8 && FIFO_DEPTH <= 4096 && (FIFO_DEPTH & (FIFO_DEPTH - 1)) == 0,
+                     "stereo_bm_core: FIFO_DEPTH must be a power of two, 8 .. 4096")
+        `SBM_REQUIRE(g_bad_flush_wait, FLUSH_WAIT >= 1 && FLUSH_WAIT <= 255,
+                     "stereo_bm_core: FLUSH_WAIT must be 1 .. 255")
+    endgenerate
 
     // ---- reset: synchronous, registered here once for each part of the core (the input side, the datapath
     // control, the output side), so that no reset route runs from the port, or from one register, across the
@@ -96,14 +111,15 @@ module stereo_bm_core #(
     wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_pop, space, push;
     wire [XW-1:0]    st_xi;
     wire [15:0]      st_pix;
-    wire [53:0]      st_cfg_new;
+    wire [SBM_CFG_W-1:0] st_cfg_new;
     wire             st_start, st_first, st_old;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire             in_busy, out_busy;
 
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
-        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK)
+        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK),
+        .CFG_W(SBM_CFG_W)
     ) u_in (
         .clk(clk), .rst(rst_in),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
@@ -128,7 +144,7 @@ module stereo_bm_core #(
     reg [15:0]       r_pix, d_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old;
     reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub;
-    reg [53:0]       r_cfg_new, d_cfg;
+    reg [SBM_CFG_W-1:0] r_cfg_new, d_cfg;
     wire [5:0]       d_cap;
     wire [15:0]      d_tex;
     wire [7:0]       d_uniq;
@@ -154,22 +170,19 @@ module stereo_bm_core #(
     // lanes of each of NQ ranges of lane groups (their cost and decision copies) and one for the rest, and
     // each copy is loaded from its range's flip-flop, so that no flip-flop drives copies all over the die.
     // The datapath thus sees a step two clocks after st_step, one after the banks (r_*): hence d_*.
-    localparam integer NG  = (NDISP + LG - 1) / LG;
-    localparam integer NFB = 8, NCF = 6, NVL = 4;
-    localparam integer EN_COST = 4, EN_DEC = EN_COST + 2 * NG + 1, EN_FB = EN_DEC + 3 * NG + 4;
-    localparam integer EN_CFG = EN_FB + NFB, EN_VAL = EN_CFG + NCF;
-    localparam integer NEN = EN_VAL + NVL;
+    // The leaves' layout (which copy belongs to which module and lane group) is sbm_pipeline.vh's.
+    localparam integer NG  = sbm_ng(NDISP);
+    localparam integer NFB = SBM_NFB, NCF = SBM_NCF, NVL = SBM_NVL;
+    localparam integer EN_COST = SBM_EN_COST, EN_DEC = sbm_en_dec(NDISP), EN_FB = sbm_en_fb(NDISP);
+    localparam integer EN_CFG = sbm_en_cfg(NDISP), EN_VAL = sbm_en_val(NDISP);
+    localparam integer NEN = sbm_nen(NDISP);
+    localparam integer NEN_COST = sbm_en_cost_n(NDISP), NEN_DEC = sbm_en_dec_n(NDISP);
     localparam integer NQ  = (NG < 4) ? NG : 4;
-    // the tree's first level for enable copy i: a lane group's range, or NQ for the rest
+    // the tree's first level for enable copy i: its lane group's range, or NQ for the rest
     function integer en_range(input integer i);
         integer g;
         begin
-            g = -1;
-            if (i >= EN_COST && i < EN_COST + NG)        g = i - EN_COST;
-            else if (i > EN_COST + NG && i <= EN_COST + 2 * NG) g = i - EN_COST - NG - 1;  // the lanes' 2nd
-            else if (i >= EN_DEC && i < EN_DEC + NG)     g = i - EN_DEC;        // the groups' argmin nodes
-            else if (i >= EN_DEC + NG && i < EN_DEC + 2 * NG) g = i - EN_DEC - NG;  // the nodes above them
-            else if (i >= EN_DEC + 2 * NG + 4 && i < EN_DEC + 3 * NG + 4) g = i - EN_DEC - 2 * NG - 4;  // uniq.
+            g = sbm_en_group(NDISP, i);
             en_range = (g < 0) ? NQ : g * NQ / NG;
         end
     endfunction
@@ -189,13 +202,13 @@ module stereo_bm_core #(
             assign en_v[ei] = e;
         end
     endgenerate
-    wire          en_win = en_v[1], en_row = en_v[2], en_dep = en_v[3];
-    wire [2*NG:0]   en_cost = en_v[EN_COST +: 2 * NG + 1];
-    wire [3*NG+3:0] en_dec  = en_v[EN_DEC +: 3 * NG + 4];
+    wire          en_win = en_v[SBM_EN_WIN], en_row = en_v[SBM_EN_ROW], en_dep = en_v[SBM_EN_DEP];
+    wire [NEN_COST-1:0] en_cost = en_v[EN_COST +: NEN_COST];
+    wire [NEN_DEC-1:0]  en_dec  = en_v[EN_DEC +: NEN_DEC];
     wire [NFB-1:0]  en_fb   = en_v[EN_FB +: NFB];
     wire [NCF-1:0]  en_cfg  = en_v[EN_CFG +: NCF];
     wire [NVL-1:0]  en_val  = en_v[EN_VAL +: NVL];
-    assign en = en_v[0];
+    assign en = en_v[SBM_EN_CORE];
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step. The load is a flip-flop (the start step registered), one copy per field (cap, texture,
@@ -205,14 +218,22 @@ module stereo_bm_core #(
     // is read only by the steps of a frame merged into the one before (st_old), after two loads.
     // The step's configuration (r_cfg, a multiplexer of flip-flops) is registered into d_cfg in the clock of
     // the load, before it, one clock ahead of the datapath's enable.
-    reg  [53:0]      cfg_c, cfg_p;
-    wire [53:0]      r_cfg;
-    initial begin cfg_c = 54'd0; cfg_p = 54'd0; end
-    localparam [4*8-1:0] CFG_LO = {8'd48, 8'd32, 8'd24, 8'd0}, CFG_W = {8'd6, 8'd16, 8'd8, 8'd24};
+    reg  [SBM_CFG_W-1:0] cfg_c, cfg_p;
+    wire [SBM_CFG_W-1:0] r_cfg;
+    initial begin cfg_c = {SBM_CFG_W{1'b0}}; cfg_p = {SBM_CFG_W{1'b0}}; end
+    // field fi of the word: f*B, uniqueness, texture, cap
+    function integer cfg_lo(input integer fi);
+        cfg_lo = (fi == 0) ? SBM_CFG_FB_LO : (fi == 1) ? SBM_CFG_UNIQ_LO : (fi == 2) ? SBM_CFG_TEX_LO
+                                                                                     : SBM_CFG_CAP_LO;
+    endfunction
+    function integer cfg_fw(input integer fi);
+        cfg_fw = (fi == 0) ? SBM_CFG_FB_W : (fi == 1) ? SBM_CFG_UNIQ_W : (fi == 2) ? SBM_CFG_TEX_W
+                                                                                  : SBM_CFG_CAP_W;
+    endfunction
     genvar fi;
     generate
         for (fi = 0; fi < 4; fi = fi + 1) begin : g_cfg
-            localparam integer LO = {24'd0, CFG_LO[fi*8 +: 8]}, FW = {24'd0, CFG_W[fi*8 +: 8]};
+            localparam integer LO = cfg_lo(fi), FW = cfg_fw(fi);
             reg ld;
             (* keep *) always @(posedge clk) ld <= st_step && !rst_dp && st_start;
             always @(posedge clk) if (ld) begin
@@ -221,7 +242,10 @@ module stereo_bm_core #(
         end
     endgenerate
     assign r_cfg = r_first ? r_cfg_new : r_old ? cfg_p : cfg_c;
-    assign {d_cap, d_tex, d_uniq, d_fb} = d_cfg;
+    assign d_cap  = d_cfg[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W];
+    assign d_tex  = d_cfg[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W];
+    assign d_uniq = d_cfg[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W];
+    assign d_fb   = d_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W];
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;

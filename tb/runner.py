@@ -132,7 +132,8 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     runner = _lean_verilator(toplevel) if sim == "verilator" else get_runner(sim)
     build_args = []
     if sim == "verilator":
-        build_args = ["-Wno-fatal", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
+        # -Werror-USERERROR: the RTL's parameter checks ($error at elaboration) stop the build despite -Wno-fatal
+        build_args = ["-Wno-fatal", "-Werror-USERERROR", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
         if timing:
             build_args += ["--timing"]
         if waves:
@@ -148,7 +149,7 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
         fcntl.flock(lock, fcntl.LOCK_EX)
         runner.build(
-            sources=sources or rtl_sources(), hdl_toplevel=toplevel, parameters=params, build_dir=bdir,
+            sources=sources or rtl_sources(), includes=[RTL_DIR], hdl_toplevel=toplevel, parameters=params, build_dir=bdir,
             build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
         )
     build_s = time.time() - t0
