@@ -20,7 +20,7 @@ from models.pairs import PROJECT_ROOT
 RTL_DIR = PROJECT_ROOT / "rtl"
 BUILD_ROOT = PROJECT_ROOT / "build" / "sim"
 TOPLEVEL = "stereo_bm_core"
-STREAM_TOPLEVEL = "stream_harness"        # simulation-only wrapper for the stream mode (tb/test_stream.py)
+STREAM_TOPLEVEL = "stream_harness"        # simulation-only wrapper for the stream mode (tb/benches/stream.py)
 STREAM_HARNESS = Path(__file__).with_name("hdl") / "stream_harness.v"
 STREAM_AW = 21                             # the harness memory's address bits under Verilator
 STREAM_MAX_BEATS = 1 << STREAM_AW
@@ -181,16 +181,16 @@ MODES = ("beat", "stream")
 
 def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 0, waves: bool = False,
             test_dir: Path | None = None) -> RunResult:
-    """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.test_core, every beat
-    driven and sampled from Python; "stream": tb.test_stream on the stream harness, which needs the job's
+    """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.benches.core, every beat
+    driven and sampled from Python; "stream": tb.benches.stream on the stream harness, which needs the job's
     total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
     just enough; Verilator keeps the largest, one build for every job."""
     if mode == "beat":
-        return run(sim, params, "tb.test_core", env, waves=waves, test_dir=test_dir)
+        return run(sim, params, "tb.benches.core", env, waves=waves, test_dir=test_dir)
     if mode != "stream":
         raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
     aw = STREAM_AW if sim == "verilator" else max(10, (beats - 1).bit_length())
-    return run(sim, {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS}, "tb.test_stream", env, waves=waves, test_dir=test_dir,
+    return run(sim, {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS}, "tb.benches.stream", env, waves=waves, test_dir=test_dir,
                toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS], timing=True)
 
 

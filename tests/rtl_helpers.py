@@ -39,8 +39,8 @@ def frame(pair: StereoPair, cfg: BMConfig, fb: int = DEFAULT_FB) -> FrameSpec:
 def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
                source_pause: str = "none", sink_pause: str = "none", seed: int = 1, mode: str = "beat") -> dict:
     """Stream the frames back to back through the RTL; fail with the scoreboard's report on a mismatch.
-    mode "beat": every beat driven from Python (tb.test_core); "stream": the HDL stream harness
-    (tb.test_stream, same scoring, no Python on each clock)."""
+    mode "beat": every beat driven from Python (tb.benches.core); "stream": the HDL stream harness
+    (tb.benches.stream, same scoring, no Python on each clock)."""
     need_sim(sim)
     print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} mode={mode} params={params}")
     job, result = tmp_path / "job.npz", tmp_path / "result.npz"

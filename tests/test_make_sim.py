@@ -1,4 +1,4 @@
-"""`make sim` (tb.run_sim) and `make point` (tb.point) as a user runs them: outputs, report, errors."""
+"""`make sim` (cli.sim) and `make point` (cli.point) as a user runs them: outputs, report, errors."""
 from __future__ import annotations
 
 import json
@@ -7,8 +7,9 @@ import cv2
 import numpy as np
 import pytest
 
+from cli import point
+from cli import sim as run_sim
 from models.synthetic import random_dot_pair
-from tb import point, run_sim
 
 from .rtl_helpers import need_sim
 from .test_camera import read_ply

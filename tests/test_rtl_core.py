@@ -228,7 +228,7 @@ def test_incremental_prefilter_none(sim, tmp_path):
     run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, "random", "random", seed=91)
 
 
-# ---- the synthesis reference configurations' own parameters (bench/synth.py CONFIGS). Their memories are
+# ---- the synthesis reference configurations' own parameters (synth/flow.py CONFIGS). Their memories are
 # laid out differently from the small test cores' (block-RAM slices 18 bits wide for A's 640 columns, 9 bits
 # for B's 1920: ten per lane group's column-sum word, the row history's 24 behind two address levels), so
 # each is simulated as it is synthesised: a frame of the full width (for B, the RAMs' upper address bit), a
@@ -237,7 +237,7 @@ def test_incremental_prefilter_none(sim, tmp_path):
 @pytest.mark.parametrize("name", ["A", "B"])
 def test_reference_configuration_verilator(name, tmp_path):
     """The core built as `make synth CONFIG=<name>` builds it, bit-exact with the model."""
-    from bench.synth import CONFIGS
+    from synth.flow import CONFIGS
 
     conf = CONFIGS[name]
     cfg = BMConfig(ndisp=conf["NDISP"], block=conf["BLOCK"])

@@ -1,11 +1,11 @@
-"""bench.slow_nets reads a detailed nextpnr report: endpoints grouped by register, latest first."""
+"""synth.slow_nets reads a detailed nextpnr report: endpoints grouped by register, latest first."""
 from __future__ import annotations
 
 import json
 
 import pytest
 
-from bench import slow_nets
+from synth import slow_nets
 
 
 def net(name: str, sinks: list[tuple[str, float]]) -> dict:

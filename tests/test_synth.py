@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from bench import synth
+from synth import flow as synth
 
 
 @pytest.mark.synth

@@ -1,5 +1,5 @@
 // stream_harness: simulation-only wrapper (tb/, never synthesised) that streams whole frames through
-// stereo_bm_core from memory, so that the cocotb test (tb/test_stream.py) runs no Python on each clock.
+// stereo_bm_core from memory, so that the cocotb test (tb/benches/stream.py) runs no Python on each clock.
 //
 // On a `load` pulse the input beats are read with $readmemh from the file named by +SBM_IN=<file>
 // (default sbm_in.hex): one {tlast, tuser, right, left} word of 18 bits per beat. After `start` the

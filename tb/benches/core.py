@@ -9,8 +9,8 @@ from pathlib import Path
 import cocotb
 import numpy as np
 
-from .bench import StereoCoreTB, pack_pair
-from .job import read_job, unpack, write_result
+from ..bench import StereoCoreTB, pack_pair
+from ..job import read_job, unpack, write_result
 
 
 def component_mismatches(received: list[np.ndarray], frames: list, depth: bool) -> list[int]:

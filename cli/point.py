@@ -1,6 +1,6 @@
 """`make point`: disparity, depth and 3D point of one pixel of a finished `make sim` run.
 
-    python -m tb.point --out out/sim --x 400 --y 250 [--focal F --baseline B --cx CX --cy CY | --camera FILE]
+    python -m cli.point --out out/sim --x 400 --y 250 [--focal F --baseline B --cx CX --cy CY | --camera FILE]
 
 The camera defaults to the one the run used (report.json); depth is the core's own output (depth.npy).
 """

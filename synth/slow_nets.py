@@ -1,7 +1,7 @@
 """Which registers a routed design misses its clock at: the latest arrivals of a detailed nextpnr report.
 
-    python -m bench.synth --config B --detailed       # writes build/synth/B.pnr.json with net timings
-    python -m bench.slow_nets [--config B] [--min-ns 3] [--top 25]
+    python -m synth.flow --config B --detailed       # writes build/synth/B.pnr.json with net timings
+    python -m synth.slow_nets [--config B] [--min-ns 3] [--top 25]
 
 nextpnr reports one critical path per clock. With `--detailed-timing-report` its JSON report also holds,
 for every timing endpoint (a register or block-RAM input), the latest arrival of a signal after the clock
@@ -30,7 +30,7 @@ OUT_DIR = PROJECT_ROOT / "build" / "synth"
 def load_report(report: Path) -> dict:
     """The nextpnr JSON report; a clear error if it is missing."""
     if not report.exists():
-        raise SystemExit(f"{report} not found: run python -m bench.synth --config <name> --detailed first")
+        raise SystemExit(f"{report} not found: run python -m synth.flow --config <name> --detailed first")
     return json.loads(report.read_text())
 
 
@@ -39,7 +39,7 @@ def load_nets(report: Path, data: dict | None = None) -> list[dict]:
     missing or not detailed."""
     nets = (data if data is not None else load_report(report)).get("detailed_net_timings")
     if nets is None:
-        raise SystemExit(f"{report} has no net timings: rerun bench.synth with --detailed")
+        raise SystemExit(f"{report} has no net timings: rerun synth.flow with --detailed")
     if not nets:
         raise SystemExit(f"{report} has an empty list of net timings: nextpnr fills it only after routing "
                          "(this was a --no-route run?)")
@@ -137,7 +137,7 @@ def summarise(nets: list[dict], min_ns: float, top: int, depth: int = 3, report:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m bench.slow_nets", description=__doc__.splitlines()[0])
+    ap = argparse.ArgumentParser(prog="python -m synth.slow_nets", description=__doc__.splitlines()[0])
     ap.add_argument("--config", default="A", help="the configuration whose build/synth/<config>.pnr.json to read")
     ap.add_argument("--report", type=Path, default=None, help="a report path instead of --config's")
     ap.add_argument("--min-ns", type=float, default=3.0, help="list endpoints whose arrival is at least this (ns)")

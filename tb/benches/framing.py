@@ -15,9 +15,9 @@ from models.depth import depth_from_disparity
 from models.stereobm import BMConfig, block_match
 from models.synthetic import random_dot_pair
 
-from .axis_video import AxisVideoSink, Beat
-from .bench import StereoCoreTB, pack_pair
-from .job import DEFAULT_FB, pack
+from ..axis_video import AxisVideoSink, Beat
+from ..bench import StereoCoreTB, pack_pair
+from ..job import DEFAULT_FB, pack
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 64, "PREFILTER": 1}'))
 CFG = BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter="xsobel" if PARAMS["PREFILTER"] else "none")

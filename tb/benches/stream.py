@@ -2,7 +2,7 @@
 loaded into a simulation-only memory, streamed through the core by HDL (idle cycles and backpressure from
 seeded LFSRs), and the output beats come back in one file. No Python runs on each clock, so this is the
 fast path for full-size frames; the scoring (tb/checker.py) and the result file are the same as in
-tb/test_core.py, which drives every beat from Python through the cocotb-bus source and sink.
+tb/benches/core.py, which drives every beat from Python through the cocotb-bus source and sink.
 
 Limits: every frame of a job has the same size and run-time configuration (the harness has one set of
 cfg_* inputs); pause kinds none, random (30 %) and heavy (70 %)."""
@@ -16,12 +16,12 @@ import cocotb
 import numpy as np
 from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 
-from .axis_video import ReceivedFrame
-from .bench import pack_pair
-from .checker import FrameChecker
-from .job import FrameSpec, read_job, write_result
-from .runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
-from .test_core import component_mismatches
+from ..axis_video import ReceivedFrame
+from ..bench import pack_pair
+from ..checker import FrameChecker
+from ..job import FrameSpec, read_job, write_result
+from ..runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
+from .core import component_mismatches
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
 IN_FILE, OUT_FILE = "sbm_in.hex", "sbm_out.hex"
@@ -68,7 +68,7 @@ def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str, perio
                                                                        f0.uniqueness, f0.fb)
         if not same:
             raise ValueError(f"stream mode: frame {i} differs from frame 0 in size or configuration; "
-                             "use the beat-level test (tb.test_core) for mixed jobs")
+                             "use the beat-level test (tb.benches.core) for mixed jobs")
     for kind in (source_pause, sink_pause):
         if kind not in HOLD:
             raise ValueError(f"stream mode supports pause kinds {sorted(HOLD)}, not {kind!r}")

@@ -1,6 +1,6 @@
 """`make sim`: run the RTL on a stereo pair, score it against the model, OpenCV and ground truth.
 
-    python -m tb.run_sim [--pair FOLDER|NAME] [--sim icarus|verilator] [--ndisp N] [--block B] ...
+    python -m cli.sim [--pair FOLDER|NAME] [--sim icarus|verilator] [--ndisp N] [--block B] ...
 
 Writes into --out: disparity.png (RTL, near = bright), model_disparity.png, difference.png,
 disparity.npy (RTL raw int16), model_disparity.npy, left_gray.png / right_gray.png (the exact stimulus),
@@ -21,11 +21,11 @@ from models.images import PairError
 from models.metrics import mismatches, score
 from models.pairs import resolve_pair
 from models.stereobm import BMConfig, block_match, opencv_block_match
+from tb import runner
+from tb.job import FrameSpec, JobSettings, read_result, write_job
 
-from . import runner
 from .camera_args import add_camera_args, camera_from_args
 from .images_out import depth_image, difference_image, disparity_image, write_png
-from .job import FrameSpec, JobSettings, read_result, write_job
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:

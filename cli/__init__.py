@@ -1,0 +1,1 @@
+"""`make sim` and `make point`: the user commands, on top of the models and the verification library."""
