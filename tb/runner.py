@@ -122,6 +122,7 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
         testcase: str | None = None, test_dir: Path | None = None, toplevel: str = TOPLEVEL,
         sources: list[Path] | None = None, timing: bool = False) -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed.
+    The test module sees the HDL parameters as the JSON environment variable SBM_PARAMS.
     timing: the toplevel has delays of its own (a clock generator); Verilator builds it with --timing."""
     from cocotb_tools.runner import get_runner
 
@@ -158,7 +159,7 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     try:
         runner.test(
             test_module=test_module, hdl_toplevel=toplevel, build_dir=bdir, test_dir=test_dir or bdir,
-            extra_env=env, waves=waves, testcase=testcase, results_xml=str(xml),
+            extra_env={"SBM_PARAMS": json.dumps(params), **env}, waves=waves, testcase=testcase, results_xml=str(xml),
         )
     except SystemExit:
         # Under pytest the cocotb runner exits on a failing test; the caller reports the scoreboard's

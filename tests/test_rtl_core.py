@@ -38,19 +38,16 @@ SWEEP = [(n, b) for n in (16, 32, 64) for b in (5, 9, 15)]
 ICARUS_SWEEP = [(16, 5), (16, 9), (32, 5), (16, 15), (64, 5)]
 
 
-@pytest.mark.parametrize("ndisp,block", SWEEP, ids=[f"nd{n}-bs{b}" for n, b in SWEEP])
-@pytest.mark.verilator
-def test_sweep_verilator(ndisp, block, tmp_path):
-    _sweep("verilator", ndisp, block, tmp_path)
+def sim_cases(verilator: list[tuple], icarus: list[tuple]) -> list:
+    """pytest params of (sim, *case): the Verilator list and the Icarus list, each marked with its simulator."""
+    marks = {"verilator": pytest.mark.verilator, "icarus": pytest.mark.icarus}
+    return [pytest.param(sim, *case, marks=marks[sim], id=f"{sim}-" + "-".join(map(str, case)))
+            for sim, cases in (("verilator", verilator), ("icarus", icarus)) for case in cases]
 
 
-@pytest.mark.parametrize("ndisp,block", ICARUS_SWEEP, ids=[f"nd{n}-bs{b}" for n, b in ICARUS_SWEEP])
-@pytest.mark.icarus
-def test_sweep_icarus(ndisp, block, tmp_path):
-    _sweep("icarus", ndisp, block, tmp_path)
-
-
-def _sweep(sim, ndisp, block, tmp_path):
+@pytest.mark.parametrize("sim,ndisp,block", sim_cases(SWEEP, ICARUS_SWEEP))
+def test_sweep(sim, ndisp, block, tmp_path):
+    """The adder-tree cost over NDISP x BLOCK, two frames (even and odd height)."""
     cfg = BMConfig(ndisp=ndisp, block=block)
     w = sweep_width(cfg)
     h = block + 6
@@ -59,21 +56,27 @@ def _sweep(sim, ndisp, block, tmp_path):
     run_frames(sim, core_params(cfg), frames, tmp_path)
 
 
+# the stall matrix: every pairing for the adder-tree cost, the three that differ most for the incremental one
 FLOW = [("none", "none"), ("random", "none"), ("none", "random"), ("random", "random"), ("bursts", "heavy"),
         ("heavy", "bursts")]
+INC_FLOW = [("none", "none"), ("random", "random"), ("bursts", "heavy")]
+STALL_CASES = ([("trees", *f, 7 + i) for i, f in enumerate(FLOW)]
+               + [("incremental", *f, 17 + i) for i, f in enumerate(INC_FLOW)])
 
 
 @pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("source_pause,sink_pause", FLOW, ids=[f"src-{a}-sink-{b}" for a, b in FLOW])
-def test_stalls_and_back_to_back(sim, source_pause, sink_pause, tmp_path):
+@pytest.mark.parametrize("cost,source_pause,sink_pause,seed", STALL_CASES,
+                         ids=[f"{c}-src-{a}-sink-{b}" for c, a, b, _ in STALL_CASES])
+def test_stalls_and_back_to_back(sim, cost, source_pause, sink_pause, seed, tmp_path):
     """Idle cycles on the input and backpressure on the output, over four frames: two of one width (the
-    flush overlaps the next frame), then narrower and odd-height ones, each with other run-time settings."""
+    flush overlaps the next frame), then narrower and odd-height ones (the last one wider than the one
+    before), each with other run-time settings."""
     cfg = BMConfig(ndisp=16, block=5)
     sizes = [(53, 14), (53, 17), (41, 12), (60, 9)]
     settings = [(31, 10, 15), (9, 0, 0), (63, 80, 40), (1, 0, 5)]
-    seed = 7 + FLOW.index((source_pause, sink_pause))
     frames = synthetic_frames(cfg, sizes, seed=seed, settings=settings)
-    stats = run_frames(sim, core_params(cfg), frames, tmp_path, source_pause, sink_pause, seed)
+    stats = run_frames(sim, core_params(cfg, incremental=cost == "incremental"), frames, tmp_path, source_pause,
+                       sink_pause, seed)
     if source_pause == sink_pause == "none":
         assert stats["input_pixels_per_clock"] > 0.9
 
@@ -142,19 +145,9 @@ INC_SWEEP = [(16, 3), (16, 5), (32, 9), (64, 9), (64, 15), (16, 21)]
 INC_ICARUS_SWEEP = [(16, 3), (32, 9), (16, 15)]
 
 
-@pytest.mark.parametrize("ndisp,block", INC_SWEEP, ids=[f"nd{n}-bs{b}" for n, b in INC_SWEEP])
-@pytest.mark.verilator
-def test_incremental_sweep_verilator(ndisp, block, tmp_path):
-    _incremental_sweep("verilator", ndisp, block, tmp_path)
-
-
-@pytest.mark.parametrize("ndisp,block", INC_ICARUS_SWEEP, ids=[f"nd{n}-bs{b}" for n, b in INC_ICARUS_SWEEP])
-@pytest.mark.icarus
-def test_incremental_sweep_icarus(ndisp, block, tmp_path):
-    _incremental_sweep("icarus", ndisp, block, tmp_path)
-
-
-def _incremental_sweep(sim, ndisp, block, tmp_path):
+@pytest.mark.parametrize("sim,ndisp,block", sim_cases(INC_SWEEP, INC_ICARUS_SWEEP))
+def test_incremental_sweep(sim, ndisp, block, tmp_path):
+    """The incremental cost over NDISP x BLOCK: four frames of other heights, widths and settings, stalls."""
     cfg = BMConfig(ndisp=ndisp, block=block)
     w = sweep_width(cfg)
     sizes = [(w, block + 6), (w, block + 1), (w - 7, block + 3), (w, block + 2)]
@@ -163,23 +156,6 @@ def _incremental_sweep(sim, ndisp, block, tmp_path):
     assert any((f.expected >= 0).sum() > 20 for f in frames)
     run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, "random", "random",
                seed=200 + ndisp + block)
-
-
-INC_FLOW = [("none", "none"), ("random", "random"), ("bursts", "heavy")]
-
-
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("source_pause,sink_pause", INC_FLOW, ids=[f"src-{a}-sink-{b}" for a, b in INC_FLOW])
-def test_incremental_stalls_and_back_to_back(sim, source_pause, sink_pause, tmp_path):
-    """The frames of test_stalls_and_back_to_back (the last one wider than the one before), incremental."""
-    cfg = BMConfig(ndisp=16, block=5)
-    sizes = [(53, 14), (53, 17), (41, 12), (60, 9)]
-    settings = [(31, 10, 15), (9, 0, 0), (63, 80, 40), (1, 0, 5)]
-    seed = 17 + INC_FLOW.index((source_pause, sink_pause))
-    frames = synthetic_frames(cfg, sizes, seed=seed, settings=settings)
-    stats = run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, source_pause, sink_pause, seed)
-    if source_pause == sink_pause == "none":
-        assert stats["input_pixels_per_clock"] > 0.9
 
 
 @pytest.mark.parametrize("sim", SIMS)

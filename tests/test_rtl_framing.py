@@ -2,8 +2,6 @@
 range) on both simulators: defined behaviour, right-sized output frames, clean frames after them exact."""
 from __future__ import annotations
 
-import json
-
 import pytest
 
 from tb import runner
@@ -20,5 +18,5 @@ def test_framing_faults(sim, prefilter, incremental, tmp_path):
     need_sim(sim)
     params = {"MAX_WIDTH": 64, "NDISP": 16, "BLOCK": 5, "PREFILTER": prefilter, "SUBPIXEL": 1,
               "INCREMENTAL": incremental}
-    run = runner.run(sim, params, "tb.benches.framing", {"SBM_PARAMS": json.dumps(params)}, test_dir=tmp_path)
+    run = runner.run(sim, params, "tb.benches.framing", {}, test_dir=tmp_path)
     assert run.passed, f"framing tests failed; log and results.xml in {tmp_path}"

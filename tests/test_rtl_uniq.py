@@ -2,8 +2,6 @@
 threshold) against brute force, for sizes with a partial last group, on both simulators."""
 from __future__ import annotations
 
-import json
-
 import pytest
 
 from tb import runner
@@ -23,6 +21,6 @@ SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, 
                                               for s in SIZES])
 def test_uniq(sim, size, tmp_path):
     need_sim(sim)
-    run = runner.run(sim, size, "tb.benches.uniq", {"SBM_UNIQ": json.dumps(size)}, test_dir=tmp_path,
+    run = runner.run(sim, size, "tb.benches.uniq", {}, test_dir=tmp_path,
                      toplevel="sbm_uniq", sources=[runner.RTL_DIR / "sbm_uniq.v"])
     assert run.passed, f"uniqueness tests failed; log and results.xml in {tmp_path}"

@@ -3,7 +3,7 @@
 For every input vector: the minimum and its index (ties to the largest index), the winner's neighbours,
 and the far minimum (smallest value at least two indices from the winner) used by the uniqueness test.
 N, W, IW (and LG, NEN: the enable's copies, all driven alike; HOP; FAR; SPLIT) come from the HDL parameters, passed in
-SBM_ARGMIN (JSON) by tests/test_rtl_argmin.py."""
+SBM_PARAMS (JSON; tb/runner.py sets it from the build's parameters)."""
 from __future__ import annotations
 
 import json
@@ -15,7 +15,7 @@ import cocotb
 from cocotb.clock import Clock
 from cocotb.triggers import FallingEdge
 
-P = json.loads(os.environ.get("SBM_ARGMIN", '{"N": 8, "W": 6, "IW": 3}'))
+P = json.loads(os.environ.get("SBM_PARAMS", '{"N": 8, "W": 6, "IW": 3}'))
 N, W = P["N"], P["W"]
 EN_ALL = (1 << P.get("NEN", 1)) - 1    # every copy of the enable
 LEVELS = 1 if N <= 2 else (N - 1).bit_length()

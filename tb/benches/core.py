@@ -7,24 +7,10 @@ import time
 from pathlib import Path
 
 import cocotb
-import numpy as np
 
 from ..bench import StereoCoreTB, pack_pair
-from ..job import read_job, unpack, write_result
-
-
-def component_mismatches(received: list[np.ndarray], frames: list, depth: bool) -> list[int]:
-    """Per frame: pixels whose disparity (or depth) differs from the model; a frame that is missing or of
-    the wrong size counts as all wrong."""
-    counts = []
-    for i, f in enumerate(frames):
-        r = received[i] if i < len(received) else None
-        if r is None or r.shape != f.expected.shape:
-            counts.append(int(f.expected.size))
-            continue
-        got = unpack(r)[1 if depth else 0]
-        counts.append(int(np.count_nonzero(got != (f.expected_depth() if depth else f.expected))))
-    return counts
+from ..job import read_job
+from ..outcome import RunCounts, finish
 
 
 @cocotb.test()
@@ -57,29 +43,10 @@ async def stream_job(dut):
     cycles_in = (src.last_cycle - src.first_cycle + 1) if src.first_cycle is not None else 0
     first_in = src.first_cycle or 0
     span = (snk.last_cycle - first_in + 1) if snk.last_cycle else 0
-    stats = {
-        "frames": len(frames),
-        "pixels": tb.expected_pixels,
-        "output_beats": snk.beats,
-        "cycles": span,
-        "input_cycles": cycles_in,
-        "pixels_per_clock": tb.expected_pixels / span if span else 0.0,
-        "input_pixels_per_clock": src.beats_sent / cycles_in if cycles_in else 0.0,
-        "status_err": int(dut.status_err.value),
-        "sim_wall_s": wall,
-        "sim_pixels_per_s": tb.expected_pixels / wall if wall else 0.0,
-        "mismatches": component_mismatches(tb.checker.received, frames, depth=False),
-        "mismatches_depth": component_mismatches(tb.checker.received, frames, depth=True),
-        "errors": tb.checker.errors,
-        "timed_out": not done,
-    }
-    if os.environ.get("SBM_RESULT"):
-        write_result(Path(os.environ["SBM_RESULT"]), tb.checker.received, stats)
-    tb.log.info("%s; %.3f px/clk; %.0f simulated px/s", tb.checker.summary(), stats["pixels_per_clock"],
-                stats["sim_pixels_per_s"])
-    assert done, (f"timeout: {snk.beats} of {tb.expected_pixels} output pixels after {timeout} cycles "
-                  f"(status_err={stats['status_err']:#x})")
-    assert not tb.checker.errors, "\n".join(tb.checker.errors)
-    assert tb.checker.missing() == 0, f"{tb.checker.missing()} frames missing"
-    assert snk.orphans == 0, f"{snk.orphans} output beats before the first start of frame"
-    assert stats["status_err"] == 0, f"status_err = {stats['status_err']:#07b} on a clean stream"
+    status = int(dut.status_err.value)
+    counts = RunCounts(pixels=tb.expected_pixels, output_beats=snk.beats, cycles=span, input_cycles=cycles_in,
+                       input_beats=src.beats_sent, status_err=status, wall_s=wall, timed_out=not done,
+                       orphans=snk.orphans)
+    finish(tb.log, counts, frames, tb.checker,
+           f"timeout: {snk.beats} of {tb.expected_pixels} output pixels after {timeout} cycles "
+           f"(status_err={status:#x})")

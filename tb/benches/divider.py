@@ -1,6 +1,6 @@
 """cocotb tests of sbm_divider against exact integer division, with random stalls (en low).
 
-Widths come from the HDL parameters, passed in SBM_DIV (JSON: NW, DW, QW) by tests/test_rtl_divider.py."""
+Widths come from the HDL parameters, passed in SBM_PARAMS (JSON: NW, DW, QW; tb/runner.py sets it from the build's parameters)."""
 from __future__ import annotations
 
 import itertools
@@ -12,7 +12,7 @@ import cocotb
 from cocotb.clock import Clock
 from cocotb.triggers import RisingEdge
 
-P = json.loads(os.environ.get("SBM_DIV", '{"NW": 8, "DW": 4, "QW": 4, "TW": 20}'))
+P = json.loads(os.environ.get("SBM_PARAMS", '{"NW": 8, "DW": 4, "QW": 4, "TW": 20}'))
 NW, DW, QW, TW = P["NW"], P["DW"], P["QW"], P["TW"]
 
 

@@ -1,7 +1,7 @@
 """Directed framing-fault tests of stereo_bm_core: every fault has a defined outcome (README, "Framing
 faults"), never a hang, never an output frame of the wrong size, and clean frames after it are bit-exact.
 
-Core parameters come from SBM_PARAMS (JSON: NDISP, BLOCK, MAX_WIDTH, PREFILTER), set by the pytest side."""
+Core parameters come from SBM_PARAMS (JSON: NDISP, BLOCK, MAX_WIDTH, PREFILTER), set by tb/runner.py from the build's parameters."""
 from __future__ import annotations
 
 import json

@@ -19,9 +19,9 @@ from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 from ..axis_video import ReceivedFrame
 from ..bench import pack_pair
 from ..checker import FrameChecker
-from ..job import FrameSpec, read_job, write_result
+from ..job import FrameSpec, read_job
+from ..outcome import RunCounts, finish
 from ..runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
-from .core import component_mismatches
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
 IN_FILE, OUT_FILE = "sbm_in.hex", "sbm_out.hex"
@@ -136,22 +136,9 @@ async def stream_job(dut):
     span = int(rows[-1, 0]) + 1 if len(rows) else 0     # clocks from the first input beat to the last output
     in_cycles = int(dut.in_cycles.value)
     status = int(dut.status_err.value)
-    stats = {
-        "frames": len(frames), "pixels": len(words), "output_beats": len(rows), "cycles": span,
-        "input_cycles": in_cycles, "pixels_per_clock": len(words) / span if span else 0.0,
-        "input_pixels_per_clock": len(words) / in_cycles if in_cycles else 0.0, "status_err": status, "sim_wall_s": wall,
-        "sim_pixels_per_s": len(words) / wall if wall else 0.0,
-        "mismatches": component_mismatches(checker.received, frames, depth=False),
-        "mismatches_depth": component_mismatches(checker.received, frames, depth=True),
-        "errors": checker.errors, "timed_out": timed_out, "mode": "stream",
-    }
-    if os.environ.get("SBM_RESULT"):
-        write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats)
-    log.info("%s; %.3f px/clk; %.0f simulated px/s", checker.summary(), stats["pixels_per_clock"],
-             stats["sim_pixels_per_s"])
-    assert not timed_out, (f"timeout: {len(rows)} of {len(words)} output pixels after {waited} cycles "
-                           f"(sent {int(dut.sent.value)}, status_err={status:#x})")
-    assert not checker.errors, "\n".join(checker.errors)
-    assert checker.missing() == 0, f"{checker.missing()} frames missing"
-    assert orphans == 0, f"{orphans} output beats before the first start of frame"
-    assert status == 0, f"status_err = {status:#07b} on a clean stream"
+    counts = RunCounts(pixels=len(words), output_beats=len(rows), cycles=span, input_cycles=in_cycles,
+                       input_beats=len(words), status_err=status, wall_s=wall, timed_out=timed_out,
+                       orphans=orphans)
+    finish(log, counts, frames, checker,
+           f"timeout: {len(rows)} of {len(words)} output pixels after {waited} cycles "
+           f"(sent {int(dut.sent.value)}, status_err={status:#x})", mode="stream")

@@ -5,7 +5,7 @@ For every vector, winner index and threshold: fail = some input at least two ind
 <= the threshold. The index comes one enabled clock before the vector and the threshold, as in
 sbm_decide. The threshold comes as NT copies, lane group g reading copy g * NT / NG; the random cases
 give each copy its own value, so a lane reading the wrong copy is seen. N, W, TW, IW, LG, NT come from the
-HDL parameters, passed in SBM_UNIQ (JSON) by tests/test_rtl_uniq.py."""
+HDL parameters, passed in SBM_PARAMS (JSON; tb/runner.py sets it from the build's parameters)."""
 from __future__ import annotations
 
 import json
@@ -17,7 +17,7 @@ import cocotb
 from cocotb.clock import Clock
 from cocotb.triggers import FallingEdge
 
-P = json.loads(os.environ.get("SBM_UNIQ", '{"N": 8, "W": 6, "TW": 8, "IW": 3}'))
+P = json.loads(os.environ.get("SBM_PARAMS", '{"N": 8, "W": 6, "TW": 8, "IW": 3}'))
 N, W, TW = P["N"], P["W"], P["TW"]
 LG, NT = P.get("LG", 8), P.get("NT", 1)
 NG = (N + LG - 1) // LG
