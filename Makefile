@@ -28,8 +28,9 @@ FRAMES ?=
 CROP  ?=
 MODE  ?=
 COST  ?=
+VERBOSE ?= 0
 
-SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) \
+SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) --verbose $(VERBOSE) \
   $(if $(PAIR),--pair $(PAIR)) $(if $(NDISP),--ndisp $(NDISP)) $(if $(BLOCK),--block $(BLOCK)) \
   $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES)) $(if $(CROP),--crop $(CROP)) \
   $(if $(MODE),--mode $(MODE)) $(if $(COST),--cost $(COST))
@@ -38,7 +39,7 @@ SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) \
 
 help:
 	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
-	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH> MODE=beat|stream COST=incremental|trees"
+	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<16..> BLOCK=<odd> PREFILTER=xsobel|none WAVES=1 OUT=<folder> FRAMES=<n> CROP=<WxH> MODE=beat|stream COST=incremental|trees VERBOSE=1"
 
 venv: $(STAMP)
 

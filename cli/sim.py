@@ -2,9 +2,13 @@
 
     python -m cli.sim [--pair FOLDER|NAME] [--sim icarus|verilator] [--ndisp N] [--block B] ...
 
-Writes into --out: disparity.png (RTL, near = bright), model_disparity.png, difference.png,
-disparity.npy (RTL raw int16), model_disparity.npy, left_gray.png / right_gray.png (the exact stimulus),
-and report.json; prints a short summary.
+Writes into --out: disparity.png (RTL, near = bright), model_disparity.png, difference.png, disparity.npy
+(RTL raw int16), model_disparity.npy, depth.png, depth.npy, model_depth.npy, points.ply, left_gray.png /
+right_gray.png (the exact stimulus), report.json and sim.log (the simulator's and compiler's output); prints
+one line per phase, the simulation's progress and a summary.
+
+The run is a sequence of named steps (validate, prepare, simulate, score, write_outputs) that other commands
+can call one job at a time.
 """
 from __future__ import annotations
 
@@ -12,13 +16,15 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from models.camera import write_ply
-from models.images import PairError
-from models.metrics import mismatches, score
+from models.camera import Camera, write_ply
+from models.images import PairError, StereoPair
+from models.metrics import mismatches
+from models.metrics import score as score_gt
 from models.pairs import resolve_pair
 from models.stereobm import BMConfig, block_match, opencv_block_match
 from tb import runner
@@ -26,6 +32,7 @@ from tb.job import FrameSpec, JobSettings, read_result, write_job
 
 from .camera_args import add_camera_args, camera_from_args
 from .images_out import depth_image, difference_image, disparity_image, write_png
+from .tool_output import ToolOutput
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
@@ -53,8 +60,14 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    "checked from Python (cocotb-bus source and sink); stream: the HDL stream harness feeds the "
                    "frame from memory (no Python per clock, several times faster), same scoring")
     p.add_argument("--out", default="out/sim")
+    p.add_argument("--verbose", type=int, default=0, choices=(0, 1), help="1 = show the compiler's and "
+                   "simulator's output as it comes (else it goes to sim.log in --out)")
     add_camera_args(p)
     return p.parse_args(argv)
+
+
+class UserError(Exception):
+    """A setting or input that cannot run, with the message that names it."""
 
 
 def fail(msg: str) -> int:
@@ -62,19 +75,65 @@ def fail(msg: str) -> int:
     return 2
 
 
-def main(argv: list[str] | None = None) -> int:
-    a = parse_args(argv)
+# every file a run writes into its output folder; removed before a run so that nothing of an earlier run
+# is read as this run's
+OUTPUTS = ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "model_disparity.npy",
+           "depth.png", "depth.npy", "model_depth.npy", "points.ply", "left_gray.png", "right_gray.png",
+           "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd")
+
+
+@dataclass
+class SimJob:
+    """One validated run: the pair (cropped), its configuration and camera, and how to simulate it."""
+    pair: StereoPair
+    cfg: BMConfig
+    cam: Camera
+    sim: str
+    mode: str
+    cost: str
+    frames: int
+    max_width: int
+    waves: bool
+    out: Path
+    verbose: bool = False
+
+    @property
+    def params(self) -> dict:
+        return {"MAX_WIDTH": self.max_width, "NDISP": self.cfg.ndisp, "BLOCK": self.cfg.block,
+                "PREFILTER": 1 if self.cfg.prefilter == "xsobel" else 0,
+                "INCREMENTAL": int(self.cost == "incremental")}
+
+
+@dataclass
+class Prepared:
+    expected: np.ndarray
+    expected_depth: np.ndarray
+    job: Path
+    result: Path
+    model_s: float
+
+
+@dataclass
+class Scored:
+    report: dict
+    rtl: np.ndarray | None = None
+    rtl_depth: np.ndarray | None = None
+    extra: dict = field(default_factory=dict)
+
+
+def validate(a: argparse.Namespace) -> SimJob:
+    """Every setting checked against the pair and the simulator before anything is built."""
     try:
         pair = resolve_pair(a.pair)
     except PairError as e:
-        return fail(str(e))
+        raise UserError(str(e)) from e
     if a.crop:
         try:
             cw, ch = (int(v) for v in a.crop.lower().split("x"))
-        except ValueError:
-            return fail(f"--crop takes WxH, e.g. 160x64, got {a.crop!r}")
+        except ValueError as e:
+            raise UserError(f"--crop takes WxH, e.g. 160x64, got {a.crop!r}") from e
         if not (0 < cw <= pair.width and 0 < ch <= pair.height):
-            return fail(f"--crop {cw}x{ch} does not fit the {pair.width} x {pair.height} pair")
+            raise UserError(f"--crop {cw}x{ch} does not fit the {pair.width} x {pair.height} pair")
         pair = pair.crop(cw, ch, (pair.width - cw) // 2, (pair.height - ch) // 2)
     h, w = pair.left.shape
     ndisp = a.ndisp
@@ -85,114 +144,191 @@ def main(argv: list[str] | None = None) -> int:
         cfg = BMConfig(ndisp=ndisp, block=a.block, prefilter=a.prefilter, cap=a.cap, texture=a.texture,
                        uniqueness=a.uniqueness)
     except ValueError as e:
-        return fail(str(e))
+        raise UserError(str(e)) from e
     if cfg.block > 21:
-        return fail(f"block {cfg.block}: the RTL supports odd blocks 3..21")
+        raise UserError(f"block {cfg.block}: the RTL supports odd blocks 3..21")
     if cfg.block >= min(w, h):
-        return fail(f"block {cfg.block} must be smaller than both image sides ({w} x {h})")
+        raise UserError(f"block {cfg.block} must be smaller than both image sides ({w} x {h})")
     max_width = a.max_width or (1024 if w <= 1024 else -(-w // 256) * 256)
     if w > max_width:
-        return fail(f"the frame is {w} pixels wide but the RTL is compiled for at most {max_width} "
-                    f"(--max-width / MAX_WIDTH)")
+        raise UserError(f"the frame is {w} pixels wide but the RTL is compiled for at most {max_width} "
+                        f"(--max-width / MAX_WIDTH)")
     if a.frames < 1:
-        return fail("--frames must be >= 1")
+        raise UserError("--frames must be >= 1")
     if a.mode == "stream" and w * h * a.frames > runner.STREAM_MAX_BEATS:
-        return fail(f"stream mode holds at most {runner.STREAM_MAX_BEATS} pixels per run; "
-                    f"{w} x {h} x {a.frames} frames is more (fewer FRAMES, or MODE=beat)")
+        raise UserError(f"stream mode holds at most {runner.STREAM_MAX_BEATS} pixels per run; "
+                        f"{w} x {h} x {a.frames} frames is more (fewer FRAMES, or MODE=beat)")
     try:
         cam = camera_from_args(a, pair)
-        fb = cam.fb
     except (ValueError, OSError) as e:
-        return fail(str(e))
+        raise UserError(str(e)) from e
     try:
         runner.check_simulator(a.sim)
     except runner.SimulatorMissing as e:
-        return fail(str(e))
+        raise UserError(str(e)) from e
+    return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves), Path(a.out).resolve(),
+                  bool(getattr(a, "verbose", 0)))
 
-    out = Path(a.out).resolve()
-    out.mkdir(parents=True, exist_ok=True)
-    print(f"pair {pair.name}: {w} x {h}; {a.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
-          f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {a.frames} frame(s)")
-    if a.sim == "icarus":
-        # measured rates (docs/performance.md): Icarus pays for every operator on every clock
-        rate = 20_000 / cfg.ndisp if a.cost == "incremental" else 50_000 / (cfg.ndisp * cfg.block)
-        est = w * h * a.frames / rate / 60
-        if est > 2:
-            print(f"note: Icarus simulates this configuration at roughly {rate:.0f} pixels per second: expect "
-                  f"about {est:.0f} minutes (CROP=160x64 or SIM=verilator are faster)")
-    expected = block_match(pair.left, pair.right, cfg)
-    frames = [FrameSpec(pair.left, pair.right, expected, cfg.cap, cfg.texture, cfg.uniqueness, fb)] * a.frames
-    expected_depth = frames[0].expected_depth()
-    job, result = out / "job.npz", out / "result.npz"
-    write_job(job, frames, JobSettings(progress=True, name=pair.name))
-    params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-              "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "INCREMENTAL": int(a.cost == "incremental")}
+
+def prepare(job: SimJob) -> Prepared:
+    """Clear the output folder of an earlier run's files, run the model, write the job file."""
+    job.out.mkdir(parents=True, exist_ok=True)
+    for name in OUTPUTS:
+        (job.out / name).unlink(missing_ok=True)
     t0 = time.time()
-    run = runner.run_job(a.sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, a.mode,
-                         beats=w * h * a.frames, waves=bool(a.waves), test_dir=out)
-    total_s = time.time() - t0
-    if not result.exists():
-        return fail(f"the simulation produced no result (see the log above); build dir {run.build_dir}")
-    received, received_depth, stats = read_result(result)
-    ok_shape = bool(received) and received[0].shape == expected.shape
-    rtl = received[0] if ok_shape else None
-    rtl_depth = received_depth[0] if ok_shape else None
+    expected = block_match(job.pair.left, job.pair.right, job.cfg)
+    frames = [FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
+                        job.cam.fb)] * job.frames
+    jobfile, result = job.out / "job.npz", job.out / "result.npz"
+    write_job(jobfile, frames, JobSettings(progress=True, name=job.pair.name))
+    return Prepared(expected, frames[0].expected_depth(), jobfile, result, time.time() - t0)
 
+
+def simulate(job: SimJob, prep: Prepared, on_phase=None) -> runner.RunResult:
+    """Build (cached per parameter set) and run the job through the RTL."""
+    h, w = job.pair.left.shape
+    return runner.run_job(job.sim, job.params, {"SBM_JOB": str(prep.job), "SBM_RESULT": str(prep.result)},
+                          job.mode, beats=w * h * job.frames, waves=job.waves, test_dir=job.out, on_phase=on_phase)
+
+
+def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) -> Scored:
+    """The RTL's output against the model, OpenCV and the ground truth."""
+    cfg, pair = job.cfg, job.pair
+    h, w = pair.left.shape
+    received, received_depth, stats = read_result(prep.result)
+    ok_shape = bool(received) and received[0].shape == prep.expected.shape
+    rtl = received[0] if ok_shape else None
     report: dict = {
-        "pair": pair.name, "sim": a.sim, "mode": a.mode, "width": w, "height": h, "ndisp": cfg.ndisp, "block": cfg.block,
-        "cost": a.cost,
+        "pair": pair.name, "sim": job.sim, "mode": job.mode, "width": w, "height": h, "ndisp": cfg.ndisp,
+        "block": cfg.block, "cost": job.cost,
         "prefilter": cfg.prefilter, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
-        "frames": a.frames, "max_width": max_width,
+        "frames": job.frames, "max_width": job.max_width,
         "pixels": stats["pixels"], "cycles": stats["cycles"], "pixels_per_clock": stats["pixels_per_clock"],
         "input_pixels_per_clock": stats["input_pixels_per_clock"],
         "mismatches_vs_model": int(sum(stats["mismatches"])) if rtl is not None else None,
         "mismatches_vs_opencv": None, "status_err": stats["status_err"],
         "mismatches_depth_vs_model": int(sum(stats["mismatches_depth"])) if rtl is not None else None,
-        "camera": cam.as_dict(),
+        "camera": job.cam.as_dict(),
         "build_s": round(run.build_s, 2), "sim_s": round(run.sim_s, 2), "total_s": round(total_s, 2),
+        "model_s": round(prep.model_s, 2),
         "sim_pixels_per_s": round(stats["sim_pixels_per_s"]),
         "passed": run.passed, "errors": stats["errors"][:5],
         "waves": str(run.waves) if run.waves else None,
     }
-    if rtl is not None:
-        if cfg.prefilter == "xsobel" and cfg.ndisp % 16 == 0:
-            report["mismatches_vs_opencv"] = mismatches(rtl, opencv_block_match(pair.left, pair.right, cfg))
-        s = score(rtl, pair.gt, pair.mask)
-        report.update({"bad_1px": s["bad_1px"], "density": s["density"], "mae_px": s["mae_px"],
-                       "bad_0.5px": s["bad_0.5px"], "bad_2px": s["bad_2px"], "bad_4px": s["bad_4px"]})
-        np.save(out / "disparity.npy", rtl.astype(np.int16))
-        write_png(out / "disparity.png", disparity_image(rtl, cfg.ndisp))
-        write_png(out / "difference.png", difference_image(rtl, expected, pair.left))
-        np.save(out / "depth.npy", rtl_depth)
-        write_png(out / "depth.png", depth_image(rtl_depth))
+    if rtl is None:
+        return Scored(report)
+    if cfg.prefilter == "xsobel" and cfg.ndisp % 16 == 0:
+        report["mismatches_vs_opencv"] = mismatches(rtl, opencv_block_match(pair.left, pair.right, cfg))
+    s = score_gt(rtl, pair.gt, pair.mask)
+    report.update({"bad_1px": s["bad_1px"], "density": s["density"], "mae_px": s["mae_px"],
+                   "bad_0.5px": s["bad_0.5px"], "bad_2px": s["bad_2px"], "bad_4px": s["bad_4px"]})
+    return Scored(report, rtl, received_depth[0])
+
+
+def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
+    """The maps, the point cloud, the stimulus and report.json."""
+    out, pair = job.out, job.pair
+    if sc.rtl is not None:
+        np.save(out / "disparity.npy", sc.rtl.astype(np.int16))
+        write_png(out / "disparity.png", disparity_image(sc.rtl, job.cfg.ndisp))
+        write_png(out / "difference.png", difference_image(sc.rtl, prep.expected, pair.left))
+        np.save(out / "depth.npy", sc.rtl_depth)
+        write_png(out / "depth.png", depth_image(sc.rtl_depth))
         colors = pair.left_rgb if pair.left_rgb is not None else np.stack([pair.left] * 3, axis=-1)
-        report["points"] = write_ply(out / "points.ply", cam.points(rtl_depth), colors, rtl_depth > 0)
-    np.save(out / "model_disparity.npy", expected)
-    np.save(out / "model_depth.npy", expected_depth)
-    write_png(out / "model_disparity.png", disparity_image(expected, cfg.ndisp))
+        sc.report["points"] = write_ply(out / "points.ply", job.cam.points(sc.rtl_depth), colors, sc.rtl_depth > 0)
+    np.save(out / "model_disparity.npy", prep.expected)
+    np.save(out / "model_depth.npy", prep.expected_depth)
+    write_png(out / "model_disparity.png", disparity_image(prep.expected, job.cfg.ndisp))
     write_png(out / "left_gray.png", pair.left)
     write_png(out / "right_gray.png", pair.right)
-    (out / "report.json").write_text(json.dumps(report, indent=1) + "\n")
-    job.unlink(missing_ok=True)
+    (out / "report.json").write_text(json.dumps(sc.report, indent=1) + "\n")
+    prep.job.unlink(missing_ok=True)
+
+
+def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
+    r = job.out
+    rep = sc.report
 
     def pct(v):
         return "n/a" if v is None else f"{100 * v:.2f} %"
 
-    print(f"\n== {pair.name} on {a.sim} ({a.mode} mode): {'PASS' if run.passed else 'FAIL'} ==")
-    print(f"mismatches vs model  : {report['mismatches_vs_model']}   vs OpenCV: {report['mismatches_vs_opencv']}"
-          f"   depth vs model: {report['mismatches_depth_vs_model']}")
-    print(f"bad pixels > 1 px    : {pct(report.get('bad_1px'))}   density: {pct(report.get('density'))}")
-    print(f"pixels per clock     : {report['pixels_per_clock']:.4f} ({report['pixels']} px in {report['cycles']} cycles)")
-    print(f"build {report['build_s']} s, simulation {report['sim_s']} s ({report['sim_pixels_per_s']} px/s)")
-    if report["waves"]:
-        print(f"waveform             : {report['waves']}")
-    if report.get("points") is not None:
-        print(f"point cloud          : {out / 'points.ply'} ({report['points']} points; f={cam.f:g} px, "
-              f"B={cam.baseline:g}, depth unit = the baseline's)")
-    print(f"results in           : {out}   (a pixel: make point OUT={a.out} X=.. Y=..)")
-    for e in report["errors"]:
+    print(f"\n== {job.pair.name} on {job.sim} ({job.mode} mode): {'PASS' if rep['passed'] else 'FAIL'} ==")
+    print(f"mismatches vs model  : {rep['mismatches_vs_model']}   vs OpenCV: {rep['mismatches_vs_opencv']}"
+          f"   depth vs model: {rep['mismatches_depth_vs_model']}")
+    print(f"bad pixels > 1 px    : {pct(rep.get('bad_1px'))}   density: {pct(rep.get('density'))}")
+    print(f"pixels per clock     : {rep['pixels_per_clock']:.4f} ({rep['pixels']} px in {rep['cycles']} cycles)")
+    print(f"build {rep['build_s']} s, simulation {rep['sim_s']} s ({rep['sim_pixels_per_s']} px/s)")
+    if rep["waves"]:
+        print(f"waveform             : {rep['waves']}")
+    if rep.get("points") is not None:
+        print(f"point cloud          : {r / 'points.ply'} ({rep['points']} points; f={job.cam.f:g} px, "
+              f"B={job.cam.baseline:g}, depth unit = the baseline's)")
+    print(f"results in           : {r}   (a pixel: make point OUT={r} X=.. Y=..)")
+    print(f"log                  : {log}")
+    for e in rep["errors"]:
         print(f"  {e}")
-    return 0 if run.passed else 1
+
+
+def build_estimate(job: SimJob) -> str:
+    """What the build phase will take, for its line."""
+    h, w = job.pair.left.shape
+    if runner.is_built(job.sim, job.params, job.mode, job.waves, beats=w * h * job.frames):
+        return "cached"
+    return "about a minute" if job.sim == "verilator" else "a few seconds"
+
+
+def icarus_note(job: SimJob) -> str | None:
+    """Icarus pays for every operator on every clock: an estimate when the run will be long."""
+    if job.sim != "icarus":
+        return None
+    h, w = job.pair.left.shape
+    # measured rates (docs/performance.md)
+    rate = 20_000 / job.cfg.ndisp if job.cost == "incremental" else 50_000 / (job.cfg.ndisp * job.cfg.block)
+    est = w * h * job.frames / rate / 60
+    if est <= 2:
+        return None
+    return (f"note: Icarus simulates this configuration at roughly {rate:.0f} pixels per second: expect "
+            f"about {est:.0f} minutes (CROP=160x64 or SIM=verilator are faster)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    a = parse_args(argv)
+    try:
+        job = validate(a)
+    except UserError as e:
+        return fail(str(e))
+    cfg = job.cfg
+    h, w = job.pair.left.shape
+    print(f"pair {job.pair.name}: {w} x {h}; {job.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
+          f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {job.frames} frame(s)")
+    note = icarus_note(job)
+    if note:
+        print(note)
+    print("model     : OpenCV-exact reference disparity and depth ...", flush=True)
+    prep = prepare(job)
+    print(f"model     : done in {prep.model_s:.1f} s")
+    log = job.out / "sim.log"
+    t0 = time.time()
+    with ToolOutput(log, verbose=job.verbose) as tool:
+        def on_phase(phase: str) -> None:
+            if phase == "build":
+                tool.say(f"build     : {job.sim} model of stereo_bm_core {job.params} ({build_estimate(job)}) ...")
+            elif phase == "simulate":
+                tool.say(f"simulate  : {w * h * job.frames} pixels in {job.mode} mode ...")
+
+        run = simulate(job, prep, on_phase=on_phase)
+    total_s = time.time() - t0
+    if not prep.result.exists():
+        print(tool.tail(), file=sys.stderr)
+        return fail(f"the simulation produced no result (the log's last lines above; all of it in {log}); "
+                    f"build dir {run.build_dir}")
+    print("score     : against the model, OpenCV and the ground truth ...", flush=True)
+    sc = score(job, prep, run, total_s)
+    write_outputs(job, prep, sc)
+    print_summary(job, sc, log)
+    if not sc.report["passed"] and not sc.report["errors"]:
+        print(tool.tail(), file=sys.stderr)
+    return 0 if sc.report["passed"] else 1
 
 
 if __name__ == "__main__":

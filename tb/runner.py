@@ -99,6 +99,16 @@ def build_dir_for(sim: str, params: dict, waves: bool) -> Path:
     return BUILD_ROOT / f"{sim}-{tag}-{'w' if waves else 'n'}-{hashlib.sha1(key.encode()).hexdigest()[:6]}"
 
 
+def _wave_format(sim: str, waves: bool) -> str | None:
+    return ("fst" if verilator_fst_supported() else "vcd") if (waves and sim == "verilator") else None
+
+
+def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool) -> Path:
+    wave_format = _wave_format(sim, waves)
+    extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {})}
+    return build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
+
+
 PUBLIC_PORTS_VLT = Path(__file__).with_name("public_ports.vlt")
 
 
@@ -120,16 +130,16 @@ def _lean_verilator(toplevel: str):
 
 def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False,
         testcase: str | None = None, test_dir: Path | None = None, toplevel: str = TOPLEVEL,
-        sources: list[Path] | None = None, timing: bool = False) -> RunResult:
+        sources: list[Path] | None = None, timing: bool = False, on_phase=None) -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed.
     The test module sees the HDL parameters as the JSON environment variable SBM_PARAMS.
-    timing: the toplevel has delays of its own (a clock generator); Verilator builds it with --timing."""
+    timing: the toplevel has delays of its own (a clock generator); Verilator builds it with --timing.
+    on_phase: called with "build" and then "simulate" as each begins (for a command's progress lines)."""
     from cocotb_tools.runner import get_runner
 
     check_simulator(sim)
-    wave_format = ("fst" if verilator_fst_supported() else "vcd") if (waves and sim == "verilator") else None
-    extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {})}
-    bdir = build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
+    wave_format = _wave_format(sim, waves)
+    bdir = _build_dir(sim, params, toplevel, timing, waves)
     runner = _lean_verilator(toplevel) if sim == "verilator" else get_runner(sim)
     build_args = []
     if sim == "verilator":
@@ -146,6 +156,8 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     if fixes and fixes not in os.environ.get("MAKEFLAGS", ""):
         os.environ["MAKEFLAGS"] = (os.environ.get("MAKEFLAGS", "") + " " + fixes).strip()
     t0 = time.time()
+    if on_phase:
+        on_phase("build")
     bdir.mkdir(parents=True, exist_ok=True)
     with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
         fcntl.flock(lock, fcntl.LOCK_EX)
@@ -155,6 +167,8 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
         )
     build_s = time.time() - t0
     t1 = time.time()
+    if on_phase:
+        on_phase("simulate")
     xml = Path(test_dir or bdir).resolve() / "results.xml"
     try:
         runner.test(
@@ -181,18 +195,32 @@ MODES = ("beat", "stream")
 
 
 def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 0, waves: bool = False,
-            test_dir: Path | None = None) -> RunResult:
+            test_dir: Path | None = None, on_phase=None) -> RunResult:
     """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.benches.core, every beat
     driven and sampled from Python; "stream": tb.benches.stream on the stream harness, which needs the job's
     total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
     just enough; Verilator keeps the largest, one build for every job."""
-    if mode == "beat":
-        return run(sim, params, "tb.benches.core", env, waves=waves, test_dir=test_dir)
-    if mode != "stream":
+    if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
+    if mode == "beat":
+        return run(sim, params, "tb.benches.core", env, waves=waves, test_dir=test_dir, on_phase=on_phase)
+    return run(sim, _stream_params(sim, params, beats), "tb.benches.stream", env, waves=waves, test_dir=test_dir,
+               toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS], timing=True,
+               on_phase=on_phase)
+
+
+def _stream_params(sim: str, params: dict, beats: int) -> dict:
     aw = STREAM_AW if sim == "verilator" else max(10, (beats - 1).bit_length())
-    return run(sim, {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS}, "tb.benches.stream", env, waves=waves, test_dir=test_dir,
-               toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS], timing=True)
+    return {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS}
+
+
+def is_built(sim: str, params: dict, mode: str = "beat", waves: bool = False, beats: int = 0) -> bool:
+    """Whether run_job would find this job's simulator build already made."""
+    if mode == "stream":
+        bdir = _build_dir(sim, _stream_params(sim, params, beats), STREAM_TOPLEVEL, True, waves)
+    else:
+        bdir = _build_dir(sim, params, TOPLEVEL, False, waves)
+    return (bdir / ("Vtop" if sim == "verilator" else "sim.vvp")).exists()
 
 
 def verilator_make_fixes() -> str:

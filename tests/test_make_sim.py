@@ -26,7 +26,7 @@ def write_pair_folder(folder, width=72, height=20, seed=5):
 
 
 @pytest.mark.verilator
-def test_make_sim_on_a_user_folder(tmp_path, capsys):
+def test_make_sim_on_a_user_folder(tmp_path, capfd):
     need_sim("verilator")
     folder = tmp_path / "dots"
     pair = write_pair_folder(folder)
@@ -34,7 +34,13 @@ def test_make_sim_on_a_user_folder(tmp_path, capsys):
     rc = run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--out", str(out), "--frames", "2",
                        "--focal", "500", "--baseline", "60"])
     assert rc == 0
-    for name in ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "left_gray.png",
+    shown = capfd.readouterr().out
+    # one line per phase on the terminal; the tools' output in the log only
+    for phase in ("model     :", "build     :", "simulate  :", "score     :", "PASS", "log                  :"):
+        assert phase in shown, phase
+    log = (out / "sim.log").read_text()
+    assert "cocotb" in log and "cocotb" not in shown
+    for name in ("sim.log", "disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "left_gray.png",
                  "right_gray.png", "report.json", "depth.png", "depth.npy", "points.ply"):
         assert (out / name).is_file(), name
     rep = json.loads((out / "report.json").read_text())
@@ -55,13 +61,13 @@ def test_make_sim_on_a_user_folder(tmp_path, capsys):
 
     # make point on a valid pixel and on a border pixel
     ys, xs = np.argwhere(disp > 0)[0]
-    capsys.readouterr()
+    capfd.readouterr()
     assert point.main(["--out", str(out), "--x", str(xs), "--y", str(ys)]) == 0
-    text = capsys.readouterr().out
+    text = capfd.readouterr().out
     z = int(np.load(out / "depth.npy")[ys, xs])
     assert f"Z = {z}" in text and "3D point" in text
     assert point.main(["--out", str(out), "--x", "0", "--y", "0"]) == 0
-    assert "invalid" in capsys.readouterr().out
+    assert "invalid" in capfd.readouterr().out
     assert point.main(["--out", str(out), "--x", "500", "--y", "0"]) == 2
 
 
