@@ -4,7 +4,7 @@
 #   make test    the full regression (pytest, two workers)
 #   make point   X=.. Y=.. disparity, depth and 3D point of one pixel of the last make sim run
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
-#   make synth   CONFIG=A|B|smoke|A-trees|B-trees|all: Yosys + nextpnr-ecp5 figures; make bench: speed figures
+#   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
 #   make clean   remove build products (keeps .venv)
 
 PYTHON ?= python3
@@ -35,7 +35,7 @@ SIM_ARGS := --sim $(SIM) --out $(OUT) --waves $(WAVES) --verbose $(VERBOSE) \
   $(if $(PREFILTER),--prefilter $(PREFILTER)) $(if $(FRAMES),--frames $(FRAMES)) $(if $(CROP),--crop $(CROP)) \
   $(if $(MODE),--mode $(MODE)) $(if $(COST),--cost $(COST))
 
-.PHONY: help venv sim point test lint bench synth clean check-sims
+.PHONY: help venv sim point test lint bench synth synth-list clean check-sims
 
 help:
 	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
@@ -70,10 +70,14 @@ bench: $(STAMP)
 	$(VENV)/bin/python -m bench.bench_model
 	$(VENV)/bin/python -m bench.bench_sim
 
-# make synth CONFIG=A|B|smoke|A-trees|B-trees|smoke-trees|divider|all (default all = A and B): Yosys + nextpnr-ecp5, build/synth/<config>.json
+# make synth CONFIG=<name> (default all = A and B; the names: make synth-list, from synth/flow.py's CONFIGS):
+# Yosys + nextpnr-ecp5, build/synth/<config>.json
 CONFIG ?= all
 synth: $(STAMP)
 	$(VENV)/bin/python -m synth.flow --config $(CONFIG)
+
+synth-list: $(STAMP)
+	@$(VENV)/bin/python -m synth.flow --list
 
 test: $(STAMP) check-sims
 	$(VENV)/bin/python -m pytest -n 2 --durations=15 $(PYTEST_ARGS)

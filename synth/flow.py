@@ -178,6 +178,7 @@ def run_config(name: str, pnr: bool, freq: float, router: str | None = None, see
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="make synth", description=__doc__.splitlines()[0])
     ap.add_argument("--config", default="all", choices=[*CONFIGS, "all"])
+    ap.add_argument("--list", action="store_true", help="list the configurations and their parameters")
     ap.add_argument("--no-pnr", action="store_true", help="synthesis only")
     ap.add_argument("--freq", type=float, default=150.0, help="target clock for nextpnr (MHz)")
     ap.add_argument("--router", default=None, choices=("router1", "router2"),
@@ -192,6 +193,12 @@ def main(argv: list[str] | None = None) -> int:
                     help="place only: Fmax is nextpnr's estimate after placement (B: ~25 min instead of ~75); "
                          "the JSON says routed: false")
     a = ap.parse_args(argv)
+    if a.list:
+        for name, params in CONFIGS.items():
+            print(f"{name:12} {TOPS.get(name, 'stereo_bm_core'):15} "
+                  + " ".join(f"{k}={v}" for k, v in params.items()))
+        print("all          A and B (the default)")
+        return 0
     names = ["A", "B"] if a.config == "all" else [a.config]
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")

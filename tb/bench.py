@@ -7,7 +7,7 @@ import time
 import cocotb
 import numpy as np
 from cocotb.clock import Clock
-from cocotb.triggers import ClockCycles, RisingEdge
+from cocotb.triggers import ClockCycles, RisingEdge, Timer
 
 from . import pause
 from .axis_video import AxisVideoSink, AxisVideoSource
@@ -65,7 +65,7 @@ class StereoCoreTB:
         while self.sink.beats < pixels:
             if waited >= timeout_cycles:
                 return False
-            await ClockCycles(self.dut.clk, step)
+            await Timer(step * self.period_ns, "ns")    # one callback, not one per clock edge
             waited += step
             if progress and time.time() - last_report > 5:
                 last_report = time.time()

@@ -216,11 +216,12 @@ def _stream_params(sim: str, params: dict, beats: int) -> dict:
 
 def is_built(sim: str, params: dict, mode: str = "beat", waves: bool = False, beats: int = 0) -> bool:
     """Whether run_job would find this job's simulator build already made."""
+    top = STREAM_TOPLEVEL if mode == "stream" else TOPLEVEL
     if mode == "stream":
-        bdir = _build_dir(sim, _stream_params(sim, params, beats), STREAM_TOPLEVEL, True, waves)
+        bdir = _build_dir(sim, _stream_params(sim, params, beats), top, True, waves)
     else:
-        bdir = _build_dir(sim, params, TOPLEVEL, False, waves)
-    return (bdir / ("Vtop" if sim == "verilator" else "sim.vvp")).exists()
+        bdir = _build_dir(sim, params, top, False, waves)
+    return (bdir / (top if sim == "verilator" else "sim.vvp")).exists()   # the simulator's executable
 
 
 def verilator_make_fixes() -> str:
