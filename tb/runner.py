@@ -103,9 +103,14 @@ def _wave_format(sim: str, waves: bool) -> str | None:
     return ("fst" if verilator_fst_supported() else "vcd") if (waves and sim == "verilator") else None
 
 
-def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool) -> Path:
+# verilated.mk's optimisation levels for a quick build (run(quick=True))
+QUICK_CXX_OPT = "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"
+
+
+def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool, quick: bool = False) -> Path:
     wave_format = _wave_format(sim, waves)
-    extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {})}
+    extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {}),
+                 **({"opt": "quick"} if quick else {})}
     return build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
 
 
@@ -130,16 +135,19 @@ def _lean_verilator(toplevel: str):
 
 def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False,
         testcase: str | None = None, test_dir: Path | None = None, toplevel: str = TOPLEVEL,
-        sources: list[Path] | None = None, timing: bool = False, on_phase=None) -> RunResult:
+        sources: list[Path] | None = None, timing: bool = False, on_phase=None, quick: bool = False) -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed.
     The test module sees the HDL parameters as the JSON environment variable SBM_PARAMS.
     timing: the toplevel has delays of its own (a clock generator); Verilator builds it with --timing.
-    on_phase: called with "build" and then "simulate" as each begins (for a command's progress lines)."""
+    on_phase: called with "build" and then "simulate" as each begins (for a command's progress lines).
+    quick: Verilator's C++ compiled without optimisation (QUICK_CXX_OPT): about a third less build time, a
+    slower model; for the small frames of most tests, where the build costs more than the simulation."""
     from cocotb_tools.runner import get_runner
 
     check_simulator(sim)
     wave_format = _wave_format(sim, waves)
-    bdir = _build_dir(sim, params, toplevel, timing, waves)
+    quick = quick and sim == "verilator"
+    bdir = _build_dir(sim, params, toplevel, timing, waves, quick)
     runner = _lean_verilator(toplevel) if sim == "verilator" else get_runner(sim)
     build_args = []
     if sim == "verilator":
@@ -159,12 +167,18 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     if on_phase:
         on_phase("build")
     bdir.mkdir(parents=True, exist_ok=True)
-    with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        runner.build(
-            sources=sources or rtl_sources(), includes=[RTL_DIR], hdl_toplevel=toplevel, parameters=params, build_dir=bdir,
-            build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
-        )
+    makeflags = os.environ.get("MAKEFLAGS", "")
+    if quick:
+        os.environ["MAKEFLAGS"] = (makeflags + " " + QUICK_CXX_OPT).strip()
+    try:
+        with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            runner.build(
+                sources=sources or rtl_sources(), includes=[RTL_DIR], hdl_toplevel=toplevel, parameters=params,
+                build_dir=bdir, build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
+            )
+    finally:
+        os.environ["MAKEFLAGS"] = makeflags
     build_s = time.time() - t0
     t1 = time.time()
     if on_phase:
@@ -195,7 +209,7 @@ MODES = ("beat", "stream")
 
 
 def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 0, waves: bool = False,
-            test_dir: Path | None = None, on_phase=None) -> RunResult:
+            test_dir: Path | None = None, on_phase=None, quick: bool = False) -> RunResult:
     """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.benches.core, every beat
     driven and sampled from Python; "stream": tb.benches.stream on the stream harness, which needs the job's
     total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
@@ -203,10 +217,11 @@ def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
     if mode == "beat":
-        return run(sim, params, "tb.benches.core", env, waves=waves, test_dir=test_dir, on_phase=on_phase)
+        return run(sim, params, "tb.benches.core", env, waves=waves, test_dir=test_dir, on_phase=on_phase,
+                   quick=quick)
     return run(sim, _stream_params(sim, params, beats), "tb.benches.stream", env, waves=waves, test_dir=test_dir,
                toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS], timing=True,
-               on_phase=on_phase)
+               on_phase=on_phase, quick=quick)
 
 
 def _stream_params(sim: str, params: dict, beats: int) -> dict:

@@ -11,6 +11,10 @@ from models.stereobm import BMConfig, block_match
 from tb import runner
 from tb.job import DEFAULT_FB, FrameSpec, JobSettings, read_result, write_job
 
+# jobs smaller than this are simulated on a quick (unoptimised) Verilator build: its build costs more than
+# its simulation
+QUICK_BUILD_BEATS = 60_000
+
 SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilator", marks=pytest.mark.verilator)]
 
 
@@ -45,8 +49,9 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} mode={mode} params={params}")
     job, result = tmp_path / "job.npz", tmp_path / "result.npz"
     write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
-    run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode,
-                         beats=sum(f.left.size for f in frames), test_dir=tmp_path)
+    beats = sum(f.left.size for f in frames)
+    run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode, beats=beats,
+                         test_dir=tmp_path, quick=beats < QUICK_BUILD_BEATS)
     assert result.exists(), f"no result written; simulator log in {tmp_path}"
     disparity, depth, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])

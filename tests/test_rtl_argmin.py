@@ -38,6 +38,6 @@ def size_id(size: dict) -> str:
 @pytest.mark.parametrize("size", SIZES, ids=[size_id(s) for s in SIZES])
 def test_argmin(sim, size, tmp_path):
     need_sim(sim)
-    run = runner.run(sim, size, "tb.benches.argmin", {}, test_dir=tmp_path,
+    run = runner.run(sim, size, "tb.benches.argmin", {}, test_dir=tmp_path, quick=True,
                      toplevel="sbm_argmin", sources=[runner.RTL_DIR / "sbm_argmin.v", runner.RTL_DIR / "sbm_delay.v"])
     assert run.passed, f"argmin tests failed; log and results.xml in {tmp_path}"

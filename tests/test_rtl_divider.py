@@ -16,6 +16,6 @@ WIDTHS = [{"NW": 8, "DW": 4, "QW": 4, "TW": 20}, {"NW": 7, "DW": 6, "QW": 7, "TW
 @pytest.mark.parametrize("widths", WIDTHS, ids=[f"n{w['NW']}-d{w['DW']}-q{w['QW']}" for w in WIDTHS])
 def test_divider(sim, widths, tmp_path):
     need_sim(sim)
-    run = runner.run(sim, widths, "tb.benches.divider", {}, test_dir=tmp_path,
+    run = runner.run(sim, widths, "tb.benches.divider", {}, test_dir=tmp_path, quick=True,
                      toplevel="sbm_divider", sources=[runner.RTL_DIR / "sbm_divider.v"])
     assert run.passed, f"divider tests failed; log and results.xml in {tmp_path}"

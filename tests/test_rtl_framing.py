@@ -18,5 +18,5 @@ def test_framing_faults(sim, prefilter, incremental, tmp_path):
     need_sim(sim)
     params = {"MAX_WIDTH": 64, "NDISP": 16, "BLOCK": 5, "PREFILTER": prefilter, "SUBPIXEL": 1,
               "INCREMENTAL": incremental}
-    run = runner.run(sim, params, "tb.benches.framing", {}, test_dir=tmp_path)
+    run = runner.run(sim, params, "tb.benches.framing", {}, test_dir=tmp_path, quick=True)
     assert run.passed, f"framing tests failed; log and results.xml in {tmp_path}"

@@ -21,6 +21,6 @@ SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, 
                                               for s in SIZES])
 def test_uniq(sim, size, tmp_path):
     need_sim(sim)
-    run = runner.run(sim, size, "tb.benches.uniq", {}, test_dir=tmp_path,
+    run = runner.run(sim, size, "tb.benches.uniq", {}, test_dir=tmp_path, quick=True,
                      toplevel="sbm_uniq", sources=[runner.RTL_DIR / "sbm_uniq.v"])
     assert run.passed, f"uniqueness tests failed; log and results.xml in {tmp_path}"
