@@ -138,48 +138,33 @@ module sbm_decide #(
         bzero1a   <= pgt ? pz1 : nz1;
     end
 
+    // The side band of D2a travels on delay lines: the minimum and the winner to D2c (the threshold's sum,
+    // the uniqueness test's winner), the flags and the sub-pixel operands to D2d.
+    wire [SW-1:0]      minsad1b;
+    wire [IW-1:0]      best1b;
+    wire [IW-1:0]      best2;
+    wire               inside2, texfail2, uon2, neg2, bzero2;
+    wire [SW-1:0]      a2, b2;
+    sbm_delay #(.WIDTH(SW + IW), .LAT(2)) u_dmin (
+        .clk(clk), .en(ec), .d({minsad1a, best1a}), .q({minsad1b, best1b}));
+    sbm_delay #(.WIDTH(IW + 5 + 2 * SW), .LAT(3)) u_dside (
+        .clk(clk), .en(ec), .d({best1a, inside1a, texfail1a, uon1a, neg1a, bzero1a, a1a, b1a}),
+        .q({best2, inside2, texfail2, uon2, neg2, bzero2, a2, b2}));
+
     // ---- D2b: ph * DIV100_M and pl * DIV100_M
     reg [PH+30:0]      pph1m;               // ph * DIV100_M
     reg [46:0]         ppl1m;               // pl * DIV100_M
-    reg [SW-1:0]       minsad1m;
-    reg [IW-1:0]       best1m;
-    reg                inside1m, texfail1m, uon1m, neg1m, bzero1m;
-    reg [SW-1:0]       a1m, b1m;
     always @(posedge clk) if (ec) begin
         pph1m     <= {pp_hh1a, 16'd0} + {15'd0, pp_hl1a};
         ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
-        minsad1m  <= minsad1a;
-        best1m    <= best1a;
-        inside1m  <= inside1a;
-        texfail1m <= texfail1a;
-        uon1m     <= uon1a;
-        neg1m     <= neg1a;
-        a1m       <= a1a;
-        b1m       <= b1a;
-        bzero1m   <= bzero1a;
     end
 
     // ---- D2c: the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
     reg [SW+1:0]       frac1b;
-    reg [SW-1:0]       minsad1b;
-    reg [IW-1:0]       best1b;
-    reg                inside1b, texfail1b, uon1b, neg1b, bzero1b;
-    reg [SW-1:0]       a1b, b1b;
     /* verilator lint_off UNUSEDSIGNAL */
     wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
-    always @(posedge clk) if (ec) begin
-        frac1b    <= prod_m[DIV100_S +: SW+2];
-        minsad1b  <= minsad1m;
-        best1b    <= best1m;
-        inside1b  <= inside1m;
-        texfail1b <= texfail1m;
-        uon1b     <= uon1m;
-        neg1b     <= neg1m;
-        a1b       <= a1m;
-        b1b       <= b1m;
-        bzero1b   <= bzero1m;
-    end
+    always @(posedge clk) if (ec) frac1b <= prod_m[DIV100_S +: SW+2];
 
     // ---- D2d: uniqueness threshold, as NT kept copies (each toward its lane groups of sbm_uniq, so that no
     // register drives all groups' threshold registers across the die)
@@ -193,19 +178,6 @@ module sbm_decide #(
             assign thr2[t*(SW+2) +: SW+2] = r;
         end
     endgenerate
-    reg [IW-1:0]       best2;
-    reg                inside2, texfail2, uon2, neg2, bzero2;
-    reg [SW-1:0]       a2, b2;
-    always @(posedge clk) if (ec) begin
-        best2    <= best1b;
-        inside2  <= inside1b;
-        texfail2 <= texfail1b;
-        uon2     <= uon1b;
-        neg2     <= neg1b;
-        a2       <= a1b;
-        b2       <= b1b;
-        bzero2   <= bzero1b;
-    end
 
     // ---- the uniqueness test: some D at least two steps from the winner has SAD(D) <= thr; uniqfail
     // comes 4 enabled clocks after thr2, with divider stage 3 (read by stage 4)
