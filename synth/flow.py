@@ -37,8 +37,8 @@ CONFIGS = {
 # so that Fmax is the core's register-to-register speed, not the reach of the package pins.
 WRAPPER = Path(__file__).with_name("sbm_synth_top.v")
 TOPS = {"divider": "sbm_divider"}
-# nextpnr's router per configuration when --router is not given: router2 for B, on which router1 had 28 %
-# of its arcs left unrouted after 69 minutes (docs/timing-history.md); router1 elsewhere
+# nextpnr's router per configuration when --router is not given: router2 for B, which router1 does not
+# route to the end in this flow (docs/timing-history.md); router1 elsewhere
 ROUTERS = {"B": "router2", "B-trees": "router2"}
 DEFAULT_TOP = "sbm_synth_top"
 
