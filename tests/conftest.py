@@ -16,6 +16,21 @@ if os.environ.get("PATH", "").split(os.pathsep)[0] != _bin:
 from models.pairs import SHARED_STEREO, shared_pair, shared_pair_names  # noqa: E402
 
 
+def pytest_addoption(parser):
+    parser.addoption("--full", action="store_true",
+                     help="also run the full tier (marker full: cases that repeat another case of make test on "
+                          "the other simulator); make test-full")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--full"):
+        return
+    full = [i for i in items if i.get_closest_marker("full")]
+    if full:
+        config.hook.pytest_deselected(items=full)
+        items[:] = [i for i in items if not i.get_closest_marker("full")]
+
+
 def require_shared() -> None:
     if not shared_pair_names():
         pytest.skip(f"shared stereo pairs not found at {SHARED_STEREO} (the tests that need them are skipped)")

@@ -18,6 +18,18 @@ QUICK_BUILD_BEATS = 60_000
 SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilator", marks=pytest.mark.verilator)]
 
 
+def unit_cases(cases: list, ids: list[str], verilator_default: set[int]) -> list:
+    """pytest params of (sim, case) for a unit testbench: every case under Icarus, and under Verilator
+    the cases whose index is in verilator_default (the configurations the core builds); the other
+    Verilator cases repeat an Icarus case on the other simulator and run in the full tier (--full)."""
+    out = []
+    for i, (case, name) in enumerate(zip(cases, ids, strict=True)):
+        out.append(pytest.param("icarus", case, marks=pytest.mark.icarus, id=f"{name}-icarus"))
+        marks = [pytest.mark.verilator] + ([] if i in verilator_default else [pytest.mark.full])
+        out.append(pytest.param("verilator", case, marks=marks, id=f"{name}-verilator"))
+    return out
+
+
 def need_sim(sim: str) -> None:
     try:
         runner.check_simulator(sim)

@@ -6,7 +6,7 @@ import pytest
 
 from tb import runner
 
-from .rtl_helpers import SIMS, need_sim
+from .rtl_helpers import need_sim, unit_cases
 
 SIZES = [{"N": 1, "W": 4, "IW": 1}, {"N": 2, "W": 4, "IW": 1}, {"N": 3, "W": 4, "IW": 2},
          {"N": 5, "W": 5, "IW": 3}, {"N": 7, "W": 6, "IW": 3}, {"N": 16, "W": 8, "IW": 4},
@@ -34,8 +34,9 @@ def size_id(size: dict) -> str:
             + ("-split" if size.get("SPLIT") else ""))
 
 
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("size", SIZES, ids=[size_id(s) for s in SIZES])
+# under Verilator by default: the trees the core builds (configuration A's and B's, SPLIT)
+@pytest.mark.parametrize("sim,size", unit_cases(SIZES, [size_id(s) for s in SIZES],
+                                                {i for i, s in enumerate(SIZES) if s.get("SPLIT") and s["N"] > 1}))
 def test_argmin(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.benches.argmin", {}, test_dir=tmp_path, quick=True,

@@ -39,10 +39,15 @@ ICARUS_SWEEP = [(16, 5), (16, 9), (32, 5), (16, 15), (64, 5)]
 
 
 def sim_cases(verilator: list[tuple], icarus: list[tuple]) -> list:
-    """pytest params of (sim, *case): the Verilator list and the Icarus list, each marked with its simulator."""
-    marks = {"verilator": pytest.mark.verilator, "icarus": pytest.mark.icarus}
-    return [pytest.param(sim, *case, marks=marks[sim], id=f"{sim}-" + "-".join(map(str, case)))
-            for sim, cases in (("verilator", verilator), ("icarus", icarus)) for case in cases]
+    """pytest params of (sim, *case): the Verilator list and the Icarus list, each marked with its simulator.
+    A Verilator case that the Icarus list has too repeats it on the other simulator: it runs in the full
+    tier (--full), so every case still runs in make test, on one simulator at least."""
+    out = []
+    for sim, cases in (("verilator", verilator), ("icarus", icarus)):
+        for case in cases:
+            marks = [getattr(pytest.mark, sim)] + ([pytest.mark.full] if sim == "verilator" and case in icarus else [])
+            out.append(pytest.param(sim, *case, marks=marks, id=f"{sim}-" + "-".join(map(str, case))))
+    return out
 
 
 @pytest.mark.parametrize("sim,ndisp,block", sim_cases(SWEEP, ICARUS_SWEEP))

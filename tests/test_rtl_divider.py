@@ -6,14 +6,14 @@ import pytest
 
 from tb import runner
 
-from .rtl_helpers import SIMS, need_sim
+from .rtl_helpers import need_sim, unit_cases
 
 WIDTHS = [{"NW": 8, "DW": 4, "QW": 4, "TW": 20}, {"NW": 7, "DW": 6, "QW": 7, "TW": 20},
           {"NW": 30, "DW": 17, "QW": 16, "TW": 20}]
 
 
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("widths", WIDTHS, ids=[f"n{w['NW']}-d{w['DW']}-q{w['QW']}" for w in WIDTHS])
+# under Verilator by default: the depth stage's widths
+@pytest.mark.parametrize("sim,widths", unit_cases(WIDTHS, [f"n{w['NW']}-d{w['DW']}-q{w['QW']}" for w in WIDTHS], {2}))
 def test_divider(sim, widths, tmp_path):
     need_sim(sim)
     run = runner.run(sim, widths, "tb.benches.divider", {}, test_dir=tmp_path, quick=True,

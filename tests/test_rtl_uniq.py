@@ -6,7 +6,7 @@ import pytest
 
 from tb import runner
 
-from .rtl_helpers import SIMS, need_sim
+from .rtl_helpers import need_sim, unit_cases
 
 SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, "LG": 2},
          {"N": 22, "W": 6, "TW": 8, "IW": 5, "LG": 8},
@@ -16,9 +16,9 @@ SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, 
          {"N": 22, "W": 6, "TW": 8, "IW": 5, "LG": 8, "NT": 3}]
 
 
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("size", SIZES, ids=[f"n{s['N']}-w{s['W']}" + (f"-nt{s['NT']}" if "NT" in s else "")
-                                              for s in SIZES])
+# under Verilator by default: configuration B's (NT = 4)
+@pytest.mark.parametrize("sim,size", unit_cases(
+    SIZES, [f"n{s['N']}-w{s['W']}" + (f"-nt{s['NT']}" if "NT" in s else "") for s in SIZES], {4}))
 def test_uniq(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.benches.uniq", {}, test_dir=tmp_path, quick=True,
