@@ -1,7 +1,7 @@
 # Stereo depth core: every target runs from the project's own virtual environment (.venv), created on
 # first use and re-installed only when pyproject.toml (or the Verilator shim) changes.
 #   make sim     run the RTL on a stereo pair and print the score (variables below)
-#   make test    the full regression (pytest, two workers)
+#   make test    the regression (pytest, two workers); make test-full adds the full tier
 #   make point   X=.. Y=.. disparity, depth and 3D point of one pixel of the last make sim run
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
 #   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
