@@ -214,29 +214,28 @@ def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 
     driven and sampled from Python; "stream": tb.benches.stream on the stream harness, which needs the job's
     total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
     just enough; Verilator keeps the largest, one build for every job."""
+    build = _job_build(sim, params, mode, beats)
+    return run(sim, build["params"], build["module"], env, waves=waves, test_dir=test_dir, toplevel=build["top"],
+               sources=build["sources"], timing=build["timing"], on_phase=on_phase, quick=quick)
+
+
+def _job_build(sim: str, params: dict, mode: str, beats: int) -> dict:
+    """The test module, toplevel, HDL parameters, sources and timing flag of a job's build in this mode."""
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
     if mode == "beat":
-        return run(sim, params, "tb.benches.core", env, waves=waves, test_dir=test_dir, on_phase=on_phase,
-                   quick=quick)
-    return run(sim, _stream_params(sim, params, beats), "tb.benches.stream", env, waves=waves, test_dir=test_dir,
-               toplevel=STREAM_TOPLEVEL, sources=[*rtl_sources(), STREAM_HARNESS], timing=True,
-               on_phase=on_phase, quick=quick)
-
-
-def _stream_params(sim: str, params: dict, beats: int) -> dict:
+        return {"module": "tb.benches.core", "top": TOPLEVEL, "params": params, "sources": None, "timing": False}
     aw = STREAM_AW if sim == "verilator" else max(10, (beats - 1).bit_length())
-    return {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS}
+    return {"module": "tb.benches.stream", "top": STREAM_TOPLEVEL,
+            "params": {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS},
+            "sources": [*rtl_sources(), STREAM_HARNESS], "timing": True}
 
 
 def is_built(sim: str, params: dict, mode: str = "beat", waves: bool = False, beats: int = 0) -> bool:
-    """Whether run_job would find this job's simulator build already made."""
-    top = STREAM_TOPLEVEL if mode == "stream" else TOPLEVEL
-    if mode == "stream":
-        bdir = _build_dir(sim, _stream_params(sim, params, beats), top, True, waves)
-    else:
-        bdir = _build_dir(sim, params, top, False, waves)
-    return (bdir / (top if sim == "verilator" else "sim.vvp")).exists()   # the simulator's executable
+    """Whether run_job would find this job's simulator build already made (its executable exists)."""
+    build = _job_build(sim, params, mode, beats)
+    bdir = _build_dir(sim, build["params"], build["top"], build["timing"], waves)
+    return (bdir / (build["top"] if sim == "verilator" else "sim.vvp")).exists()
 
 
 def verilator_make_fixes() -> str:
