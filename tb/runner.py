@@ -7,6 +7,7 @@ import hashlib
 import json
 import os
 import re
+import shlex
 import shutil
 import subprocess
 import sys
@@ -103,6 +104,10 @@ def _wave_format(sim: str, waves: bool) -> str | None:
     return ("fst" if verilator_fst_supported() else "vcd") if (waves and sim == "verilator") else None
 
 
+# verilated.mk puts $(OBJCACHE) before each compile: tb/objcache.py serves Verilator's and cocotb's runtime
+# objects from build/sim/objcache (a user's own OBJCACHE, for example ccache, is left in place)
+OBJCACHE_COMMAND = " ".join(shlex.quote(a) for a in (sys.executable, str(Path(__file__).with_name("objcache.py"))))
+
 # verilated.mk's optimisation levels for a quick build (run(quick=True))
 QUICK_CXX_OPT = "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"
 
@@ -168,8 +173,11 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
         on_phase("build")
     bdir.mkdir(parents=True, exist_ok=True)
     makeflags = os.environ.get("MAKEFLAGS", "")
+    objcache = os.environ.get("OBJCACHE")
     if quick:
         os.environ["MAKEFLAGS"] = (makeflags + " " + QUICK_CXX_OPT).strip()
+    if sim == "verilator" and objcache is None:
+        os.environ["OBJCACHE"] = OBJCACHE_COMMAND   # the runtime compiled once per compile line
     try:
         with open(bdir.parent / f"{bdir.name}.lock", "w") as lock:   # parallel test workers share builds
             fcntl.flock(lock, fcntl.LOCK_EX)
@@ -179,6 +187,8 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
             )
     finally:
         os.environ["MAKEFLAGS"] = makeflags
+        if objcache is None:
+            os.environ.pop("OBJCACHE", None)
     build_s = time.time() - t0
     t1 = time.time()
     if on_phase:
