@@ -2,10 +2,9 @@
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
-from models.camera import Camera, default_camera
+from models.camera import Camera, default_camera, read_camera_file
 from models.images import StereoPair
 
 
@@ -18,17 +17,15 @@ def add_camera_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--cy", type=float, default=None)
 
 
-def camera_from_args(a: argparse.Namespace, pair: StereoPair) -> Camera:
+def camera_from_args(a: argparse.Namespace, pair: StereoPair, origin: tuple[int, int] = (0, 0)) -> Camera:
+    """The pair's camera (models/camera.py defaults, its pair.json or camera.json), then --camera FILE, then
+    the single options. origin: the top-left pixel of a crop, whose principal point moves by it."""
     cam = default_camera(pair.width, pair.height, pair.meta, pair.folder)
     params = {"f": cam.f, "baseline": cam.baseline, "cx": cam.cx, "cy": cam.cy}
     if a.camera:
-        path = Path(a.camera)
-        if not path.is_file():
-            raise OSError(f"camera file not found: {path}")
-        params.update(json.loads(path.read_text()))
+        params.update(read_camera_file(Path(a.camera)))
     for key, val in (("f", a.focal), ("baseline", a.baseline), ("cx", a.cx), ("cy", a.cy)):
         if val is not None:
             params[key] = val
-    if params["f"] <= 0 or params["baseline"] <= 0:
-        raise ValueError("focal length and baseline must be positive")
-    return Camera(float(params["f"]), float(params["baseline"]), float(params["cx"]), float(params["cy"]))
+    cam = Camera(float(params["f"]), float(params["baseline"]), float(params["cx"]), float(params["cy"]))
+    return cam.shifted(*origin)

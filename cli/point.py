@@ -7,14 +7,30 @@ The camera defaults to the one the run used (report.json); depth is the core's o
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
-import numpy as np
-
-from models.camera import Camera
+from models.camera import Camera, read_camera_file
 from models.depth import depth_scalar
+
+from .run_folder import RunError, load_run
+
+
+def fail(msg: str) -> int:
+    print(f"make point: error: {msg}", file=sys.stderr)
+    return 2
+
+
+def camera_of(a: argparse.Namespace, report: dict) -> Camera:
+    cam_d = dict(report["camera"])
+    if a.camera:
+        cam_d.update(read_camera_file(Path(a.camera)))
+    for key, val in (("f", a.focal), ("baseline", a.baseline), ("cx", a.cx), ("cy", a.cy)):
+        if val is not None:
+            cam_d[key] = val
+    cam = Camera(float(cam_d["f"]), float(cam_d["baseline"]), float(cam_d["cx"]), float(cam_d["cy"]))
+    _ = cam.fb
+    return cam
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -30,23 +46,16 @@ def main(argv: list[str] | None = None) -> int:
     a = p.parse_args(argv)
     out = Path(a.out)
     try:
-        report = json.loads((out / "report.json").read_text())
-        disp = np.load(out / "disparity.npy")
-        depth = np.load(out / "depth.npy")
-    except (OSError, ValueError) as e:
-        print(f"make point: error: no finished run in {out} ({e}); run 'make sim OUT={a.out}' first", file=sys.stderr)
-        return 2
+        report, disp, depth = load_run(out, f"make sim OUT={a.out}")
+    except RunError as e:
+        return fail(str(e))
     h, w = disp.shape
     if not (0 <= a.x < w and 0 <= a.y < h):
-        print(f"make point: error: ({a.x}, {a.y}) is outside the {w} x {h} frame", file=sys.stderr)
-        return 2
-    cam_d = dict(report["camera"])
-    if a.camera:
-        cam_d.update(json.loads(Path(a.camera).read_text()))
-    for key, val in (("f", a.focal), ("baseline", a.baseline), ("cx", a.cx), ("cy", a.cy)):
-        if val is not None:
-            cam_d[key] = val
-    cam = Camera(float(cam_d["f"]), float(cam_d["baseline"]), float(cam_d["cx"]), float(cam_d["cy"]))
+        return fail(f"({a.x}, {a.y}) is outside the {w} x {h} frame (X 0..{w - 1}, Y 0..{h - 1})")
+    try:
+        cam = camera_of(a, report)
+    except ValueError as e:
+        return fail(f"camera: {e}")
     d16 = int(disp[a.y, a.x])
     z_run = int(depth[a.y, a.x])
     z = depth_scalar(d16, cam.fb) if cam.fb != report["camera"]["fb"] else z_run

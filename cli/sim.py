@@ -14,6 +14,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import re
 import sys
 import time
 from dataclasses import dataclass, field
@@ -27,16 +29,66 @@ from models.metrics import mismatches
 from models.metrics import score as score_gt
 from models.pairs import resolve_pair
 from models.stereobm import BMConfig, block_match, opencv_block_match
-from tb import runner
+from tb import ports, runner
 from tb.job import FrameSpec, JobSettings, read_result, write_job
 
 from .camera_args import add_camera_args, camera_from_args
 from .images_out import depth_image, difference_image, disparity_image, write_png
+from .run_folder import RUN_FILES, clear_outputs, digest, write_failure
 from .tool_output import ToolOutput
+
+# The make variable of each option: messages name a setting as the user typed it (NDISP= under make,
+# --ndisp when the module is run directly; the Makefile sets SBM_CLI=make).
+MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOCK", "prefilter": "PREFILTER",
+                  "cap": "CAP", "texture": "TEXTURE", "uniqueness": "UNIQUENESS", "max_width": "MAX_WIDTH",
+                  "frames": "FRAMES", "crop": "CROP", "waves": "WAVES", "cost": "COST", "mode": "MODE",
+                  "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
+                  "cx": "CX", "cy": "CY"}
+
+
+def via_make() -> bool:
+    return os.environ.get("SBM_CLI") == "make"
+
+
+def setting(dest: str) -> str:
+    """How the user named a setting, ready for its value: 'NDISP=' under make, '--ndisp ' otherwise."""
+    if via_make() and dest in MAKE_VARIABLES:
+        return f"{MAKE_VARIABLES[dest]}="
+    return "--" + dest.replace("_", "-") + " "
+
+
+class UsageError(Exception):
+    """A command line argparse cannot read (an unknown option, a value of the wrong kind)."""
+
+
+class SimArgumentParser(argparse.ArgumentParser):
+    """argparse that raises UsageError, its option names replaced by the make variables when make runs it."""
+
+    def error(self, message: str):
+        m = re.match(r"argument --([a-z-]+): invalid (\w+) value: '(.*)'$", message)
+        if m:
+            kind = {"int": "a whole number", "float": "a number"}.get(m.group(2), f"a valid {m.group(2)}")
+            message = f"{setting(m.group(1).replace('-', '_'))}{m.group(3)} is not {kind}"
+        elif m := re.match(r"argument --([a-z-]+): invalid choice: '(.*)' \(choose from (.*)\)$", message):
+            message = (f"{setting(m.group(1).replace('-', '_'))}{m.group(2)} is not one of: "
+                       f"{m.group(3).replace(chr(39), '')}")
+        elif via_make():
+            message = re.sub(r"argument --([a-z-]+)", lambda m: setting(m.group(1).replace("-", "_"))[:-1], message)
+        raise UsageError(message)
+
+
+def out_folder_of(argv: list[str] | None) -> Path:
+    """The output folder named on a command line that does not parse as a whole (for its failure report)."""
+    p = argparse.ArgumentParser(add_help=False)
+    p.add_argument("--out", default="out/sim")
+    try:
+        return Path(p.parse_known_args(argv)[0].out)
+    except SystemExit:
+        return Path("out/sim")
 
 
 def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
-    p = argparse.ArgumentParser(prog="make sim", description=__doc__.splitlines()[0])
+    p = SimArgumentParser(prog="make sim", description=__doc__.splitlines()[0])
     p.add_argument("--pair", default=None, help="pair folder (left.png, right.png, [gt_left.png, pair.json]) "
                    "or a name in ../shared/stereo; default: scikit-image's Middlebury motorcycle")
     p.add_argument("--sim", default="verilator", choices=runner.SIMULATORS)
@@ -48,7 +100,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--texture", type=int, default=10)
     p.add_argument("--uniqueness", type=int, default=15)
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
-                   "frame width rounded up to 256 when wider)")
+                   "frame width rounded up to 256 when wider, which the run says in a line and in report.json)")
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
     p.add_argument("--crop", default=None, help="WxH: simulate the centred W x H window of the pair only "
                    "(Icarus runs about 100 pixels per second at the default sizes)")
@@ -75,13 +127,6 @@ def fail(msg: str) -> int:
     return 2
 
 
-# every file a run writes into its output folder; removed before a run so that nothing of an earlier run
-# is read as this run's
-OUTPUTS = ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "model_disparity.npy",
-           "depth.png", "depth.npy", "model_depth.npy", "points.ply", "left_gray.png", "right_gray.png",
-           "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd")
-
-
 @dataclass
 class SimJob:
     """One validated run: the pair (cropped), its configuration and camera, and how to simulate it."""
@@ -96,6 +141,7 @@ class SimJob:
     waves: bool
     out: Path
     verbose: bool = False
+    width_note: str | None = None   # the line that says the line width was chosen for the frame
 
     @property
     def params(self) -> dict:
@@ -121,60 +167,129 @@ class Scored:
     extra: dict = field(default_factory=dict)
 
 
+# the RTL's limits that a setting is checked against (rtl/stereo_bm_core.v's parameter checks)
+BLOCK_RANGE = (3, 21)
+MIN_NDISP = 2
+DEFAULT_MAX_WIDTH = 1024
+
+
+def check_out_folder(out: Path) -> None:
+    """The output folder exists as a writable folder, or can be made."""
+    if out.exists() and not out.is_dir():
+        raise UserError(f"{setting('out')}{out} is a file, not a folder")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / f".write-test-{os.getpid()}"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as e:
+        raise UserError(f"{setting('out')}{out}: cannot write there ({e.strerror or e})") from None
+
+
+def parse_crop(text: str, pair: StereoPair) -> tuple[int, int]:
+    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", text)
+    if not m:
+        raise UserError(f"{setting('crop')}{text}: expected WxH with two positive whole numbers, e.g. 160x64")
+    cw, ch = int(m.group(1)), int(m.group(2))
+    if not (0 < cw <= pair.width and 0 < ch <= pair.height):
+        raise UserError(f"{setting('crop')}{text}: a {cw} x {ch} window does not fit the {pair.width} x "
+                        f"{pair.height} pair {pair.name} (W x H)")
+    return cw, ch
+
+
+def check_range(dest: str, value: int, lo: int, hi: int, why: str) -> None:
+    if not lo <= value <= hi:
+        raise UserError(f"{setting(dest)}{value} is out of range: {lo}..{hi} ({why})")
+
+
+def default_ndisp(pair: StereoPair) -> int:
+    """The pair's suggested range rounded up to 16, else 64."""
+    sug = int(pair.meta.get("suggested_num_disparities", 64))
+    return max(16, -(-sug // 16) * 16)
+
+
+def check_geometry(cfg: BMConfig, w: int, h: int, ndisp_given: bool) -> None:
+    """Refuse a frame in which no pixel can be valid (OpenCV's and the RTL's borders)."""
+    r = cfg.radius
+    if h < cfg.block:
+        raise UserError(f"{setting('block')}{cfg.block} needs a frame at least {cfg.block} rows high; the frame is "
+                        f"{w} x {h}, so no pixel would be valid")
+    if w < cfg.ndisp + 2 * r:
+        how = "" if ndisp_given else f" (the default for this pair; set {setting('ndisp').strip()})"
+        raise UserError(f"{setting('ndisp')}{cfg.ndisp}{how} with {setting('block')}{cfg.block} leaves no valid "
+                        f"column in a frame {w} pixels wide: valid columns are [NDISP-1+BLOCK/2, W-BLOCK/2), so "
+                        f"the width must be at least NDISP+BLOCK-1 = {cfg.ndisp + 2 * r}")
+
+
+def choose_max_width(a: argparse.Namespace, cfg: BMConfig, w: int) -> tuple[int, str | None]:
+    """The compiled line width and, when it was chosen for the frame, the line that says so."""
+    limit = (1 << ports.dim_bits()) - 1
+    if a.max_width is None:
+        if w <= DEFAULT_MAX_WIDTH:
+            return DEFAULT_MAX_WIDTH, None
+        mw = -(-w // 256) * 256
+        return mw, (f"note: the frame is {w} pixels wide: the core is built with MAX_WIDTH={mw} (the default "
+                    f"is {DEFAULT_MAX_WIDTH}; {setting('max_width').strip()} sets it)")
+    mw = a.max_width
+    lo = max(w, cfg.ndisp + cfg.block)
+    if not lo <= mw <= limit:
+        raise UserError(f"{setting('max_width')}{mw} is out of range: the frame is {w} pixels wide and NDISP+BLOCK "
+                        f"is {cfg.ndisp + cfg.block}, so it must be {lo}..{limit}")
+    return mw, None
+
+
 def validate(a: argparse.Namespace) -> SimJob:
-    """Every setting checked against the pair and the simulator before anything is built."""
+    """Every setting checked against the pair, the crop, the RTL's parameters and its ports, before anything
+    is built; UserError names the setting as the user typed it."""
+    check_out_folder(Path(a.out))
     try:
         pair = resolve_pair(a.pair)
     except PairError as e:
         raise UserError(str(e)) from e
-    if a.crop:
-        try:
-            cw, ch = (int(v) for v in a.crop.lower().split("x"))
-        except ValueError as e:
-            raise UserError(f"--crop takes WxH, e.g. 160x64, got {a.crop!r}") from e
-        if not (0 < cw <= pair.width and 0 < ch <= pair.height):
-            raise UserError(f"--crop {cw}x{ch} does not fit the {pair.width} x {pair.height} pair")
-        pair = pair.crop(cw, ch, (pair.width - cw) // 2, (pair.height - ch) // 2)
-    h, w = pair.left.shape
-    ndisp = a.ndisp
-    if ndisp is None:
-        sug = int(pair.meta.get("suggested_num_disparities", 64))
-        ndisp = max(16, -(-sug // 16) * 16)
-    try:
-        cfg = BMConfig(ndisp=ndisp, block=a.block, prefilter=a.prefilter, cap=a.cap, texture=a.texture,
-                       uniqueness=a.uniqueness)
-    except ValueError as e:
-        raise UserError(str(e)) from e
-    if cfg.block > 21:
-        raise UserError(f"block {cfg.block}: the RTL supports odd blocks 3..21")
-    if cfg.block >= min(w, h):
-        raise UserError(f"block {cfg.block} must be smaller than both image sides ({w} x {h})")
-    max_width = a.max_width or (1024 if w <= 1024 else -(-w // 256) * 256)
-    if w > max_width:
-        raise UserError(f"the frame is {w} pixels wide but the RTL is compiled for at most {max_width} "
-                        f"(--max-width / MAX_WIDTH)")
-    if a.frames < 1:
-        raise UserError("--frames must be >= 1")
-    if a.mode == "stream" and w * h * a.frames > runner.STREAM_MAX_BEATS:
-        raise UserError(f"stream mode holds at most {runner.STREAM_MAX_BEATS} pixels per run; "
-                        f"{w} x {h} x {a.frames} frames is more (fewer FRAMES, or MODE=beat)")
+    origin = (0, 0)
     try:
         cam = camera_from_args(a, pair)
     except (ValueError, OSError) as e:
-        raise UserError(str(e)) from e
+        raise UserError(f"camera: {e}") from e
+    if a.crop is not None:
+        cw, ch = parse_crop(a.crop, pair)
+        origin = ((pair.width - cw) // 2, (pair.height - ch) // 2)
+        pair = pair.crop(cw, ch, *origin)
+        cam = cam.shifted(*origin)
+    h, w = pair.left.shape
+    ndisp = default_ndisp(pair) if a.ndisp is None else a.ndisp
+    check_range("ndisp", ndisp, MIN_NDISP, 4095, "the core's NDISP parameter: disparities 0..NDISP-1")
+    if a.block % 2 == 0 or not BLOCK_RANGE[0] <= a.block <= BLOCK_RANGE[1]:
+        raise UserError(f"{setting('block')}{a.block}: the block must be odd, {BLOCK_RANGE[0]}..{BLOCK_RANGE[1]}")
+    check_range("cap", a.cap, 1, 63, "OpenCV's preFilterCap; the cfg_cap port")
+    check_range("texture", a.texture, 0, ports.port_max("texture"), "the cfg_texture port's width")
+    check_range("uniqueness", a.uniqueness, 0, ports.port_max("uniqueness"), "percent; the cfg_uniqueness port's width")
+    cfg = BMConfig(ndisp=ndisp, block=a.block, prefilter=a.prefilter, cap=a.cap, texture=a.texture,
+                   uniqueness=a.uniqueness)
+    check_geometry(cfg, w, h, a.ndisp is not None)
+    try:
+        _ = cam.fb
+    except ValueError as e:
+        raise UserError(f"camera: {e}") from e
+    max_width, width_note = choose_max_width(a, cfg, w)
+    if a.frames < 1:
+        raise UserError(f"{setting('frames')}{a.frames}: at least one frame")
+    if a.mode == "stream" and w * h * a.frames > runner.STREAM_MAX_BEATS:
+        raise UserError(f"stream mode holds at most {runner.STREAM_MAX_BEATS} pixels per run; "
+                        f"{w} x {h} x {a.frames} frames is more (fewer frames in {setting('frames').strip()}, or "
+                        f"{setting('mode')}beat)")
     try:
         runner.check_simulator(a.sim)
     except runner.SimulatorMissing as e:
         raise UserError(str(e)) from e
     return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves), Path(a.out).resolve(),
-                  bool(getattr(a, "verbose", 0)))
+                  bool(getattr(a, "verbose", 0)), width_note)
 
 
 def prepare(job: SimJob) -> Prepared:
     """Clear the output folder of an earlier run's files, run the model, write the job file."""
     job.out.mkdir(parents=True, exist_ok=True)
-    for name in OUTPUTS:
-        (job.out / name).unlink(missing_ok=True)
+    clear_outputs(job.out)
     t0 = time.time()
     expected = block_match(job.pair.left, job.pair.right, job.cfg)
     frames = [FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
@@ -202,7 +317,7 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
         "pair": pair.name, "sim": job.sim, "mode": job.mode, "width": w, "height": h, "ndisp": cfg.ndisp,
         "block": cfg.block, "cost": job.cost,
         "prefilter": cfg.prefilter, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
-        "frames": job.frames, "max_width": job.max_width,
+        "frames": job.frames, "max_width": job.max_width, "max_width_chosen_for_frame": job.width_note is not None,
         "pixels": stats["pixels"], "cycles": stats["cycles"], "pixels_per_clock": stats["pixels_per_clock"],
         "input_pixels_per_clock": stats["input_pixels_per_clock"],
         "mismatches_vs_model": int(sum(stats["mismatches"])) if rtl is not None else None,
@@ -241,7 +356,9 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
     write_png(out / "model_disparity.png", disparity_image(prep.expected, job.cfg.ndisp))
     write_png(out / "left_gray.png", pair.left)
     write_png(out / "right_gray.png", pair.right)
-    (out / "report.json").write_text(json.dumps(sc.report, indent=1) + "\n")
+    sc.report["status"] = "complete"
+    sc.report["files"] = {name: digest(out / name) for name in RUN_FILES if (out / name).exists()}
+    (out / "report.json").write_text(json.dumps(sc.report, indent=1) + "\n")   # last: the run is complete
     prep.job.unlink(missing_ok=True)
 
 
@@ -292,18 +409,23 @@ def icarus_note(job: SimJob) -> str | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    a = parse_args(argv)
+    try:
+        a = parse_args(argv)
+    except UsageError as e:
+        write_failure(out_folder_of(argv), "settings", str(e))
+        return fail(str(e))
     try:
         job = validate(a)
     except UserError as e:
+        write_failure(Path(a.out), "settings", str(e))
         return fail(str(e))
     cfg = job.cfg
     h, w = job.pair.left.shape
     print(f"pair {job.pair.name}: {w} x {h}; {job.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
           f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {job.frames} frame(s)")
-    note = icarus_note(job)
-    if note:
-        print(note)
+    for note in (job.width_note, icarus_note(job)):
+        if note:
+            print(note)
     print("model     : OpenCV-exact reference disparity and depth ...", flush=True)
     prep = prepare(job)
     print(f"model     : done in {prep.model_s:.1f} s")
@@ -320,8 +442,11 @@ def main(argv: list[str] | None = None) -> int:
     total_s = time.time() - t0
     if not prep.result.exists():
         print(tool.tail(), file=sys.stderr)
-        return fail(f"the simulation produced no result (the log's last lines above; all of it in {log}); "
-                    f"build dir {run.build_dir}")
+        reason = (f"the simulation produced no result (the log's last lines above; all of it in {log}); "
+                  f"build dir {run.build_dir}")
+        write_failure(job.out, "simulate", reason.replace("the log's last lines above; all of it", "the log"),
+                      keep=("sim.log", "dump.fst", "dump.vcd"))
+        return fail(reason)
     print("score     : against the model, OpenCV and the ground truth ...", flush=True)
     sc = score(job, prep, run, total_s)
     write_outputs(job, prep, sc)

@@ -31,6 +31,18 @@ class Camera:
     cx: float
     cy: float
 
+    def __post_init__(self) -> None:
+        for name in ("f", "baseline", "cx", "cy"):
+            if not np.isfinite(getattr(self, name)):
+                raise ValueError(f"camera {name} must be a finite number, got {getattr(self, name)}")
+        if self.f <= 0 or self.baseline <= 0:
+            raise ValueError(f"focal length and baseline must be positive (f = {self.f:g}, baseline = "
+                             f"{self.baseline:g})")
+
+    def shifted(self, dx: float, dy: float) -> Camera:
+        """The same camera for a window whose top-left pixel is (dx, dy) of this camera's image."""
+        return Camera(self.f, self.baseline, self.cx - dx, self.cy - dy)
+
     @property
     def fb(self) -> int:
         fb = round(self.f * self.baseline)
@@ -49,16 +61,45 @@ class Camera:
         return asdict(self) | {"fb": self.fb}
 
 
+CAMERA_KEYS = ("f", "baseline", "cx", "cy")
+
+
+def camera_fields(data: object, source: str) -> dict:
+    """The camera keys of a JSON object, each a finite number; ValueError naming the source otherwise."""
+    if not isinstance(data, dict):
+        raise ValueError(f"{source}: expected a JSON object with {', '.join(CAMERA_KEYS)}, got {type(data).__name__}")
+    fields = {}
+    for key in CAMERA_KEYS:
+        if key in data:
+            v = data[key]
+            if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+                raise ValueError(f"{source}: {key!r} must be a number, got {v!r}")
+            fields[key] = float(v)
+    return fields
+
+
+def read_camera_file(path: Path) -> dict:
+    """The camera keys of a camera.json; ValueError naming the file when it is missing or malformed."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"camera file not found: {path}")
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise ValueError(f"{path}: not a readable JSON file ({e})") from None
+    return camera_fields(data, str(path))
+
+
 def default_camera(width: int, height: int, meta: dict | None = None, folder: Path | None = None) -> Camera:
     """The documented defaults, a pair's own camera (meta 'camera' or camera.json)."""
     params = {"f": DEFAULT_F, "baseline": DEFAULT_BASELINE, "cx": (width - 1) / 2, "cy": (height - 1) / 2}
-    if meta and isinstance(meta.get("camera"), dict):
-        params.update(meta["camera"])
+    if meta and meta.get("camera") is not None:
+        params.update(camera_fields(meta["camera"], "pair.json 'camera'"))
     elif meta and meta.get("name") == "motorcycle":
         params.update(MOTORCYCLE)
     if folder is not None and (folder / "camera.json").is_file():
-        params.update(json.loads((folder / "camera.json").read_text()))
-    return Camera(float(params["f"]), float(params["baseline"]), float(params["cx"]), float(params["cy"]))
+        params.update(read_camera_file(folder / "camera.json"))
+    return Camera(params["f"], params["baseline"], params["cx"], params["cy"])
 
 
 def write_ply(path: Path, points: np.ndarray, colors: np.ndarray, valid: np.ndarray) -> int:

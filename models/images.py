@@ -70,8 +70,11 @@ class StereoPair:
                 f"pair {self.name!r}: left is {self.left.shape[1]}x{self.left.shape[0]} but right is "
                 f"{self.right.shape[1]}x{self.right.shape[0]} (W x H); the views must have the same size"
             )
-        if self.gt is not None and self.gt.shape != self.left.shape:
-            raise PairError(f"pair {self.name!r}: ground truth size {self.gt.shape} differs from {self.left.shape}")
+        for what, arr in (("ground truth", self.gt), ("mask", self.mask)):
+            if arr is not None and arr.shape != self.left.shape:
+                where = f" ({self.folder})" if self.folder else ""
+                raise PairError(f"pair {self.name!r}{where}: the {what} is {arr.shape[1]} x {arr.shape[0]} but the "
+                                f"views are {self.width} x {self.height} (W x H)")
 
     @property
     def width(self) -> int:
@@ -92,7 +95,34 @@ class StereoPair:
             None if self.mask is None else self.mask[s],
             dict(self.meta),
             None if self.left_rgb is None else self.left_rgb[s],
+            self.folder,
         )
+
+
+def is_number(v: object) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and bool(np.isfinite(v))
+
+
+# pair.json keys that must be numbers when present
+META_NUMBERS = ("gt_scale", "gt_unknown_value", "suggested_num_disparities")
+
+
+def read_pair_meta(path: Path) -> dict:
+    """A pair folder's pair.json (empty when absent); PairError naming the file when it is malformed."""
+    if not path.is_file():
+        return {}
+    try:
+        meta = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise PairError(f"{path}: not a readable JSON file ({e})") from None
+    if not isinstance(meta, dict):
+        raise PairError(f"{path}: expected a JSON object, got {type(meta).__name__}")
+    for key in META_NUMBERS:
+        if key in meta and not is_number(meta[key]):
+            raise PairError(f"{path}: {key!r} must be a number, got {meta[key]!r}")
+    if "name" in meta and not isinstance(meta["name"], str):
+        raise PairError(f"{path}: 'name' must be a string, got {meta['name']!r}")
+    return meta
 
 
 def load_pair(folder: str | Path) -> StereoPair:
@@ -103,9 +133,7 @@ def load_pair(folder: str | Path) -> StereoPair:
     folder = Path(folder)
     if not folder.is_dir():
         raise PairError(f"stereo pair folder not found: {folder}")
-    meta: dict = {}
-    if (folder / "pair.json").is_file():
-        meta = json.loads((folder / "pair.json").read_text())
+    meta = read_pair_meta(folder / "pair.json")
     left, right = (read_gray(folder / n) for n in VIEW_NAMES)
     left_rgb = None
     raw_left = cv2.imread(str(folder / VIEW_NAMES[0]), cv2.IMREAD_COLOR)
@@ -116,6 +144,9 @@ def load_pair(folder: str | Path) -> StereoPair:
     if gt_path.is_file():
         if "gt_scale" not in meta:
             raise PairError(f"{gt_path} needs 'gt_scale' in {folder / 'pair.json'} to be read")
+        if not is_number(meta["gt_scale"]) or meta["gt_scale"] <= 0:
+            raise PairError(f"{folder / 'pair.json'}: 'gt_scale' must be a positive number (ground truth = "
+                            f"value / gt_scale), got {meta['gt_scale']!r}")
         raw = cv2.imread(str(gt_path), cv2.IMREAD_UNCHANGED)
         if raw is None:
             raise PairError(f"cannot read ground truth: {gt_path}")
@@ -126,5 +157,7 @@ def load_pair(folder: str | Path) -> StereoPair:
     mask_path = folder / "mask_nonocc.png"
     if mask_path.is_file():
         m = cv2.imread(str(mask_path), cv2.IMREAD_UNCHANGED)
+        if m is None:
+            raise PairError(f"cannot read the mask: {mask_path}")
         mask = (m if m.ndim == 2 else m[:, :, 0]) == 255
     return StereoPair(meta.get("name", folder.name), left, right, gt, mask, meta, left_rgb, folder)

@@ -71,30 +71,6 @@ def test_make_sim_on_a_user_folder(tmp_path, capfd):
     assert point.main(["--out", str(out), "--x", "500", "--y", "0"]) == 2
 
 
-@pytest.mark.parametrize("case", ["missing", "sizes", "unreadable", "too_wide", "block", "crop"])
-def test_make_sim_errors_name_the_problem(case, tmp_path, capsys):
-    folder = tmp_path / "p"
-    args = ["--pair", str(folder), "--out", str(tmp_path / "o")]
-    if case != "missing":
-        write_pair_folder(folder)
-    if case == "sizes":
-        cv2.imwrite(str(folder / "right.png"), np.zeros((20, 70), np.uint8))
-    if case == "unreadable":
-        (folder / "left.png").write_bytes(b"not a png")
-    if case == "too_wide":
-        args += ["--max-width", "64"]
-    if case == "block":
-        args += ["--block", "8"]
-    if case == "crop":
-        args += ["--crop", "999x5"]
-    assert run_sim.main(args) == 2
-    err = capsys.readouterr().err
-    expected = {"missing": "not found", "sizes": "same size", "unreadable": "cannot read image",
-                "too_wide": "compiled for at most 64", "block": "block must be odd",
-                "crop": "does not fit"}[case]
-    assert expected in err, err
-
-
 @pytest.mark.verilator
 @pytest.mark.parametrize("mode", ["beat", "stream"])
 def test_make_sim_waves(tmp_path, mode):

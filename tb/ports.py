@@ -1,0 +1,35 @@
+"""The core's run-time setting ports as the RTL defines them, for the commands that check a user's settings.
+
+The field widths are read from rtl/sbm_pipeline.vh (SBM_CFG_*_W, the configuration word's one definition) and
+the frame-size port width from stereo_bm_core's DIM_W default, so the checks cannot drift from the RTL.
+"""
+from __future__ import annotations
+
+import functools
+import re
+
+from models.pairs import PROJECT_ROOT
+
+RTL_DIR = PROJECT_ROOT / "rtl"
+# the configuration word's fields by setting name
+CFG_FIELDS = {"cap": "CAP", "texture": "TEX", "uniqueness": "UNIQ", "fb": "FB"}
+
+
+@functools.cache
+def cfg_bits() -> dict[str, int]:
+    """Setting name -> port width in bits (cap, texture, uniqueness, fb)."""
+    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    widths = {m.group(1): int(m.group(2)) for m in re.finditer(r"SBM_CFG_(\w+)_W\s*=\s*(\d+)", text)}
+    return {name: widths[field] for name, field in CFG_FIELDS.items()}
+
+
+@functools.cache
+def dim_bits() -> int:
+    """The default width of cfg_width / cfg_height (stereo_bm_core's DIM_W)."""
+    text = (RTL_DIR / "stereo_bm_core.v").read_text()
+    return int(re.search(r"parameter\s+integer\s+DIM_W\s*=\s*(\d+)", text).group(1))
+
+
+def port_max(setting: str) -> int:
+    """The largest value a setting's port holds."""
+    return (1 << cfg_bits()[setting]) - 1
