@@ -19,7 +19,7 @@ from models.pairs import SHARED_STEREO, shared_pair, shared_pair_names  # noqa: 
 def pytest_addoption(parser):
     parser.addoption("--full", action="store_true",
                      help="also run the full tier (marker full: cases that repeat another case of make test on "
-                          "the other simulator); make test-full")
+                          "the other simulator, and long runs that add little per minute); make test-full")
 
 
 def pytest_collection_modifyitems(config, items):

@@ -16,6 +16,10 @@ from tb.job import DEFAULT_FB, FrameSpec, JobSettings, read_result, write_job
 QUICK_BUILD_BEATS = 60_000
 
 SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilator", marks=pytest.mark.verilator)]
+# both simulators, the Icarus case in the full tier: for cases whose Icarus run repeats the Verilator one at
+# many times its cost (the event-driven simulator pays for every adder on every clock)
+SIMS_ICARUS_FULL = [pytest.param("icarus", marks=[pytest.mark.icarus, pytest.mark.full]),
+                    pytest.param("verilator", marks=pytest.mark.verilator)]
 
 
 def unit_cases(cases: list, ids: list[str], verilator_default: set[int]) -> list:

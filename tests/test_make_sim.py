@@ -71,17 +71,22 @@ def test_make_sim_on_a_user_folder(tmp_path, capfd):
     assert point.main(["--out", str(out), "--x", "500", "--y", "0"]) == 2
 
 
-@pytest.mark.verilator
-@pytest.mark.parametrize("mode", ["beat", "stream"])
-def test_make_sim_waves(tmp_path, mode):
+@pytest.mark.parametrize("sim,mode", [
+    pytest.param("verilator", "stream", marks=pytest.mark.verilator),
+    pytest.param("icarus", "beat", marks=pytest.mark.icarus),
+    pytest.param("verilator", "beat", marks=[pytest.mark.verilator, pytest.mark.full]),
+])
+def test_make_sim_waves(tmp_path, sim, mode):
     """WAVES=1 writes a waveform with the core's ports in it (FST, or VCD where Verilator's FST writer
-    lacks the lz4 headers) and report.json names it; in both modes (stream mode's clock is the harness's)."""
-    need_sim("verilator")
+    lacks the lz4 headers) and report.json names it; in both modes (stream mode's clock is the harness's)
+    and on both simulators. Verilator's beat mode traces the same model as its stream mode (a build of two
+    minutes of its own): full tier."""
+    need_sim(sim)
     folder = tmp_path / "dots"
     write_pair_folder(folder, width=40, height=12)
     out = tmp_path / "out"
     rc = run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--out", str(out), "--waves", "1",
-                       "--mode", mode])
+                       "--mode", mode, "--sim", sim])
     assert rc == 0
     rep = json.loads((out / "report.json").read_text())
     wave = rep["waves"]

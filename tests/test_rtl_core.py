@@ -10,7 +10,7 @@ from models.stereobm import BMConfig
 from models.synthetic import random_dot_pair
 
 from .conftest import require_shared
-from .rtl_helpers import SIMS, core_params, frame, run_frames
+from .rtl_helpers import SIMS, SIMS_ICARUS_FULL, core_params, frame, run_frames
 
 # f x B values: typical, tiny (depths round to 0 and 1), the largest (saturates), odd ones
 DEPTH_FB = [160_000, 3, 2**24 - 1, 77_777, 1000]
@@ -69,9 +69,23 @@ STALL_CASES = ([("trees", *f, 7 + i) for i, f in enumerate(FLOW)]
                + [("incremental", *f, 17 + i) for i, f in enumerate(INC_FLOW)])
 
 
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("cost,source_pause,sink_pause,seed", STALL_CASES,
-                         ids=[f"{c}-src-{a}-sink-{b}" for c, a, b, _ in STALL_CASES])
+# Under Icarus make test runs one pairing per cost architecture (the busiest on both sides); the others
+# repeat Verilator's run of the same pairing and are in the full tier.
+ICARUS_STALLS = {("trees", "random", "random"), ("incremental", "bursts", "heavy")}
+
+
+def stall_params() -> list:
+    out = []
+    for cost, src, sink, seed in STALL_CASES:
+        for sim in ("icarus", "verilator"):
+            marks = [getattr(pytest.mark, sim)]
+            if sim == "icarus" and (cost, src, sink) not in ICARUS_STALLS:
+                marks.append(pytest.mark.full)
+            out.append(pytest.param(sim, cost, src, sink, seed, marks=marks, id=f"{cost}-src-{src}-sink-{sink}-{sim}"))
+    return out
+
+
+@pytest.mark.parametrize("sim,cost,source_pause,sink_pause,seed", stall_params())
 def test_stalls_and_back_to_back(sim, cost, source_pause, sink_pause, seed, tmp_path):
     """Idle cycles on the input and backpressure on the output, over four frames: two of one width (the
     flush overlaps the next frame), then narrower and odd-height ones (the last one wider than the one
@@ -112,9 +126,10 @@ def test_frames_without_valid_pixels(sim, incremental, tmp_path):
     run_frames(sim, core_params(cfg, incremental=incremental), frames, tmp_path, "none", "random", seed=41)
 
 
-@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("sim", SIMS_ICARUS_FULL)
 def test_real_crop_motorcycle(sim, tmp_path):
-    """A window of a real pair (scikit-image's Middlebury motorcycle, on every machine)."""
+    """A window of a real pair (scikit-image's Middlebury motorcycle, on every machine); under Icarus
+    (100 s for the adder trees at NDISP 32, BLOCK 9) in the full tier."""
     cfg = BMConfig(ndisp=32, block=9)
     pair = motorcycle().crop(96, 24, x=300, y=200)
     f = frame(pair, cfg)
@@ -125,10 +140,13 @@ def test_real_crop_motorcycle(sim, tmp_path):
 @pytest.mark.slow
 @pytest.mark.verilator
 @pytest.mark.parametrize("name,ndisp,block,mode,incremental", [
-    ("teddy", 64, 9, "stream", False), ("tsukuba", 16, 5, "beat", False), ("cones", 64, 15, "stream", True)])
+    pytest.param("teddy", 64, 9, "stream", False, marks=pytest.mark.full), ("tsukuba", 16, 5, "beat", False),
+    ("cones", 64, 15, "stream", True)])
 def test_full_size_shared_pair(name, ndisp, block, mode, incremental, tmp_path):
     """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV); through
-    the beat-level testbench and the stream harness, with both cost architectures."""
+    the beat-level testbench and the stream harness, with both cost architectures. make test runs tsukuba
+    (beat, adder trees) and cones (stream, incremental); teddy (stream, adder trees, 200 s) is in the full
+    tier."""
     require_shared()
     from models.pairs import shared_pair
     from models.stereobm import opencv_block_match

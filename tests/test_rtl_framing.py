@@ -4,19 +4,36 @@ from __future__ import annotations
 
 import pytest
 
+from models.stereobm import BMConfig
 from tb import runner
 
-from .rtl_helpers import SIMS, need_sim
+from .rtl_helpers import core_params, need_sim
+
+# (prefilter, incremental) variants; under Icarus make test runs one per cost architecture, the other two
+# repeat Verilator's run of the same variant and are in the full tier
+VARIANTS = {"xsobel": (1, 0), "none": (0, 0), "xsobel-incremental": (1, 1), "none-incremental": (0, 1)}
+ICARUS_VARIANTS = {"xsobel", "none-incremental"}
 
 
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("prefilter,incremental", [(1, 0), (0, 0), (1, 1), (0, 1)],
-                         ids=["xsobel", "none", "xsobel-incremental", "none-incremental"])
+def framing_params() -> list:
+    out = []
+    for sim in ("icarus", "verilator"):
+        for name, (prefilter, incremental) in VARIANTS.items():
+            marks = [getattr(pytest.mark, sim)]
+            if sim == "icarus" and name not in ICARUS_VARIANTS:
+                marks.append(pytest.mark.full)
+            out.append(pytest.param(sim, prefilter, incremental, marks=marks, id=f"{name}-{sim}"))
+    return out
+
+
+@pytest.mark.parametrize("sim,prefilter,incremental", framing_params())
 def test_framing_faults(sim, prefilter, incremental, tmp_path):
     """Also with the incremental cost, whose column sums live across rows and frames: a padded, cut or
-    abandoned frame must leave no trace in the next one."""
+    abandoned frame must leave no trace in the next one. MAX_WIDTH 128 as in the core tests' builds (the
+    framing logic reads MAX_WIDTH only as the widest accepted line; the out-of-range case sends MAX_WIDTH + 5),
+    so these share their simulator builds."""
     need_sim(sim)
-    params = {"MAX_WIDTH": 64, "NDISP": 16, "BLOCK": 5, "PREFILTER": prefilter, "SUBPIXEL": 1,
-              "INCREMENTAL": incremental}
+    params = core_params(BMConfig(ndisp=16, block=5, prefilter="xsobel" if prefilter else "none"),
+                         incremental=bool(incremental))
     run = runner.run(sim, params, "tb.benches.framing", {}, test_dir=tmp_path, quick=True)
     assert run.passed, f"framing tests failed; log and results.xml in {tmp_path}"
