@@ -37,12 +37,15 @@ def motorcycle() -> StereoPair:
 
 
 def resolve_pair(spec: str | None) -> StereoPair:
-    """``None``/``motorcycle`` = the embedded pair; a shared pair name; or a folder path."""
+    """``None``/``motorcycle`` = the embedded pair; a shared pair name; a folder in any layout of
+    models/datasets.py; or ``<KITTI folder>#<frame id>``."""
     if spec in (None, "", "motorcycle") and not (spec and Path(spec).is_dir()):
         return motorcycle()
+    from .datasets import FRAME_SEP, load_any
+
     path = Path(spec)
-    if path.is_dir():
-        return load_pair(path)
+    if path.is_dir() or (FRAME_SEP in spec and Path(spec.rpartition(FRAME_SEP)[0]).is_dir()):
+        return load_any(spec)
     if (SHARED_STEREO / spec).is_dir():
         return shared_pair(spec)
     from .images import PairError
