@@ -3,6 +3,7 @@
 #   make sim     run the RTL on a stereo pair and print the score (variables below)
 #   make test    the regression (pytest, two workers); make test-full adds the full tier
 #   make point   X=.. Y=.. disparity, depth and 3D point of one pixel of the last make sim run
+#   make regress SUITE=smoke|shared|<file> or PAIRS=<dataset>: a suite through the RTL, JUnit + HTML report
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
 #   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
 #   make clean   remove build products (keeps .venv)
@@ -50,10 +51,10 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
-.PHONY: help venv sim point test test-full lint bench synth synth-list clean check-sims
+.PHONY: help venv sim point test test-full lint bench synth synth-list clean check-sims regress regress-merge
 
 help:
-	@sed -n '1,8p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,9p' Makefile | sed 's/^# \{0,1\}//'
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|none"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder> FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
@@ -82,6 +83,26 @@ Y ?=
 point: $(STAMP)
 	@test -n "$(X)" -a -n "$(Y)" || { echo "usage: make point X=<column> Y=<row> [OUT=$(OUT)]"; exit 2; }
 	SBM_CLI=make $(VENV)/bin/python -m cli.point --out='$(OUT)' --x='$(X)' --y='$(Y)' $(CAMERA_ARGS)
+
+# make regress [SUITE=smoke|shared|<file.toml>] [PAIRS=<dataset folder>] [SIM=..] [JOBS=n] [SHARD=k/N]
+#              [OUT=out/regress] [UPDATE_BASELINE=1] [HISTORY=1]
+SUITE ?= smoke
+PAIRS ?=
+JOBS ?=
+SHARD ?=
+UPDATE_BASELINE ?= 0
+HISTORY ?= 0
+REGRESS_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/regress)
+regress: $(STAMP) check-sims
+	$(VENV)/bin/python -m cli.regress --suite='$(SUITE)' --out='$(REGRESS_OUT)' $(call opt,pairs,$(PAIRS)) \
+	  $(if $(filter command line,$(origin SIM)),--sim='$(SIM)') $(call opt,jobs,$(JOBS)) $(call opt,shard,$(SHARD)) \
+	  --update-baseline='$(UPDATE_BASELINE)' --history='$(HISTORY)'
+
+# make regress-merge IN="out/shard1 out/shard2" [OUT=out/regress-merged]
+IN ?=
+regress-merge: $(STAMP)
+	@test -n "$(IN)" || { echo "usage: make regress-merge IN=\"<shard OUT folders>\" [OUT=out/regress-merged]"; exit 2; }
+	$(VENV)/bin/python -m cli.regress_merge --in $(IN) --out='$(if $(filter command line,$(origin OUT)),$(OUT),out/regress-merged)'
 
 bench: $(STAMP)
 	$(VENV)/bin/python -m bench.bench_model

@@ -34,6 +34,46 @@ def difference_image(rtl: np.ndarray, model: np.ndarray, background: np.ndarray)
     return img
 
 
+def colour_map(values: np.ndarray, vmax: float, valid: np.ndarray) -> np.ndarray:
+    """BGR in the perceptually uniform viridis map, 0..vmax; invalid pixels black."""
+    import cv2
+
+    scaled = np.round(np.clip(np.nan_to_num(values) / max(vmax, 1e-9), 0, 1) * 255).astype(np.uint8)
+    img = cv2.applyColorMap(scaled, cv2.COLORMAP_VIRIDIS)
+    img[~valid] = 0
+    return img
+
+
+def with_colour_bar(img: np.ndarray, vmax: float, unit: str, ticks: int = 5) -> np.ndarray:
+    """The image with a viridis colour bar below it, labelled 0..vmax in unit."""
+    import cv2
+
+    h, w = img.shape[:2]
+    bar_h, label_h = max(8, h // 24), 16
+    ramp = np.tile(np.linspace(0, 255, w).astype(np.uint8), (bar_h, 1))
+    bar = cv2.applyColorMap(ramp, cv2.COLORMAP_VIRIDIS)
+    labels = np.full((label_h, w, 3), 255, np.uint8)
+    for i in range(ticks):
+        x = int(round(i * (w - 1) / (ticks - 1)))
+        text = f"{vmax * i / (ticks - 1):.3g}" + (f" {unit}" if i == ticks - 1 else "")
+        size = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.35, 1)[0][0]
+        cv2.putText(labels, text, (min(max(0, x - size // 2), max(0, w - size)), label_h - 4),
+                    cv2.FONT_HERSHEY_SIMPLEX, 0.35, (0, 0, 0), 1, cv2.LINE_AA)
+    return np.vstack([img, bar, labels])
+
+
+def disparity_colour(disp16: np.ndarray, ndisp: int) -> np.ndarray:
+    """The core's disparity (1/16 px) in viridis, 0..NDISP-1 px, with its colour bar in pixels."""
+    return with_colour_bar(colour_map(disp16 / 16.0, ndisp - 1, disp16 >= 0), ndisp - 1, "px")
+
+
+def depth_colour(depth: np.ndarray, unit: str) -> np.ndarray:
+    """Depth in viridis (near = dark), 0..the 99th percentile, with its colour bar in the baseline's unit."""
+    valid = depth > 0
+    top = float(np.percentile(depth[valid], 99)) if valid.any() else 1.0
+    return with_colour_bar(colour_map(depth.astype(np.float64), top, valid), top, unit)
+
+
 def write_png(path: Path, img: np.ndarray) -> None:
     import cv2
 

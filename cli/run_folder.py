@@ -17,7 +17,8 @@ import numpy as np
 # is read as this run's
 OUTPUTS = ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "model_disparity.npy",
            "depth.png", "depth.npy", "model_depth.npy", "points.ply", "left_gray.png", "right_gray.png",
-           "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd")
+           "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd",
+           "gt_disparity.npy")
 
 
 def clear_outputs(out: Path, keep: tuple[str, ...] = ()) -> None:

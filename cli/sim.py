@@ -33,7 +33,7 @@ from tb import ports, runner
 from tb.job import FrameSpec, JobSettings, read_result, write_job
 
 from .camera_args import add_camera_args, camera_from_args
-from .images_out import depth_image, difference_image, disparity_image, write_png
+from .images_out import depth_colour, difference_image, disparity_colour, write_png
 from .run_folder import RUN_FILES, clear_outputs, digest, write_failure
 from .tool_output import ToolOutput
 
@@ -114,6 +114,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="out/sim")
     p.add_argument("--verbose", type=int, default=0, choices=(0, 1), help="1 = show the compiler's and "
                    "simulator's output as it comes (else it goes to sim.log in --out)")
+    p.add_argument("--corrupt-output", default=None, help=argparse.SUPPRESS)   # test-only: F,X,Y (tb/checker.py)
     add_camera_args(p)
     return p.parse_args(argv)
 
@@ -142,6 +143,7 @@ class SimJob:
     out: Path
     verbose: bool = False
     width_note: str | None = None   # the line that says the line width was chosen for the frame
+    corrupt_output: list[int] | None = None   # test-only (tb/checker.py)
 
     @property
     def params(self) -> dict:
@@ -238,6 +240,16 @@ def choose_max_width(a: argparse.Namespace, cfg: BMConfig, w: int) -> tuple[int,
     return mw, None
 
 
+def parse_corrupt(text: str | None) -> list[int] | None:
+    if not text:
+        return None
+    try:
+        f, x, y = (int(v) for v in text.split(","))
+    except ValueError:
+        raise UserError(f"--corrupt-output takes FRAME,X,Y, got {text!r}") from None
+    return [f, x, y]
+
+
 def validate(a: argparse.Namespace) -> SimJob:
     """Every setting checked against the pair, the crop, the RTL's parameters and its ports, before anything
     is built; UserError names the setting as the user typed it."""
@@ -283,7 +295,7 @@ def validate(a: argparse.Namespace) -> SimJob:
     except runner.SimulatorMissing as e:
         raise UserError(str(e)) from e
     return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves), Path(a.out).resolve(),
-                  bool(getattr(a, "verbose", 0)), width_note)
+                  bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output))
 
 
 def prepare(job: SimJob) -> Prepared:
@@ -295,7 +307,8 @@ def prepare(job: SimJob) -> Prepared:
     frames = [FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
                         job.cam.fb)] * job.frames
     jobfile, result = job.out / "job.npz", job.out / "result.npz"
-    write_job(jobfile, frames, JobSettings(progress=True, name=job.pair.name))
+    extra = {"corrupt_output": job.corrupt_output} if job.corrupt_output else {}
+    write_job(jobfile, frames, JobSettings(progress=True, name=job.pair.name, extra=extra))
     return Prepared(expected, frames[0].expected_depth(), jobfile, result, time.time() - t0)
 
 
@@ -345,15 +358,17 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
     out, pair = job.out, job.pair
     if sc.rtl is not None:
         np.save(out / "disparity.npy", sc.rtl.astype(np.int16))
-        write_png(out / "disparity.png", disparity_image(sc.rtl, job.cfg.ndisp))
+        write_png(out / "disparity.png", disparity_colour(sc.rtl, job.cfg.ndisp))
         write_png(out / "difference.png", difference_image(sc.rtl, prep.expected, pair.left))
         np.save(out / "depth.npy", sc.rtl_depth)
-        write_png(out / "depth.png", depth_image(sc.rtl_depth))
+        write_png(out / "depth.png", depth_colour(sc.rtl_depth, "baseline units"))
         colors = pair.left_rgb if pair.left_rgb is not None else np.stack([pair.left] * 3, axis=-1)
         sc.report["points"] = write_ply(out / "points.ply", job.cam.points(sc.rtl_depth), colors, sc.rtl_depth > 0)
     np.save(out / "model_disparity.npy", prep.expected)
     np.save(out / "model_depth.npy", prep.expected_depth)
-    write_png(out / "model_disparity.png", disparity_image(prep.expected, job.cfg.ndisp))
+    write_png(out / "model_disparity.png", disparity_colour(prep.expected, job.cfg.ndisp))
+    if pair.gt is not None:
+        np.save(out / "gt_disparity.npy", pair.gt.astype(np.float32))
     write_png(out / "left_gray.png", pair.left)
     write_png(out / "right_gray.png", pair.right)
     sc.report["status"] = "complete"

@@ -34,6 +34,9 @@ class FrameChecker:
     received: list[np.ndarray] = field(default_factory=list)
     reports: list[FrameReport] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
+    # test-only: [frame, x, y] of one output pixel whose disparity is changed as it arrives (JobSettings.extra
+    # "corrupt_output"), to show that a wrong pixel is caught and reported where it is
+    corrupt: list[int] | None = None
 
     def on_frame(self, frame: ReceivedFrame) -> None:
         k = len(self.reports)
@@ -43,6 +46,9 @@ class FrameChecker:
             return
         exp = self.expected[k]
         h, w = exp.shape
+        if self.corrupt and self.corrupt[0] == k and self.corrupt[2] * w + self.corrupt[1] < len(frame.data):
+            i = self.corrupt[2] * w + self.corrupt[1]
+            frame.data[i] = int(frame.data[i]) ^ 0x10      # one pixel's disparity off by 1 px
         framing_ok = len(frame.data) == h * w and frame.lasts == list(range(w - 1, h * w, w))
         if not framing_ok:
             self.errors.append(

@@ -18,6 +18,7 @@ async def stream_job(dut):
     frames, settings = read_job(Path(os.environ["SBM_JOB"]))
     tb = StereoCoreTB(dut, [f.expected_beats() for f in frames], settings.source_pause, settings.sink_pause,
                       settings.seed, settings.period_ns)
+    tb.checker.corrupt = settings.extra.get("corrupt_output")
     f0 = frames[0]
     tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb)
     await tb.reset()

@@ -130,7 +130,8 @@ async def stream_job(dut):
     for scratch in (IN_FILE, OUT_FILE):        # the memory images; the result file holds what they held
         Path(scratch).unlink(missing_ok=True)
     received, orphans = split_frames(rows)
-    checker = FrameChecker([f.expected_beats() for f in frames], settings.period_ns, log)
+    checker = FrameChecker([f.expected_beats() for f in frames], settings.period_ns, log,
+                           corrupt=settings.extra.get("corrupt_output"))
     for rf in received:
         checker.on_frame(rf)
     span = int(rows[-1, 0]) + 1 if len(rows) else 0     # clocks from the first input beat to the last output
