@@ -12,7 +12,7 @@ from tb import runner
 from tb.job import DEFAULT_FB, FrameSpec, JobSettings, read_result, write_job
 
 # jobs smaller than this are simulated on a quick (unoptimised) Verilator build: its build costs more than
-# its simulation
+# its simulation; so is every beat-mode job, whose pace Python sets (it drives and samples every clock)
 QUICK_BUILD_BEATS = 60_000
 
 SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilator", marks=pytest.mark.verilator)]
@@ -20,12 +20,16 @@ SIMS = [pytest.param("icarus", marks=pytest.mark.icarus), pytest.param("verilato
 # many times its cost (the event-driven simulator pays for every adder on every clock)
 SIMS_ICARUS_FULL = [pytest.param("icarus", marks=[pytest.mark.icarus, pytest.mark.full]),
                     pytest.param("verilator", marks=pytest.mark.verilator)]
+# both simulators, the Verilator case in the full tier: for cases whose Verilator run is mostly a build of a
+# configuration no other test of make test builds, and whose Icarus run checks the same
+SIMS_VERILATOR_FULL = [pytest.param("icarus", marks=pytest.mark.icarus),
+                       pytest.param("verilator", marks=[pytest.mark.verilator, pytest.mark.full])]
 
 
 def unit_cases(cases: list, ids: list[str], verilator_default: set[int]) -> list:
     """pytest params of (sim, case) for a unit testbench: every case under Icarus, and under Verilator
-    the cases whose index is in verilator_default (the configurations the core builds); the other
-    Verilator cases repeat an Icarus case on the other simulator and run in the full tier (--full)."""
+    the cases whose index is in verilator_default; the other Verilator cases repeat an Icarus case on the
+    other simulator and run in the full tier (--full)."""
     out = []
     for i, (case, name) in enumerate(zip(cases, ids, strict=True)):
         out.append(pytest.param("icarus", case, marks=pytest.mark.icarus, id=f"{name}-icarus"))
@@ -67,7 +71,7 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
     beats = sum(f.left.size for f in frames)
     run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode, beats=beats,
-                         test_dir=tmp_path, quick=beats < QUICK_BUILD_BEATS)
+                         test_dir=tmp_path, quick=mode == "beat" or beats < QUICK_BUILD_BEATS)
     assert result.exists(), f"no result written; simulator log in {tmp_path}"
     disparity, depth, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])

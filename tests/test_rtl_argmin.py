@@ -34,9 +34,9 @@ def size_id(size: dict) -> str:
             + ("-split" if size.get("SPLIT") else ""))
 
 
-# under Verilator by default: the trees the core builds (configuration A's and B's, SPLIT)
-@pytest.mark.parametrize("sim,size", unit_cases(SIZES, [size_id(s) for s in SIZES],
-                                                {i for i, s in enumerate(SIZES) if s.get("SPLIT") and s["N"] > 1}))
+# every size under Icarus; under Verilator in the full tier: the trees the core builds (configuration A's and
+# B's, SPLIT) are simulated inside the core under Verilator by make test's reference-configuration tests
+@pytest.mark.parametrize("sim,size", unit_cases(SIZES, [size_id(s) for s in SIZES], set()))
 def test_argmin(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.benches.argmin", {}, test_dir=tmp_path, quick=True,

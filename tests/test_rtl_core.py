@@ -10,7 +10,7 @@ from models.stereobm import BMConfig
 from models.synthetic import random_dot_pair
 
 from .conftest import require_shared
-from .rtl_helpers import SIMS, SIMS_ICARUS_FULL, core_params, frame, run_frames
+from .rtl_helpers import SIMS, SIMS_ICARUS_FULL, SIMS_VERILATOR_FULL, core_params, frame, run_frames
 
 # f x B values: typical, tiny (depths round to 0 and 1), the largest (saturates), odd ones
 DEPTH_FB = [160_000, 3, 2**24 - 1, 77_777, 1000]
@@ -32,25 +32,34 @@ def sweep_width(cfg: BMConfig) -> int:
     return cfg.ndisp - 1 + 2 * cfg.radius + 25
 
 
-# (ndisp, block) per simulator: the full 3 x 3 sweep under Verilator, the affordable part under Icarus
-# (an event-driven simulator pays for every adder of the NDISP x BLOCK array on every clock).
+# (ndisp, block) per simulator. Every case of the 3 x 3 sweep runs under Verilator in the full tier, the
+# affordable part under Icarus too (an event-driven simulator pays for every adder of the NDISP x BLOCK array
+# on every clock). make test runs the corners and the centre, each on one simulator: the small ones under
+# Icarus, the large ones under Verilator; the two edge midpoints (32, 15) and (64, 9) lie between corners
+# that run and are in the full tier only (64 x 9 with the incremental cost is configuration A, in make test).
 SWEEP = [(n, b) for n in (16, 32, 64) for b in (5, 9, 15)]
 ICARUS_SWEEP = [(16, 5), (16, 9), (32, 5), (16, 15), (64, 5)]
+SWEEP_DEFAULT = {"verilator": [(32, 9), (64, 15), (16, 15), (64, 5)], "icarus": [(16, 5), (16, 9), (32, 5)]}
 
 
-def sim_cases(verilator: list[tuple], icarus: list[tuple]) -> list:
+def sim_cases(verilator: list[tuple], icarus: list[tuple], default: dict | None = None) -> list:
     """pytest params of (sim, *case): the Verilator list and the Icarus list, each marked with its simulator.
-    A Verilator case that the Icarus list has too repeats it on the other simulator: it runs in the full
-    tier (--full), so every case still runs in make test, on one simulator at least."""
+    default: the cases of each simulator that run in make test, the others in the full tier (--full); when
+    it is not given, a Verilator case that the Icarus list has too repeats it on the other simulator and is
+    in the full tier, so every case still runs in make test, on one simulator at least."""
     out = []
     for sim, cases in (("verilator", verilator), ("icarus", icarus)):
         for case in cases:
-            marks = [getattr(pytest.mark, sim)] + ([pytest.mark.full] if sim == "verilator" and case in icarus else [])
+            if default is None:
+                full = sim == "verilator" and case in icarus
+            else:
+                full = case not in default[sim]
+            marks = [getattr(pytest.mark, sim)] + ([pytest.mark.full] if full else [])
             out.append(pytest.param(sim, *case, marks=marks, id=f"{sim}-" + "-".join(map(str, case))))
     return out
 
 
-@pytest.mark.parametrize("sim,ndisp,block", sim_cases(SWEEP, ICARUS_SWEEP))
+@pytest.mark.parametrize("sim,ndisp,block", sim_cases(SWEEP, ICARUS_SWEEP, SWEEP_DEFAULT))
 def test_sweep(sim, ndisp, block, tmp_path):
     """The adder-tree cost over NDISP x BLOCK, two frames (even and odd height)."""
     cfg = BMConfig(ndisp=ndisp, block=block)
@@ -102,24 +111,28 @@ def test_stalls_and_back_to_back(sim, cost, source_pause, sink_pause, seed, tmp_
 
 @pytest.mark.parametrize("sim", SIMS)
 def test_prefilter_none_plain_sad(sim, tmp_path):
-    cfg = BMConfig(ndisp=16, block=7, prefilter="none", uniqueness=10)
+    """The paper's plain SAD (PREFILTER = 0). BLOCK 5 as the framing tests' PREFILTER = 0 build (the bypassed
+    prefilter does not depend on the block, whose sizes 3..21 the sweeps cover)."""
+    cfg = BMConfig(ndisp=16, block=5, prefilter="none", uniqueness=10)
     frames = synthetic_frames(cfg, [(50, 15), (50, 16)], seed=21, settings=[(31, 0, 10), (31, 0, 0)])
     run_frames(sim, core_params(cfg), frames, tmp_path, "random", "random", seed=21)
 
 
-@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("sim", SIMS_VERILATOR_FULL)
 def test_integer_disparity_without_subpixel(sim, tmp_path):
+    """SUBPIXEL = 0; under Verilator (a build of its own for one small frame) in the full tier."""
     cfg = BMConfig(ndisp=16, block=5, subpixel=False)
     frames = synthetic_frames(cfg, [(45, 12)], seed=31)
     assert (frames[0].expected[frames[0].expected >= 0] % 16 == 0).all()
     run_frames(sim, core_params(cfg, subpixel=False), frames, tmp_path)
 
 
-@pytest.mark.parametrize("sim", SIMS)
+@pytest.mark.parametrize("sim", SIMS_VERILATOR_FULL)
 @pytest.mark.parametrize("incremental", [False, True], ids=["trees", "incremental"])
 def test_frames_without_valid_pixels(sim, incremental, tmp_path):
     """Frames narrower than the disparity range (and the narrowest allowed, BLOCK + 1): every output is
-    invalid, nothing hangs, and the exact frame after them is still exact."""
+    invalid, nothing hangs, and the exact frame after them is still exact. Under Verilator (two builds of
+    their own) in the full tier."""
     cfg = BMConfig(ndisp=32, block=5)
     frames = synthetic_frames(cfg, [(20, 8), (34, 7), (6, 6), (20, 8), (80, 9)], seed=41)
     assert all((f.expected == -16).all() for f in frames[:-1]) and (frames[-1].expected >= 0).any()
@@ -141,12 +154,12 @@ def test_real_crop_motorcycle(sim, tmp_path):
 @pytest.mark.verilator
 @pytest.mark.parametrize("name,ndisp,block,mode,incremental", [
     pytest.param("teddy", 64, 9, "stream", False, marks=pytest.mark.full), ("tsukuba", 16, 5, "beat", False),
-    ("cones", 64, 15, "stream", True)])
+    ("venus", 32, 15, "stream", True), pytest.param("cones", 64, 15, "stream", True, marks=pytest.mark.full)])
 def test_full_size_shared_pair(name, ndisp, block, mode, incremental, tmp_path):
     """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV); through
     the beat-level testbench and the stream harness, with both cost architectures. make test runs tsukuba
-    (beat, adder trees) and cones (stream, incremental); teddy (stream, adder trees, 200 s) is in the full
-    tier."""
+    (beat, adder trees) and venus (stream, incremental); teddy (stream, adder trees) and cones (stream,
+    incremental at NDISP 64), 130-200 s each, are in the full tier."""
     require_shared()
     from models.pairs import shared_pair
     from models.stereobm import opencv_block_match
@@ -166,9 +179,12 @@ def test_full_size_shared_pair(name, ndisp, block, mode, incremental, tmp_path):
 # height, other run-time settings per frame, stalls on both sides.
 INC_SWEEP = [(16, 3), (16, 5), (32, 9), (64, 9), (64, 15), (16, 21)]
 INC_ICARUS_SWEEP = [(16, 3), (32, 9), (16, 15)]
+# make test: the Icarus list and the Verilator cases it does not have, but (64, 9), configuration A's
+# (NDISP 64, BLOCK 9, incremental), simulated in make test as synthesised (test_reference_configuration_verilator)
+INC_SWEEP_DEFAULT = {"verilator": [(16, 5), (64, 15), (16, 21)], "icarus": INC_ICARUS_SWEEP}
 
 
-@pytest.mark.parametrize("sim,ndisp,block", sim_cases(INC_SWEEP, INC_ICARUS_SWEEP))
+@pytest.mark.parametrize("sim,ndisp,block", sim_cases(INC_SWEEP, INC_ICARUS_SWEEP, INC_SWEEP_DEFAULT))
 def test_incremental_sweep(sim, ndisp, block, tmp_path):
     """The incremental cost over NDISP x BLOCK: four frames of other heights, widths and settings, stalls."""
     cfg = BMConfig(ndisp=ndisp, block=block)
@@ -221,7 +237,8 @@ def test_merged_noise_frames(sim, incremental, tmp_path):
 
 @pytest.mark.parametrize("sim", SIMS)
 def test_incremental_prefilter_none(sim, tmp_path):
-    cfg = BMConfig(ndisp=16, block=7, prefilter="none", uniqueness=10)
+    """The incremental cost on the raw intensities; BLOCK 5 as test_prefilter_none_plain_sad says why."""
+    cfg = BMConfig(ndisp=16, block=5, prefilter="none", uniqueness=10)
     frames = synthetic_frames(cfg, [(50, 15), (50, 16), (44, 9)], seed=91,
                               settings=[(31, 0, 10), (31, 0, 0), (31, 0, 30)])
     run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, "random", "random", seed=91)

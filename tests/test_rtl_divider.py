@@ -13,7 +13,9 @@ WIDTHS = [{"NW": 8, "DW": 4, "QW": 4, "TW": 20}, {"NW": 7, "DW": 6, "QW": 7, "TW
 
 
 # under Verilator by default: the depth stage's widths
-@pytest.mark.parametrize("sim,widths", unit_cases(WIDTHS, [f"n{w['NW']}-d{w['DW']}-q{w['QW']}" for w in WIDTHS], {2}))
+# every width under Icarus; under Verilator in the full tier: the core's own divider (n30-d17-q16) is in every
+# core build of make test's Verilator tests
+@pytest.mark.parametrize("sim,widths", unit_cases(WIDTHS, [f"n{w['NW']}-d{w['DW']}-q{w['QW']}" for w in WIDTHS], set()))
 def test_divider(sim, widths, tmp_path):
     need_sim(sim)
     run = runner.run(sim, widths, "tb.benches.divider", {}, test_dir=tmp_path, quick=True,

@@ -9,10 +9,11 @@ from tb import runner
 
 from .rtl_helpers import core_params, need_sim
 
-# (prefilter, incremental) variants; under Icarus make test runs one per cost architecture, the other two
+# (prefilter, incremental) variants, all four under Verilator; under Icarus (four-state, 40-100 s each) make test
+# runs the incremental cost without prefilter, whose column sums carry state across frames; the other three
 # repeat Verilator's run of the same variant and are in the full tier
 VARIANTS = {"xsobel": (1, 0), "none": (0, 0), "xsobel-incremental": (1, 1), "none-incremental": (0, 1)}
-ICARUS_VARIANTS = {"xsobel", "none-incremental"}
+ICARUS_VARIANTS = {"none-incremental"}
 
 
 def framing_params() -> list:

@@ -16,9 +16,10 @@ SIZES = [{"N": 1, "W": 4, "TW": 6, "IW": 1}, {"N": 5, "W": 5, "TW": 7, "IW": 3, 
          {"N": 22, "W": 6, "TW": 8, "IW": 5, "LG": 8, "NT": 3}]
 
 
-# under Verilator by default: configuration B's (NT = 4)
+# every size under Icarus; under Verilator in the full tier: configuration B's (NT = 4) is simulated inside
+# the core under Verilator by make test's reference-configuration test B
 @pytest.mark.parametrize("sim,size", unit_cases(
-    SIZES, [f"n{s['N']}-w{s['W']}" + (f"-nt{s['NT']}" if "NT" in s else "") for s in SIZES], {4}))
+    SIZES, [f"n{s['N']}-w{s['W']}" + (f"-nt{s['NT']}" if "NT" in s else "") for s in SIZES], set()))
 def test_uniq(sim, size, tmp_path):
     need_sim(sim)
     run = runner.run(sim, size, "tb.benches.uniq", {}, test_dir=tmp_path, quick=True,
