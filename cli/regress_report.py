@@ -26,7 +26,8 @@ OWNED = ("results.xml", "summary.json", "summary.md", "index.html")
 OWNED_DIRS = ("entries", "thumbs", "pairs")
 FIGURES = ("mismatches_vs_model", "mismatches_vs_opencv", "mismatches_depth_vs_model", "bad_0.5px", "bad_1px",
            "bad_2px", "bad_4px", "density", "mae_px", "pixels", "cycles", "pixels_per_clock", "sim_pixels_per_s",
-           "build_s", "sim_s", "model_s", "total_s", "width", "height", "ndisp", "block", "mode", "sim", "cost")
+           "build_s", "sim_s", "model_s", "total_s", "width", "height", "ndisp", "block", "mode", "sim", "cost",
+           "input_pixels_per_clock")
 QUALITY = ("bad_1px", "bad_2px", "density")
 THROUGHPUT_MIN = 0.99
 THUMB_W = 200
@@ -82,8 +83,11 @@ def entry_row(suite: Suite, entry: Entry, folder: Path, run: dict) -> dict:
             row["first_mismatch"] = errors[0]
         if not rep.get("passed"):
             row["reasons"].append(errors[0] if errors else f"failed (status_err {rep.get('status_err')})")
-        if entry.throughput and (rep.get("pixels_per_clock") or 0) < THROUGHPUT_MIN:
-            row["reasons"].append(f"throughput: {rep.get('pixels_per_clock'):.4f} pixels per clock < {THROUGHPUT_MIN}")
+        # the input side's rate over back-to-back frames: the output's pixels per clock also counts the
+        # pipeline's latency once, which small frames cannot hide
+        if entry.throughput and (rep.get("input_pixels_per_clock") or 0) < THROUGHPUT_MIN:
+            row["reasons"].append(f"throughput: {rep.get('input_pixels_per_clock') or 0:.4f} input pixels per clock "
+                                  f"< {THROUGHPUT_MIN}")
         base = load_baseline(suite).get(entry.name)
         row["baseline"] = {k: base.get(k) for k in QUALITY} if base else None
         if base:

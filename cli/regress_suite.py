@@ -16,7 +16,8 @@ A suite file is TOML::
     ndisp = 16                            # optional (the pair's suggested range rounded up to 16)
     block = 9                             # and the other make sim settings: prefilter, cost, mode, sim, crop,
                                           # frames, cap, texture, uniqueness, max_width
-    throughput = true                     # optional: fail when pixels per clock < 0.99 (use frames >= 2)
+    throughput = true                     # optional: fail when the input takes < 0.99 pixels per clock
+                                          # over the entry's back-to-back frames (use frames >= 2)
     name = "..."                          # optional: the entry's id (default: pair and settings)
 
 Every entry becomes a `make sim` run (cli/sim.py), so an entry is checked exactly as `make sim` checks its
