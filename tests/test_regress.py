@@ -157,3 +157,17 @@ def test_a_planted_wrong_pixel_fails_that_entry_only(tmp_path):
 def test_the_suites_folder_holds_only_suites_and_baselines():
     for p in SUITES_DIR.iterdir():
         assert p.suffix in (".toml", ".json"), p
+
+
+def test_the_history_is_appended_and_plotted(tmp_path):
+    suite = Suite("s", [Entry("x", name="e0")])
+    out = tmp_path / "out"
+    for bad in (0.2, 0.25):
+        fake = tmp_path / f"run{bad}" / "entries" / "e0"
+        fake_entry_folder(fake, bad)
+        row = report.entry_row(suite, suite.entries[0], fake, {"rc": 0})
+        report.write_all(out, suite, [row], None, {}, False, True)
+    runs = [json.loads(line) for line in (out / "history.jsonl").read_text().splitlines()]
+    assert [r["mean_bad_1px"] for r in runs] == [0.2, 0.25]
+    page = (out / "index.html").read_text()
+    assert "<svg" in page and "20.00 % to 25.00 %" in page
