@@ -84,7 +84,8 @@ point: $(STAMP)
 	@test -n "$(X)" -a -n "$(Y)" || { echo "usage: make point X=<column> Y=<row> [OUT=$(OUT)]"; exit 2; }
 	SBM_CLI=make $(VENV)/bin/python -m cli.point --out='$(OUT)' --x='$(X)' --y='$(Y)' $(CAMERA_ARGS)
 
-# make regress [SUITE=smoke|shared|<file.toml>] [PAIRS=<dataset folder>] [SIM=..] [JOBS=n] [SHARD=k/N]
+# make regress [SUITE=smoke|shared|<file.toml>] [PAIRS=<dataset folder> [NDISP= BLOCK= MODE= COST=]] [SIM=..]
+#              [JOBS=n] [SHARD=k/N]
 #              [OUT=out/regress] [UPDATE_BASELINE=1] [HISTORY=1]
 SUITE ?= smoke
 PAIRS ?=
@@ -95,6 +96,7 @@ HISTORY ?= 0
 REGRESS_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/regress)
 regress: $(STAMP) check-sims
 	$(VENV)/bin/python -m cli.regress --suite='$(SUITE)' --out='$(REGRESS_OUT)' $(call opt,pairs,$(PAIRS)) \
+	  $(if $(PAIRS),$(call opt,ndisp,$(NDISP)) $(call opt,block,$(BLOCK)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST))) \
 	  $(if $(filter command line,$(origin SIM)),--sim='$(SIM)') $(call opt,jobs,$(JOBS)) $(call opt,shard,$(SHARD)) \
 	  --update-baseline='$(UPDATE_BASELINE)' --history='$(HISTORY)'
 

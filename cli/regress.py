@@ -49,6 +49,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--suite", default="smoke", help="smoke, shared (regress/*.toml) or a suite file")
     p.add_argument("--pairs", default=None, help="a dataset folder: every pair in it is an entry (instead of --suite)")
     p.add_argument("--sim", default=None, help="run every entry on this simulator")
+    for opt in ("ndisp", "block", "mode", "cost"):
+        p.add_argument(f"--{opt}", default=None, help=f"with --pairs: every entry's {opt} (else make sim's default)")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="entries run at once (default: cores)")
     p.add_argument("--shard", default=None, help="k/N: the k-th of N parts of the suite, balanced by expected cost")
     p.add_argument("--out", default="out/regress")
@@ -65,7 +67,9 @@ def fail(msg: str) -> int:
 
 
 def select(a: argparse.Namespace) -> Suite:
-    defaults = {"sim": a.sim} if a.sim else {}
+    defaults = {k: getattr(a, k) for k in ("sim", "ndisp", "block", "mode", "cost") if getattr(a, k)}
+    if not a.pairs and set(defaults) - {"sim"}:
+        raise SuiteError("NDISP, BLOCK, MODE and COST apply to PAIRS= folders; a suite file sets them per entry")
     suite = folder_suite(a.pairs, defaults) if a.pairs else load_suite(a.suite)
     if a.sim:
         for e in suite.entries:
