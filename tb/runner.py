@@ -212,6 +212,12 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
             if cand.exists():
                 wave = cand
                 break
+        # Icarus (cocotb's dump module) writes into the build folder, which every run of the same build
+        # shares: the dump belongs to this run's folder
+        if wave is not None and test_dir is not None and wave.parent != Path(test_dir):
+            moved = Path(test_dir) / f"dump{wave.suffix}"
+            shutil.move(str(wave), moved)
+            wave = moved
     return RunResult(passed, build_s, sim_s, bdir, wave)
 
 

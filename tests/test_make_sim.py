@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import cv2
 import numpy as np
@@ -10,6 +11,7 @@ import pytest
 from cli import point
 from cli import sim as run_sim
 from models.synthetic import random_dot_pair
+from tb import runner
 
 from .rtl_helpers import need_sim
 from .test_camera import read_ply
@@ -89,11 +91,21 @@ def test_make_sim_waves(tmp_path, sim, mode):
                        "--mode", mode, "--sim", sim])
     assert rc == 0
     rep = json.loads((out / "report.json").read_text())
-    wave = rep["waves"]
-    assert wave and wave.endswith((".fst", ".vcd")), wave
-    data = open(wave, "rb").read()
-    assert len(data) > 1000
-    if wave.endswith(".vcd"):
-        text = data.decode(errors="replace")
-        assert "m_axis_tvalid" in text and "$enddefinitions" in text
-        assert "#1000" in text   # time moved on: the clock ran under tracing
+    wave = Path(rep["waves"])
+    assert wave.parent == out and wave.name in ("dump.fst", "dump.vcd"), wave   # in the run's own folder
+    if sim == "icarus" or runner.verilator_fst_supported():
+        assert wave.suffix == ".fst"
+    check_dump(wave)
+
+
+def check_dump(path: Path) -> None:
+    """The dump reads back (pywellen) with the core's output valid toggling over more than 1 us."""
+    import pywellen
+
+    w = pywellen.Waveform(str(path))
+    valid = [v for v in w.all_vars() if v.full_name.endswith("m_axis_tvalid")]
+    assert valid, "m_axis_tvalid is not in the dump"
+    changes = list(valid[-1].tv)
+    assert len(changes) >= 3, changes
+    unit = {"fs": 1e-15, "ps": 1e-12, "ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[str(w.timescale.unit).split(".")[-1].lower()]
+    assert changes[-1][0] * w.timescale.factor * unit > 1e-6, "time did not move on under tracing"
