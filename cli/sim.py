@@ -2,10 +2,11 @@
 
     python -m cli.sim [--pair FOLDER|NAME] [--sim icarus|verilator] [--ndisp N] [--block B] ...
 
-Writes into --out: disparity.png (RTL, near = bright), model_disparity.png, difference.png, disparity.npy
-(RTL raw int16), model_disparity.npy, depth.png, depth.npy, model_depth.npy, points.ply, left_gray.png /
-right_gray.png (the exact stimulus), report.json and sim.log (the simulator's and compiler's output); prints
-one line per phase, the simulation's progress and a summary.
+Writes into --out: disparity.png (RTL, viridis with a colour bar), model_disparity.png, difference.png,
+disparity.npy (RTL raw int16), model_disparity.npy, depth.png, depth.npy, model_depth.npy, gt_disparity.npy
+(when the pair has ground truth), points.ply, left_gray.png / right_gray.png (the exact stimulus), report.json
+(written last; "status" complete or failed) and sim.log (the simulator's and compiler's output); prints one
+line per phase, the simulation's progress and a summary.
 
 The run is a sequence of named steps (validate, prepare, simulate, score, write_outputs) that other commands
 can call one job at a time.
