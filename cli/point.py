@@ -10,9 +10,10 @@ import argparse
 import sys
 from pathlib import Path
 
-from models.camera import Camera, read_camera_file
+from models.camera import Camera
 from models.depth import depth_scalar
 
+from .camera_args import add_camera_args, camera_with_args
 from .run_folder import RunError, load_run
 
 
@@ -22,13 +23,8 @@ def fail(msg: str) -> int:
 
 
 def camera_of(a: argparse.Namespace, report: dict) -> Camera:
-    cam_d = dict(report["camera"])
-    if a.camera:
-        cam_d.update(read_camera_file(Path(a.camera)))
-    for key, val in (("f", a.focal), ("baseline", a.baseline), ("cx", a.cx), ("cy", a.cy)):
-        if val is not None:
-            cam_d[key] = val
-    cam = Camera(float(cam_d["f"]), float(cam_d["baseline"]), float(cam_d["cx"]), float(cam_d["cy"]))
+    """The run's camera (report.json) with the command line's camera options applied; f x B checked."""
+    cam = camera_with_args(a, report["camera"])
     _ = cam.fb
     return cam
 
@@ -38,11 +34,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", default="out/sim", help="the folder of a make sim run")
     p.add_argument("--x", type=int, required=True)
     p.add_argument("--y", type=int, required=True)
-    p.add_argument("--camera", default=None)
-    p.add_argument("--focal", type=float, default=None)
-    p.add_argument("--baseline", type=float, default=None)
-    p.add_argument("--cx", type=float, default=None)
-    p.add_argument("--cy", type=float, default=None)
+    add_camera_args(p, defaults="the run's, from its report.json")
     a = p.parse_args(argv)
     out = Path(a.out)
     try:

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import cv2
 
-from models.pairs import resolve_pair
+from models.pairs import PROJECT_ROOT, resolve_pair
 from models.synthetic import random_dot_pair
 
 from . import regress_report as report
@@ -71,11 +71,11 @@ def select(a: argparse.Namespace) -> Suite:
     if not a.pairs and set(defaults) - {"sim"}:
         raise SuiteError("NDISP, BLOCK, MODE and COST apply to PAIRS= folders; a suite file sets them per entry")
     suite = folder_suite(a.pairs, defaults) if a.pairs else load_suite(a.suite)
-    if a.sim:
+    if a.sim:   # a PAIRS= suite has it in its defaults already
         for e in suite.entries:
             if e.settings.get("sim") != a.sim:
                 e.settings["sim"] = a.sim
-                e.name = entry_name(Path(e.pair).name if a.pairs else e.pair, e.settings)
+                e.name = entry_name(e.pair, e.settings)
     check_unique(suite)
     return suite
 
@@ -135,19 +135,19 @@ class Progress:
 
     def line(self) -> str:
         el = time.time() - self.t0
-        left = max(0.0, (self.expected_s - self.done_cost) / max(self.jobs, 1))
-        if self.done_cost > 0:
-            left = el * (self.expected_s - self.done_cost) / self.done_cost
+        remaining = max(0.0, self.expected_s - self.done_cost)
+        # from the expected costs until an entry is done, then at the rate seen so far
+        left = el * remaining / self.done_cost if self.done_cost > 0 else remaining / max(self.jobs, 1)
         now = ", ".join(f"{n}: {s}" for n, s in list(self.running.items())[:3])
         return (f"regress: {self.done}/{self.total} done ({self.failed} failed), {el:.0f} s, about {left:.0f} s left"
                 + (f" | {now}" if now else ""))
 
-    def show(self, force: bool = False) -> None:
+    def show(self) -> None:
         with self.lock:
             if self.tty:
                 sys.stderr.write("\r" + self.line()[:160].ljust(160))
                 sys.stderr.flush()
-            elif force or time.time() - self._last_line > 30:
+            elif time.time() - self._last_line > 30:
                 print(self.line(), flush=True)
                 self._last_line = time.time()
 
@@ -168,7 +168,7 @@ def run_entry(entry: Entry, spec: str, folder: Path, progress: Progress) -> dict
     env = {k: v for k, v in os.environ.items() if k != "SBM_CLI"}
     with open(folder / "console.txt", "w") as console:
         proc = subprocess.Popen(sim_argv(entry, spec, folder), stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                text=True, env=env, cwd=report.PROJECT_ROOT)
+                                text=True, env=env, cwd=PROJECT_ROOT)
         for line in proc.stdout:
             console.write(line)
             text = line.strip()

@@ -17,8 +17,6 @@ from pathlib import Path
 
 import numpy as np
 
-from models.pairs import PROJECT_ROOT
-
 from .images_out import colour_map, difference_image, with_colour_bar, write_png
 from .regress_suite import Entry, Suite
 
@@ -41,15 +39,6 @@ def clear(out: Path) -> None:
     for name in OWNED_DIRS:
         if (out / name).is_dir():
             shutil.rmtree(out / name)
-
-
-def load_baseline(suite: Suite) -> dict:
-    if suite.baseline is None or not suite.baseline.is_file():
-        return {}
-    try:
-        return json.loads(suite.baseline.read_text()).get("entries", {})
-    except (OSError, ValueError, AttributeError):
-        return {}
 
 
 def quality_check(row: dict, base: dict | None, tolerance: float) -> list[str]:
@@ -88,7 +77,7 @@ def entry_row(suite: Suite, entry: Entry, folder: Path, run: dict) -> dict:
         if entry.throughput and (rep.get("input_pixels_per_clock") or 0) < THROUGHPUT_MIN:
             row["reasons"].append(f"throughput: {rep.get('input_pixels_per_clock') or 0:.4f} input pixels per clock "
                                   f"< {THROUGHPUT_MIN}")
-        base = load_baseline(suite).get(entry.name)
+        base = suite.baseline_entries().get(entry.name)
         row["baseline"] = {k: base.get(k) for k in QUALITY} if base else None
         if base:
             row["delta"] = {k: (row[k] - base[k]) if row.get(k) is not None and base.get(k) is not None else None
@@ -261,12 +250,13 @@ def history_record(summary: dict) -> dict:
 def write_baseline(suite: Suite, rows: list[dict]) -> Path | None:
     if suite.baseline is None:
         return None
-    old = load_baseline(suite)
+    old = dict(suite.baseline_entries())
     for r in rows:
         if r.get("bad_1px") is not None or r.get("density") is not None:
             old[r["name"]] = {k: r.get(k) for k in QUALITY}
     suite.baseline.write_text(json.dumps({"suite": suite.name, "entries": dict(sorted(old.items()))}, indent=1)
                               + "\n")
+    suite._baseline = None
     return suite.baseline
 
 
@@ -319,5 +309,3 @@ def merge(dirs: list[Path], out: Path) -> dict:
     write_reports(out, summary, [])
     return summary
 
-
-__all__ = ["PROJECT_ROOT", "clear", "entry_row", "merge", "summary_line", "write_all"]

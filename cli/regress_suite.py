@@ -25,6 +25,7 @@ settings, and one bad entry fails alone with its reason.
 """
 from __future__ import annotations
 
+import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -90,6 +91,18 @@ class Suite:
     baseline: Path | None = None
     tolerance_bad_1px: float = 0.005
     notes: list[str] = field(default_factory=list)   # e.g. the shared folder is absent
+    _baseline: dict | None = field(default=None, repr=False)
+
+    def baseline_entries(self) -> dict:
+        """The baseline file's figures per entry name, read once (empty without a readable baseline)."""
+        if self._baseline is None:
+            self._baseline = {}
+            if self.baseline is not None and self.baseline.is_file():
+                try:
+                    self._baseline = json.loads(self.baseline.read_text()).get("entries", {})
+                except (OSError, ValueError, AttributeError):
+                    pass
+        return self._baseline
 
 
 def suite_path(spec: str) -> Path:

@@ -26,6 +26,20 @@ SIMS_VERILATOR_FULL = [pytest.param("icarus", marks=pytest.mark.icarus),
                        pytest.param("verilator", marks=[pytest.mark.verilator, pytest.mark.full])]
 
 
+def icarus_subset_cases(cases: dict[str, tuple], icarus_default: set[str]) -> list:
+    """pytest params of (sim, *case) for named cases: every case under Verilator in make test, under Icarus
+    only those named in icarus_default, the others in the full tier (they repeat Verilator's run of the case
+    on the other simulator at many times its cost)."""
+    out = []
+    for name, case in cases.items():
+        for sim in ("icarus", "verilator"):
+            marks = [getattr(pytest.mark, sim)]
+            if sim == "icarus" and name not in icarus_default:
+                marks.append(pytest.mark.full)
+            out.append(pytest.param(sim, *case, marks=marks, id=f"{name}-{sim}"))
+    return out
+
+
 def unit_cases(cases: list, ids: list[str], verilator_default: set[int]) -> list:
     """pytest params of (sim, case) for a unit testbench: every case under Icarus, and under Verilator
     the cases whose index is in verilator_default; the other Verilator cases repeat an Icarus case on the

@@ -10,7 +10,15 @@ from models.stereobm import BMConfig
 from models.synthetic import random_dot_pair
 
 from .conftest import require_shared
-from .rtl_helpers import SIMS, SIMS_ICARUS_FULL, SIMS_VERILATOR_FULL, core_params, frame, run_frames
+from .rtl_helpers import (
+    SIMS,
+    SIMS_ICARUS_FULL,
+    SIMS_VERILATOR_FULL,
+    core_params,
+    frame,
+    icarus_subset_cases,
+    run_frames,
+)
 
 # f x B values: typical, tiny (depths round to 0 and 1), the largest (saturates), odd ones
 DEPTH_FB = [160_000, 3, 2**24 - 1, 77_777, 1000]
@@ -80,21 +88,12 @@ STALL_CASES = ([("trees", *f, 7 + i) for i, f in enumerate(FLOW)]
 
 # Under Icarus make test runs one pairing per cost architecture (the busiest on both sides); the others
 # repeat Verilator's run of the same pairing and are in the full tier.
-ICARUS_STALLS = {("trees", "random", "random"), ("incremental", "bursts", "heavy")}
+ICARUS_STALLS = {"trees-src-random-sink-random", "incremental-src-bursts-sink-heavy"}
+STALL_PARAMS = icarus_subset_cases({f"{c}-src-{a}-sink-{b}": (c, a, b, seed) for c, a, b, seed in STALL_CASES},
+                                   ICARUS_STALLS)
 
 
-def stall_params() -> list:
-    out = []
-    for cost, src, sink, seed in STALL_CASES:
-        for sim in ("icarus", "verilator"):
-            marks = [getattr(pytest.mark, sim)]
-            if sim == "icarus" and (cost, src, sink) not in ICARUS_STALLS:
-                marks.append(pytest.mark.full)
-            out.append(pytest.param(sim, cost, src, sink, seed, marks=marks, id=f"{cost}-src-{src}-sink-{sink}-{sim}"))
-    return out
-
-
-@pytest.mark.parametrize("sim,cost,source_pause,sink_pause,seed", stall_params())
+@pytest.mark.parametrize("sim,cost,source_pause,sink_pause,seed", STALL_PARAMS)
 def test_stalls_and_back_to_back(sim, cost, source_pause, sink_pause, seed, tmp_path):
     """Idle cycles on the input and backpressure on the output, over four frames: two of one width (the
     flush overlaps the next frame), then narrower and odd-height ones (the last one wider than the one

@@ -7,7 +7,7 @@ import pytest
 from models.stereobm import BMConfig
 from tb import runner
 
-from .rtl_helpers import core_params, need_sim
+from .rtl_helpers import core_params, icarus_subset_cases, need_sim
 
 # (prefilter, incremental) variants, all four under Verilator; under Icarus (four-state, 40-100 s each) make test
 # runs the incremental cost without prefilter, whose column sums carry state across frames; the other three
@@ -16,18 +16,7 @@ VARIANTS = {"xsobel": (1, 0), "none": (0, 0), "xsobel-incremental": (1, 1), "non
 ICARUS_VARIANTS = {"none-incremental"}
 
 
-def framing_params() -> list:
-    out = []
-    for sim in ("icarus", "verilator"):
-        for name, (prefilter, incremental) in VARIANTS.items():
-            marks = [getattr(pytest.mark, sim)]
-            if sim == "icarus" and name not in ICARUS_VARIANTS:
-                marks.append(pytest.mark.full)
-            out.append(pytest.param(sim, prefilter, incremental, marks=marks, id=f"{name}-{sim}"))
-    return out
-
-
-@pytest.mark.parametrize("sim,prefilter,incremental", framing_params())
+@pytest.mark.parametrize("sim,prefilter,incremental", icarus_subset_cases(VARIANTS, ICARUS_VARIANTS))
 def test_framing_faults(sim, prefilter, incremental, tmp_path):
     """Also with the incremental cost, whose column sums live across rows and frames: a padded, cut or
     abandoned frame must leave no trace in the next one. MAX_WIDTH 128 as in the core tests' builds (the
