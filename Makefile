@@ -2,7 +2,9 @@
 # first use and re-installed only when pyproject.toml (or the Verilator shim) changes.
 #   make sim     run the RTL on a stereo pair and print the score (variables below)
 #   make test    the regression (pytest, two workers); make test-full adds the full tier
-#   make point   X=.. Y=.. disparity, depth and 3D point of one pixel of the last make sim run
+#   make point   X=.. Y=.. disparity, depth, 3D point and clocks of one pixel of the last make sim run
+#   make debug   OUT=<run>: the run again with a waveform of its first mismatching pixel; make wave opens it
+#   make diverge the same job on Icarus and Verilator: where they first differ
 #   make regress SUITE=smoke|shared|<file> or PAIRS=<dataset>: a suite through the RTL, JUnit + HTML report
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
 #   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
@@ -47,17 +49,19 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
   $(call opt,pair,$(PAIR)) $(call opt,ndisp,$(NDISP)) $(call opt,block,$(BLOCK)) \
   $(call opt,prefilter,$(PREFILTER)) $(call opt,cap,$(CAP)) $(call opt,texture,$(TEXTURE)) \
   $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
-  $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS)
+  $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS) \
+  $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO))
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
-.PHONY: help venv sim point test test-full lint bench synth synth-list clean check-sims regress regress-merge
+.PHONY: help venv sim point debug wave diverge test test-full lint bench synth synth-list clean check-sims regress regress-merge
 
 help:
-	@sed -n '1,9p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,11p' Makefile | sed 's/^# \{0,1\}//'
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|none"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder> FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
+	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
 
 venv: $(STAMP)
 
@@ -84,6 +88,20 @@ point: $(STAMP)
 	@test -n "$(X)" -a -n "$(Y)" || { echo "usage: make point X=<column> Y=<row> [OUT=$(OUT)]"; exit 2; }
 	SBM_CLI=make $(VENV)/bin/python -m cli.point --out='$(OUT)' --x='$(X)' --y='$(Y)' $(CAMERA_ARGS)
 
+# make debug OUT=<run> [X= Y= FRAME=]: the run again, with a waveform of its first mismatching pixel's window
+FRAME ?=
+debug: $(STAMP) check-sims
+	$(VENV)/bin/python -m cli.debug --out='$(OUT)' $(call opt,x,$(X)) $(call opt,y,$(Y)) $(call opt,frame,$(FRAME))
+
+# make wave OUT=<run> [X= Y=]: open the run's waveform in GTKWave, markers at the pixel
+wave: $(STAMP)
+	$(VENV)/bin/python -m cli.wave --out='$(OUT)' $(call opt,x,$(X)) $(call opt,y,$(Y)) $(call opt,frame,$(FRAME))
+
+# make diverge [make sim variables]: the same job on Icarus and Verilator; the first output beat and the
+# first annotated signal where they differ
+diverge: $(STAMP) check-sims
+	SBM_CLI=make $(VENV)/bin/python -m cli.diverge $(filter-out --sim=%,$(SIM_ARGS))
+
 # make regress [SUITE=smoke|shared|<file.toml>] [PAIRS=<dataset folder> [NDISP= BLOCK= MODE= COST=]] [SIM=..]
 #              [JOBS=n] [SHARD=k/N]
 #              [OUT=out/regress] [UPDATE_BASELINE=1] [HISTORY=1]
@@ -92,12 +110,14 @@ PAIRS ?=
 JOBS ?=
 SHARD ?=
 UPDATE_BASELINE ?= 0
+DEBUG ?=
 HISTORY ?= 0
 REGRESS_OUT = $(if $(filter command line,$(origin OUT)),$(OUT),out/regress)
 regress: $(STAMP) check-sims
 	$(VENV)/bin/python -m cli.regress --suite='$(SUITE)' --out='$(REGRESS_OUT)' $(call opt,pairs,$(PAIRS)) \
 	  $(if $(PAIRS),$(call opt,ndisp,$(NDISP)) $(call opt,block,$(BLOCK)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST))) \
 	  $(if $(filter command line,$(origin SIM)),--sim='$(SIM)') $(call opt,jobs,$(JOBS)) $(call opt,shard,$(SHARD)) \
+	  $(call opt,debug,$(DEBUG)) \
 	  --update-baseline='$(UPDATE_BASELINE)' --history='$(HISTORY)'
 
 # make regress-merge IN="out/shard1 out/shard2" [OUT=out/regress-merged]

@@ -13,6 +13,7 @@ from pathlib import Path
 from models.camera import Camera
 from models.depth import depth_scalar
 
+from . import record
 from .camera_args import add_camera_args, camera_with_args
 from .run_folder import RunError, load_run
 
@@ -52,6 +53,10 @@ def main(argv: list[str] | None = None) -> int:
     z_run = int(depth[a.y, a.x])
     z = depth_scalar(d16, cam.fb) if cam.fb != report["camera"]["fb"] else z_run
     print(f"pixel ({a.x}, {a.y}) of {report['pair']} ({w} x {h})")
+    if (out / record.RECORD_FILE).exists():
+        t_in, t_out = record.read_record(out / record.RECORD_FILE).clocks(0, a.x, a.y)
+        print(f"clocks   : input beat accepted at clock {t_in}, output beat left at clock {t_out} "
+              f"({report.get('period_ns', 10):g} ns clocks; make wave OUT={a.out} X={a.x} Y={a.y} shows it)")
     if d16 < 0:
         print("disparity: invalid (no match: border, texture or uniqueness check); no depth, no point")
         return 0

@@ -58,6 +58,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    help="1 = write this run's quality figures as the suite's baseline")
     p.add_argument("--history", type=int, default=0, choices=(0, 1),
                    help="1 = append this run's figures to OUT/history.jsonl (the report plots the history)")
+    p.add_argument("--debug", type=int, default=0, choices=(0, 1),
+                   help="1 = re-run each entry with a mismatch through make debug (a waveform of its first "
+                        "mismatching pixel, the signal table in its JUnit failure text)")
     return p.parse_args(argv)
 
 
@@ -181,6 +184,19 @@ def run_entry(entry: Entry, spec: str, folder: Path, progress: Progress) -> dict
     return {"rc": rc, "wall_s": round(time.time() - t0, 2)}
 
 
+def debug_failures(suite: Suite, entries: list[Entry], rows: dict, runs: dict, out: Path) -> None:
+    """make debug on every entry whose run has a first mismatch; its row then carries the debug text."""
+    from . import debug
+
+    for e in entries:
+        folder = out / "entries" / e.name
+        if rows[e.name]["status"] == "pass" or not rows[e.name].get("first_mismatch"):
+            continue
+        print(f"regress: debugging {e.name} ...", flush=True)
+        debug.main(["--out", str(folder)])
+        rows[e.name] = report.entry_row(suite, e, folder, runs[e.name])
+
+
 def main(argv: list[str] | None = None) -> int:
     a = parse_args(argv)
     if a.jobs < 1:
@@ -209,6 +225,7 @@ def main(argv: list[str] | None = None) -> int:
           f"{min(a.jobs, max(len(entries), 1))} at a time; results in {out}", flush=True)
     progress = Progress(len(entries), sum(costs[e.name] for e in entries), a.jobs)
     rows: dict[str, dict] = {}
+    runs: dict[str, dict] = {}
     stop = threading.Event()
 
     def ticker():
@@ -216,7 +233,7 @@ def main(argv: list[str] | None = None) -> int:
             progress.show()
 
     def one(e: Entry) -> None:
-        run = run_entry(e, specs[e.name], out / "entries" / e.name, progress)
+        run = runs[e.name] = run_entry(e, specs[e.name], out / "entries" / e.name, progress)
         row = rows[e.name] = report.entry_row(suite, e, out / "entries" / e.name, run)
         with progress.lock:
             progress.done += 1
@@ -230,6 +247,8 @@ def main(argv: list[str] | None = None) -> int:
     with ThreadPoolExecutor(max_workers=a.jobs) as pool:
         list(pool.map(one, entries))
     stop.set()
+    if a.debug:
+        debug_failures(suite, entries, rows, runs, out)
     summary = report.write_all(out, suite, [rows[e.name] for e in entries], shard_text, costs,
                                update_baseline=bool(a.update_baseline), history=bool(a.history))
     progress.say(report.summary_line(summary))

@@ -64,6 +64,9 @@ def entry_row(suite: Suite, entry: Entry, folder: Path, run: dict) -> dict:
     except (OSError, ValueError):
         rep = {"status": "failed", "reason": f"no report.json (cli.sim exit code {run.get('rc')}); see console.txt"}
     row.update({k: rep.get(k) for k in FIGURES})
+    debug_txt = folder / "debug" / "debug.txt"      # make debug's story of the first mismatch (DEBUG=1)
+    if debug_txt.exists():
+        row["debug"] = debug_txt.read_text()
     if rep.get("status") != "complete":
         row["reasons"].append(f"{rep.get('stage', 'run')}: {rep.get('reason', 'failed')}")
     else:
@@ -154,7 +157,10 @@ def write_junit(path: Path, summary: dict) -> None:
         if r["status"] != "pass":
             f = ET.SubElement(tc, "failure", message=r["reasons"][0])
             f.text = "\n".join(r["reasons"] + ([f"first mismatch: {r['first_mismatch']}"] if r["first_mismatch"]
-                                               else []) + [f"entry folder: {r['folder']} (in the run's OUT)"])
+                                               else []) + [f"entry folder: {r['folder']} (in the run's OUT)"]
+                                + ([f"waveform of the failing pixel: make debug OUT=<OUT>/{r['folder']}"]
+                                   if r["first_mismatch"] and not r.get("debug") else [])
+                                + ([f"make debug:\n{r['debug']}"] if r.get("debug") else []))
     ET.indent(suites)
     ET.ElementTree(suites).write(path, encoding="utf-8", xml_declaration=True)
 

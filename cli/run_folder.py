@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -18,7 +19,10 @@ import numpy as np
 OUTPUTS = ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "model_disparity.npy",
            "depth.png", "depth.npy", "model_depth.npy", "points.ply", "left_gray.png", "right_gray.png",
            "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd",
-           "gt_disparity.npy")
+           "gt_disparity.npy", "clocks.npz", "expected.hex", "waves.gtkw", "debug.txt")
+
+
+DEBUG_FOLDER = "debug"
 
 
 def clear_outputs(out: Path, keep: tuple[str, ...] = ()) -> None:
@@ -26,6 +30,9 @@ def clear_outputs(out: Path, keep: tuple[str, ...] = ()) -> None:
     for name in OUTPUTS:
         if name not in keep:
             (out / name).unlink(missing_ok=True)
+    debug = out / DEBUG_FOLDER          # make debug's re-run of the run that was here
+    if (debug / "report.json").exists():
+        shutil.rmtree(debug, ignore_errors=True)
 
 
 def write_failure(out: Path, stage: str, reason: str, keep: tuple[str, ...] = ()) -> None:
@@ -47,6 +54,8 @@ def digest(path: Path) -> str:
 
 # the result files make point reads; report.json records their digests, so a file of another run is refused
 RUN_FILES = ("disparity.npy", "depth.npy")
+# recorded too, and checked when the report lists them (the run's clocks: make point prints them when present)
+OPTIONAL_RUN_FILES = ("clocks.npz",)
 
 
 class RunError(Exception):
@@ -65,7 +74,7 @@ def load_run(out: Path, rerun: str) -> tuple[dict, np.ndarray, np.ndarray]:
         why = report.get("reason", "the run did not finish") if isinstance(report, dict) else "not a report"
         raise RunError(f"the run in {out} did not complete: {why}")
     digests = report.get("files", {})
-    for name in RUN_FILES:
+    for name in RUN_FILES + tuple(n for n in OPTIONAL_RUN_FILES if n in digests):
         path = out / name
         if not path.exists() or digests.get(name) != digest(path):
             raise RunError(f"{path} is missing or is not the file of the run in {out}'s report.json; "

@@ -32,10 +32,12 @@ from models.pairs import resolve_pair
 from models.stereobm import BMConfig, block_match, opencv_block_match
 from tb import ports, runner
 from tb.job import FrameSpec, JobSettings, read_result, write_job
+from tb.job import read_record as read_times
 
+from . import record
 from .camera_args import add_camera_args, camera_from_args
 from .images_out import depth_colour, difference_image, disparity_colour, write_png
-from .run_folder import RUN_FILES, clear_outputs, digest, write_failure
+from .run_folder import OPTIONAL_RUN_FILES, RUN_FILES, clear_outputs, digest, write_failure
 from .tool_output import ToolOutput
 
 # The make variable of each option: messages name a setting as the user typed it (NDISP= under make,
@@ -44,7 +46,7 @@ MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOC
                   "cap": "CAP", "texture": "TEXTURE", "uniqueness": "UNIQUENESS", "max_width": "MAX_WIDTH",
                   "frames": "FRAMES", "crop": "CROP", "waves": "WAVES", "cost": "COST", "mode": "MODE",
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
-                  "cx": "CX", "cy": "CY"}
+                  "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO"}
 
 
 def via_make() -> bool:
@@ -115,7 +117,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--out", default="out/sim")
     p.add_argument("--verbose", type=int, default=0, choices=(0, 1), help="1 = show the compiler's and "
                    "simulator's output as it comes (else it goes to sim.log in --out)")
+    p.add_argument("--wave-from", default=None, help="start the waveform at this clock, or at the clock pixel "
+                   "X,Y[,FRAME]'s input beat was accepted in the earlier run in --out (its clocks.npz); implies "
+                   "--waves 1")
+    p.add_argument("--wave-to", default=None, help="end the waveform at this clock, or at the clock pixel "
+                   "X,Y[,FRAME]'s output beat left in the earlier run in --out")
+    p.add_argument("--lanes", default=None, help="up to four disparities whose SAD lanes the waveform shows "
+                   "(lane_sad0..3 of tb/hdl/sbm_probe.v; make debug picks them)")
     p.add_argument("--corrupt-output", default=None, help=argparse.SUPPRESS)   # test-only: F,X,Y (tb/checker.py)
+    p.add_argument("--fault", default=None, help=argparse.SUPPRESS)   # test-only: F,X,Y (tb/hdl/sbm_probe.v)
     add_camera_args(p)
     return p.parse_args(argv)
 
@@ -145,6 +155,15 @@ class SimJob:
     verbose: bool = False
     width_note: str | None = None   # the line that says the line width was chosen for the frame
     corrupt_output: list[int] | None = None   # test-only (tb/checker.py)
+    fault: list[int] | None = None            # test-only (tb/hdl/sbm_probe.v)
+    wave_window: tuple[int, int] | None = None   # clocks
+    lanes: list[int] = field(default_factory=list)
+    argv: list[str] = field(default_factory=list)
+
+    @property
+    def probe(self) -> bool:
+        """The build holds the probe (tb/hdl/sbm_probe.v): waveform annotations, the planted fault."""
+        return self.waves or self.fault is not None
 
     @property
     def params(self) -> dict:
@@ -241,14 +260,61 @@ def choose_max_width(a: argparse.Namespace, cfg: BMConfig, w: int) -> tuple[int,
     return mw, None
 
 
-def parse_corrupt(text: str | None) -> list[int] | None:
+def parse_corrupt(text: str | None, option: str = "--corrupt-output") -> list[int] | None:
     if not text:
         return None
     try:
         f, x, y = (int(v) for v in text.split(","))
     except ValueError:
-        raise UserError(f"--corrupt-output takes FRAME,X,Y, got {text!r}") from None
+        raise UserError(f"{option} takes FRAME,X,Y, got {text!r}") from None
     return [f, x, y]
+
+
+def wave_clock(dest: str, text: str, out: Path, side: int) -> int:
+    """A --wave-from / --wave-to value: a clock number, or pixel X,Y[,FRAME] of the earlier run in out (its
+    input beat's clock for side 0, its output beat's for side 1)."""
+    t = text.strip()
+    if re.fullmatch(r"\d+", t):
+        return int(t)
+    m = re.fullmatch(r"(\d+)\s*,\s*(\d+)(?:\s*,\s*(\d+))?", t)
+    if not m:
+        raise UserError(f"{setting(dest)}{text}: expected a clock number or a pixel X,Y[,FRAME]")
+    x, y, frame = int(m.group(1)), int(m.group(2)), int(m.group(3) or 0)
+    if not (out / record.RECORD_FILE).exists():
+        raise UserError(f"{setting(dest)}{text}: a pixel needs the clocks of an earlier run in {out} "
+                        f"({record.RECORD_FILE}, written by every run); run without the window first, or give "
+                        "a clock number")
+    try:
+        clock = record.read_record(out / record.RECORD_FILE).clocks(frame, x, y)[side]
+    except ValueError as e:
+        raise UserError(f"{setting(dest)}{text}: {e}") from None
+    if clock < 0:
+        raise UserError(f"{setting(dest)}{text}: that beat never came in the earlier run")
+    return clock
+
+
+def parse_lanes(text: str | None, ndisp: int) -> list[int]:
+    if not text:
+        return []
+    try:
+        lanes = [int(v) for v in text.split(",")]
+    except ValueError:
+        raise UserError(f"--lanes {text}: expected up to four disparities, e.g. 14,15,13") from None
+    if len(lanes) > 4 or not all(0 <= d < ndisp for d in lanes):
+        raise UserError(f"--lanes {text}: up to four disparities, each 0..{ndisp - 1}")
+    return lanes
+
+
+def wave_window(a: argparse.Namespace) -> tuple[int, int] | None:
+    if a.wave_from is None and a.wave_to is None:
+        return None
+    out = Path(a.out)
+    lo = wave_clock("wave_from", a.wave_from, out, 0) if a.wave_from is not None else 0
+    hi = wave_clock("wave_to", a.wave_to, out, 1) if a.wave_to is not None else (1 << 62)
+    if hi < lo:
+        raise UserError(f"{setting('wave_to')}{a.wave_to} (clock {hi}) is before {setting('wave_from')}"
+                        f"{a.wave_from} (clock {lo})")
+    return lo, hi
 
 
 def validate(a: argparse.Namespace) -> SimJob:
@@ -295,8 +361,11 @@ def validate(a: argparse.Namespace) -> SimJob:
         runner.check_simulator(a.sim)
     except runner.SimulatorMissing as e:
         raise UserError(str(e)) from e
-    return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves), Path(a.out).resolve(),
-                  bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output))
+    window = wave_window(a)
+    lanes = parse_lanes(a.lanes, ndisp)
+    return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves) or window is not None,
+                  Path(a.out).resolve(), bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output),
+                  parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])))
 
 
 def prepare(job: SimJob) -> Prepared:
@@ -310,14 +379,52 @@ def prepare(job: SimJob) -> Prepared:
     jobfile, result = job.out / "job.npz", job.out / "result.npz"
     extra = {"corrupt_output": job.corrupt_output} if job.corrupt_output else {}
     write_job(jobfile, frames, JobSettings(progress=True, name=job.pair.name, extra=extra))
+    if job.probe:   # the probe's expected beats, for its exp_* and mismatch signals
+        np.savetxt(job.out / EXPECTED_HEX, np.concatenate([f.expected_beats().ravel() for f in frames]), fmt="%08x")
     return Prepared(expected, frames[0].expected_depth(), jobfile, result, time.time() - t0)
+
+
+EXPECTED_HEX = "expected.hex"
+PERIOD_NS = 10.0        # the testbenches' clock (tb/job.py JobSettings.period_ns, the stream harness's)
 
 
 def simulate(job: SimJob, prep: Prepared, on_phase=None) -> runner.RunResult:
     """Build (cached per parameter set) and run the job through the RTL."""
     h, w = job.pair.left.shape
+    plusargs = []
+    if job.probe:
+        plusargs.append(f"+SBM_EXPECTED={job.out / EXPECTED_HEX}")
+    if job.fault:
+        plusargs += [f"+SBM_FAULT_{k}={v}" for k, v in zip(("FRAME", "X", "Y"), job.fault, strict=True)]
+    plusargs += [f"+SBM_LANE{k}={d}" for k, d in enumerate(job.lanes)]
+    window = None
+    if job.wave_window:
+        window = tuple(int(c * PERIOD_NS * 1000) for c in job.wave_window)   # clocks -> ps
     return runner.run_job(job.sim, job.params, {"SBM_JOB": str(prep.job), "SBM_RESULT": str(prep.result)},
-                          job.mode, beats=w * h * job.frames, waves=job.waves, test_dir=job.out, on_phase=on_phase)
+                          job.mode, beats=w * h * job.frames, waves=job.waves, test_dir=job.out, on_phase=on_phase,
+                          probe=job.probe, wave_window=window, plusargs=plusargs)
+
+
+def first_mismatch(received: list[np.ndarray], received_depth: list[np.ndarray], expected: np.ndarray,
+                   expected_depth: np.ndarray, clocks: record.Record | None) -> dict | None:
+    """The first output pixel (frame order, then raster order) whose disparity or depth differs from the
+    model's, with the clocks its input beat was accepted and its output beat left; a frame of the wrong
+    size or missing is reported at its first pixel."""
+    for k, (d, z) in enumerate(zip(received, received_depth, strict=True)):
+        if d.shape != expected.shape:
+            bad = [(0, 0)]
+        else:
+            bad = np.argwhere((d != expected) | (z != expected_depth))
+        if len(bad):
+            y, x = (int(v) for v in bad[0])
+            item = {"frame": k, "x": x, "y": y, "expected_disparity": int(expected[y, x]),
+                    "expected_depth": int(expected_depth[y, x])}
+            if d.shape == expected.shape:
+                item.update(received_disparity=int(d[y, x]), received_depth=int(z[y, x]))
+            if clocks is not None and k < len(clocks.in_clock):
+                item["in_clock"], item["out_clock"] = clocks.clocks(k, x, y)
+            return item
+    return None
 
 
 def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) -> Scored:
@@ -325,6 +432,11 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
     cfg, pair = job.cfg, job.pair
     h, w = pair.left.shape
     received, received_depth, stats = read_result(prep.result)
+    times = read_times(prep.result)
+    clocks = None
+    if times:
+        record.write_record(job.out / record.RECORD_FILE, times, PERIOD_NS)
+        clocks = record.read_record(job.out / record.RECORD_FILE)
     ok_shape = bool(received) and received[0].shape == prep.expected.shape
     rtl = received[0] if ok_shape else None
     report: dict = {
@@ -343,7 +455,12 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
         "sim_pixels_per_s": round(stats["sim_pixels_per_s"]),
         "passed": run.passed, "errors": stats["errors"][:5],
         "waves": str(run.waves) if run.waves else None,
+        "wave_window_clocks": list(job.wave_window) if job.wave_window and run.waves else None,
+        "period_ns": PERIOD_NS, "argv": job.argv, "fault": job.fault,
+        "first_mismatch": first_mismatch(received, received_depth, prep.expected, prep.expected_depth, clocks),
     }
+    if not received and report["first_mismatch"] is None:
+        report["first_mismatch"] = {"frame": 0, "x": 0, "y": 0, "missing": True}
     if rtl is None:
         return Scored(report)
     if cfg.prefilter == "xsobel" and cfg.ndisp % 16 == 0:
@@ -373,7 +490,7 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
     write_png(out / "left_gray.png", pair.left)
     write_png(out / "right_gray.png", pair.right)
     sc.report["status"] = "complete"
-    sc.report["files"] = {name: digest(out / name) for name in RUN_FILES if (out / name).exists()}
+    sc.report["files"] = {name: digest(out / name) for name in RUN_FILES + OPTIONAL_RUN_FILES if (out / name).exists()}
     (out / "report.json").write_text(json.dumps(sc.report, indent=1) + "\n")   # last: the run is complete
     prep.job.unlink(missing_ok=True)
 
@@ -398,6 +515,12 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
               f"B={job.cam.baseline:g}, depth unit = the baseline's)")
     print(f"results in           : {r}   (a pixel: make point OUT={r} X=.. Y=..)")
     print(f"log                  : {log}")
+    fm = rep.get("first_mismatch")
+    if fm and "in_clock" in fm:
+        print(f"first mismatch       : frame {fm['frame']} pixel ({fm['x']}, {fm['y']}): input accepted at clock "
+              f"{fm['in_clock']}, output left at clock {fm['out_clock']} ({rep['period_ns']:g} ns clocks)")
+    if not rep["passed"] and not job.wave_window:
+        print(f"debug it             : make debug OUT={r}   (re-runs it with a waveform of that pixel's window)")
     for e in rep["errors"]:
         print(f"  {e}")
 
@@ -405,7 +528,7 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
 def build_estimate(job: SimJob) -> str:
     """What the build phase will take, for its line."""
     h, w = job.pair.left.shape
-    if runner.is_built(job.sim, job.params, job.mode, job.waves, beats=w * h * job.frames):
+    if runner.is_built(job.sim, job.params, job.mode, job.waves, beats=w * h * job.frames, probe=job.probe):
         return "cached"
     return "about a minute" if job.sim == "verilator" else "a few seconds"
 
@@ -425,11 +548,13 @@ def icarus_note(job: SimJob) -> str | None:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
     try:
         a = parse_args(argv)
     except UsageError as e:
         write_failure(out_folder_of(argv), "settings", str(e))
         return fail(str(e))
+    a.argv = argv
     try:
         job = validate(a)
     except UserError as e:

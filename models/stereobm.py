@@ -194,3 +194,31 @@ def opencv_block_match(left: np.ndarray, right: np.ndarray, cfg: BMConfig) -> np
     bm.setSpeckleWindowSize(0)
     bm.setDisp12MaxDiff(-1)
     return bm.compute(left, right)
+
+
+def explain_pixel(left: np.ndarray, right: np.ndarray, cfg: BMConfig, x: int, y: int) -> dict:
+    """Why pixel (x, y) gets its disparity: the SAD of every disparity, the winner (ties to the largest
+    disparity), the runner-up (the lowest SAD at least two disparities from the winner, the one the
+    uniqueness test compares), the texture sum and the decision; the same arithmetic as ``decide`` for one
+    valid centre. ``sad`` is None for a border pixel."""
+    h, w = left.shape
+    r, x0 = cfg.radius, cfg.first_valid_column
+    disp = int(block_match(left, right, cfg)[y, x])
+    if not (r <= y < h - r and x0 <= x < w - r):
+        return {"x": x, "y": y, "disparity": disp, "sad": None, "reason": "border: outside the valid region "
+                f"(columns {x0}..{w - r - 1}, rows {r}..{h - r - 1})"}
+    lp, rp = prefilter(left, cfg).astype(np.int32), prefilter(right, cfg).astype(np.int32)
+    win = lp[y - r : y + r + 1, x - r : x + r + 1]
+    sad = [int(np.abs(win - rp[y - r : y + r + 1, x - r - d : x + r + 1 - d]).sum()) for d in range(cfg.ndisp)]
+    best = max(d for d in range(cfg.ndisp) if sad[d] == min(sad))
+    far = [d for d in range(cfg.ndisp) if abs(d - best) >= 2]
+    second = min(far, key=lambda d: (sad[d], -d)) if far else None
+    texture = int(np.abs(win - cfg.cap).sum()) if cfg.prefilter == "xsobel" else None
+    threshold = sad[best] + sad[best] * cfg.uniqueness // 100 if cfg.uniqueness > 0 else None
+    reasons = []
+    if texture is not None and texture < cfg.texture:
+        reasons.append(f"texture {texture} < {cfg.texture}")
+    if threshold is not None and second is not None and sad[second] <= threshold:
+        reasons.append(f"uniqueness: SAD({second}) = {sad[second]} <= {threshold}")
+    return {"x": x, "y": y, "disparity": disp, "sad": sad, "best": best, "second": second, "texture": texture,
+            "uniqueness_threshold": threshold, "reason": "; ".join(reasons) or "valid"}

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from cocotb.triggers import RisingEdge
+from cocotb.utils import get_sim_time
 from cocotb_bus.drivers import BusDriver
 from cocotb_bus.monitors import BusMonitor
 
@@ -39,6 +40,8 @@ class AxisVideoSource(BusDriver):
         self.beats_sent = 0
         self.first_cycle: int | None = None   # cycle counter values at the first / last accepted beat
         self.last_cycle: int | None = None
+        self.first_ns: float | None = None    # the simulation time of the first accepted beat
+        self.accepted: list[int] = []          # the cycle counter at every accepted beat (the run's record)
         self.cycle = 0
         self.bus.tvalid.value = 0
         self.bus.tuser.value = 0
@@ -65,6 +68,7 @@ class AxisVideoSource(BusDriver):
         cycle = self.cycle
         prev_user = prev_last = False
         valid = False
+        accepted = self.accepted
         for i, v in enumerate(flat):
             while next(pause):
                 if valid:
@@ -90,7 +94,9 @@ class AxisVideoSource(BusDriver):
                 cycle += 1
             if self.first_cycle is None:
                 self.first_cycle = cycle
+                self.first_ns = get_sim_time("ns")
             self.last_cycle = cycle
+            accepted.append(cycle)
         tvalid.value = 0
         tuser.value = 0
         tlast.value = 0
@@ -125,6 +131,8 @@ class AxisVideoSink(BusMonitor):
         self.orphans = 0            # beats before any start of frame
         self.cycle = 0
         self.last_cycle: int | None = None
+        self.first_cycle: int | None = None    # the cycle counter and simulation time of the first beat
+        self.first_ns: float | None = None
         super().__init__(entity, name, clock, callback=callback)
 
     async def _monitor_recv(self) -> None:
@@ -152,6 +160,8 @@ class AxisVideoSink(BusMonitor):
                 cur = self.current
                 self.beats += 1
                 self.last_cycle = cycle
+                if self.first_cycle is None:
+                    self.first_cycle, self.first_ns = cycle, get_sim_time("ns")
                 if cur is None:
                     self.orphans += 1
                     continue

@@ -75,6 +75,21 @@ class StereoCoreTB:
                               self.sink.beats, pixels, rate, left)
         return True
 
+    def sink_time_ns(self, cycle):
+        """The simulation time (ns) of a sink cycle count (an int or an array of them)."""
+        snk = self.sink
+        if snk is None or snk.first_cycle is None:
+            return cycle * self.period_ns
+        return snk.first_ns + (cycle - snk.first_cycle) * self.period_ns
+
+    def source_times_ns(self) -> np.ndarray:
+        """The simulation time (ns) of every accepted input beat, in order."""
+        src = self.source
+        if src.first_cycle is None:
+            return np.zeros(0, dtype=np.int64)
+        c = np.array(src.accepted, dtype=np.int64)
+        return np.rint(src.first_ns + (c - src.first_cycle) * self.period_ns).astype(np.int64)
+
     async def settle(self, cycles: int = 64) -> None:
         await ClockCycles(self.dut.clk, cycles)
         await RisingEdge(self.dut.clk)

@@ -6,6 +6,7 @@ at the end, so that one run reports every frame's mismatch count and the first m
 from __future__ import annotations
 
 import logging
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -32,11 +33,14 @@ class FrameChecker:
     name: str = "output"
     size_only: set[int] = field(default_factory=set)   # frames checked for size and framing only
     received: list[np.ndarray] = field(default_factory=list)
+    cycles: list[np.ndarray] = field(default_factory=list)   # the sink's cycle counter at each received beat
     reports: list[FrameReport] = field(default_factory=list)
     errors: list[str] = field(default_factory=list)
     # test-only: [frame, x, y] of one output pixel whose disparity is changed as it arrives (JobSettings.extra
     # "corrupt_output"), to show that a wrong pixel is caught and reported where it is
     corrupt: list[int] | None = None
+    # the simulation time (ns) of a sink cycle count; None: cycle x period
+    time_ns: Callable[[int], float] | None = None
 
     def on_frame(self, frame: ReceivedFrame) -> None:
         k = len(self.reports)
@@ -46,6 +50,7 @@ class FrameChecker:
             return
         exp = self.expected[k]
         h, w = exp.shape
+        self.cycles.append(np.array(frame.cycles, dtype=np.int64))
         if self.corrupt and self.corrupt[0] == k and self.corrupt[2] * w + self.corrupt[1] < len(frame.data):
             i = self.corrupt[2] * w + self.corrupt[1]
             frame.data[i] = int(frame.data[i]) ^ 0x10      # one pixel's disparity off by 1 px
@@ -68,9 +73,10 @@ class FrameChecker:
         if len(bad):
             y, x = (int(v) for v in bad[0])
             beat = y * w + x
-            t_ns = frame.cycles[beat] * self.period_ns
+            c = frame.cycles[beat]
+            t_ns = self.time_ns(c) if self.time_ns else c * self.period_ns
             first = (f"{self.name} frame {k}: first mismatch at (x={x}, y={y}): expected {self.describe(exp[y, x])}, "
-                     f"received {self.describe(got[y, x])}, output beat at {t_ns:.0f} ns (cycle {frame.cycles[beat]})")
+                     f"received {self.describe(got[y, x])}, output beat at {t_ns:.0f} ns (clock {round(t_ns / self.period_ns)})")
             self.errors.append(f"{first}; {len(bad)} mismatching pixels in this frame")
             self.log.error(self.errors[-1])
         self.reports.append(FrameReport(k, (h, w), True, len(bad), first))

@@ -73,11 +73,16 @@ def read_job(path: Path) -> tuple[list[FrameSpec], JobSettings]:
     return frames, JobSettings(**meta["settings"])
 
 
-def write_result(path: Path, received: list[np.ndarray], stats: dict) -> None:
-    """Received frames are packed output beats; stored as disparity_i (int16) and depth_i (uint16)."""
+def write_result(path: Path, received: list[np.ndarray], stats: dict,
+                 record: list[tuple[np.ndarray, np.ndarray]] | None = None) -> None:
+    """Received frames are packed output beats; stored as disparity_i (int16) and depth_i (uint16).
+    record: per job frame, the simulation times (ns, int64, H x W, -1 = never) at which each pixel's input
+    beat was accepted and its output beat left (in_ns_i, out_ns_i)."""
     arrays = {}
     for i, r in enumerate(received):
         arrays[f"disparity_{i}"], arrays[f"depth_{i}"] = unpack(r)
+    for i, (t_in, t_out) in enumerate(record or []):
+        arrays[f"in_ns_{i}"], arrays[f"out_ns_{i}"] = t_in, t_out
     arrays["stats"] = np.array(json.dumps(stats))
     np.savez(path, **arrays)
 
@@ -88,3 +93,10 @@ def read_result(path: Path) -> tuple[list[np.ndarray], list[np.ndarray], dict]:
     stats = json.loads(str(z["stats"]))
     n = sum(1 for k in z.files if k.startswith("disparity_"))
     return [z[f"disparity_{i}"] for i in range(n)], [z[f"depth_{i}"] for i in range(n)], stats
+
+
+def read_record(path: Path) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per job frame, (input accepted, output left) times in ns of each pixel; [] when not recorded."""
+    z = np.load(path)
+    n = sum(1 for k in z.files if k.startswith("in_ns_"))
+    return [(z[f"in_ns_{i}"], z[f"out_ns_{i}"]) for i in range(n)]

@@ -55,13 +55,31 @@ def job_stats(counts: RunCounts, frames: list[FrameSpec], checker: FrameChecker,
     }
 
 
+def beat_record(frames: list[FrameSpec], in_ns: np.ndarray, out_ns: list[np.ndarray]) -> list[tuple]:
+    """Per job frame, the H x W times (ns) of each pixel's accepted input beat and of its output beat, from
+    the input beats' times (all frames back to back) and each received frame's; -1 where a beat never
+    came (a short or missing frame)."""
+    record, start = [], 0
+    for k, f in enumerate(frames):
+        h, w = f.expected.shape
+        t_in = np.full(h * w, -1, dtype=np.int64)
+        part = in_ns[start:start + h * w]
+        t_in[:len(part)] = part
+        start += h * w
+        t_out = np.full(h * w, -1, dtype=np.int64)
+        if k < len(out_ns):
+            t_out[:min(h * w, len(out_ns[k]))] = out_ns[k][:h * w]
+        record.append((t_in.reshape(h, w), t_out.reshape(h, w)))
+    return record
+
+
 def finish(log, counts: RunCounts, frames: list[FrameSpec], checker: FrameChecker, timeout_msg: str,
-           **extra) -> dict:
-    """Write the result file (SBM_RESULT), log the summary, then fail on a timeout, a mismatch, a missing
-    frame, an orphan output beat or a fault flag on a clean stream."""
+           record: list[tuple] | None = None, **extra) -> dict:
+    """Write the result file (SBM_RESULT, with the beats' times when recorded), log the summary, then fail
+    on a timeout, a mismatch, a missing frame, an orphan output beat or a fault flag on a clean stream."""
     stats = job_stats(counts, frames, checker, **extra)
     if os.environ.get("SBM_RESULT"):
-        write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats)
+        write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats, record)
     log.info("%s; %.3f px/clk; %.0f simulated px/s", checker.summary(), stats["pixels_per_clock"],
              stats["sim_pixels_per_s"])
     assert not counts.timed_out, timeout_msg

@@ -26,6 +26,8 @@ STREAM_HARNESS = Path(__file__).with_name("hdl") / "stream_harness.v"
 STREAM_AW = 21                             # the harness memory's address bits under Verilator
 STREAM_MAX_BEATS = 1 << STREAM_AW
 STREAM_CLK_HALF_NS = 5                      # the harness's own clock: 10 ns (its CLK_HALF_NS, set from here)
+PROBE_TOPLEVEL = "core_probe"               # the beat mode's toplevel in debugging runs (tb/hdl/core_probe.v)
+PROBE_SOURCES = [Path(__file__).with_name("hdl") / n for n in ("core_probe.v", "sbm_probe.v")]
 SIMULATORS = ("icarus", "verilator")
 
 
@@ -114,6 +116,8 @@ QUICK_CXX_OPT = "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"
 
 def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool, quick: bool = False) -> Path:
     wave_format = _wave_format(sim, waves)
+    if waves and sim == "icarus":
+        wave_format = "fst-window"      # the windowed dump module (_windowed_icarus) is part of the build
     extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {}),
                  **({"opt": "quick"} if quick else {})}
     return build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
@@ -124,7 +128,8 @@ PUBLIC_PORTS_VLT = Path(__file__).with_name("public_ports.vlt")
 
 def _lean_verilator(toplevel: str):
     """cocotb's Verilator runner with --public-flat-rw replaced by a control file that makes only the
-    top-level ports public (the whole-design flag costs 12x in simulation speed on this core)."""
+    top-level ports public (the whole-design flag costs 12x in simulation speed on this core), and, in a
+    waved build, cocotb's main (verilator.cpp) with a dump window (windowed_verilator_main)."""
     from cocotb_tools.runner import Verilator
 
     class LeanVerilator(Verilator):
@@ -133,27 +138,99 @@ def _lean_verilator(toplevel: str):
             vlt = self.build_dir / "public_ports.vlt"
             vlt.write_text(PUBLIC_PORTS_VLT.read_text().replace("stereo_bm_core", toplevel))
             cmds[0] = [c for c in cmds[0] if c != "--public-flat-rw"] + [str(vlt)]
+            if self.waves:
+                main = self.build_dir / "verilator_windowed.cpp"
+                cmds[0] = [str(windowed_verilator_main(main)) if c.endswith("/verilator/verilator.cpp") else c
+                           for c in cmds[0]]
             return cmds
 
     return LeanVerilator()
 
 
+WAVE_FROM_ENV, WAVE_TO_ENV = "SBM_WAVE_FROM_PS", "SBM_WAVE_TO_PS"
+
+
+def windowed_verilator_main(dest: Path) -> Path:
+    """cocotb's Verilator main, written to dest with its trace dump limited to the simulation times
+    [$SBM_WAVE_FROM_PS, $SBM_WAVE_TO_PS] (picoseconds; either may be absent). Verilator 5.048 ignores
+    $dumpoff / $dumpon, so the window is kept in the loop that calls the trace's dump(); the first dump
+    inside the window writes every signal's value."""
+    import cocotb_tools.config
+
+    text = (cocotb_tools.config.share_dir / "lib" / "verilator" / "verilator.cpp").read_text()
+    edits = [
+        ("static verilated_trace_t *tfp;",
+         "static verilated_trace_t *tfp;\n"
+         "static vluint64_t sbm_wave_from = 0, sbm_wave_to = ~static_cast<vluint64_t>(0);"),
+        ("    Verilated::traceEverOn(true);\n",
+         "    Verilated::traceEverOn(true);\n"
+         f'    if (const char *s = std::getenv("{WAVE_FROM_ENV}")) sbm_wave_from = std::strtoull(s, nullptr, 10);\n'
+         f'    if (const char *s = std::getenv("{WAVE_TO_ENV}")) sbm_wave_to = std::strtoull(s, nullptr, 10);\n'),
+        ("        if (tfp) {\n            tfp->dump(main_time);",
+         "        if (tfp && main_time >= sbm_wave_from && main_time <= sbm_wave_to) {\n"
+         "            tfp->dump(main_time);"),
+    ]
+    for old, new in edits:
+        if text.count(old) != 1:
+            raise RuntimeError(f"cocotb's verilator.cpp has changed: cannot place the dump window at {old!r}")
+        text = text.replace(old, new)
+    text = "#include <cstdlib>\n" + text
+    if not dest.exists() or dest.read_text() != text:
+        dest.write_text(text)
+    return dest
+
+
+def _windowed_icarus():
+    """cocotb's Icarus runner whose dump module opens the file named by +dumpfile_path and keeps the dump
+    to the window +SBM_WAVE_FROM_PS .. +SBM_WAVE_TO_PS ($dumpoff / $dumpon, which Icarus 11 honours)."""
+    from cocotb_tools.runner import Icarus
+
+    class WindowedIcarus(Icarus):
+        def _create_iverilog_dump_file(self) -> None:
+            default = str(self.build_dir / f"{self.hdl_toplevel}.fst").replace("\\", "\\\\").replace('"', '\\"')
+            self.iverilog_dump_file.write_text(f"""`timescale 1ps/1ps
+module cocotb_iverilog_dump();
+    reg [8*1024-1:0] path;
+    reg [63:0] from_ps, to_ps;
+    initial begin
+        if (!$value$plusargs("dumpfile_path=%s", path)) path = "{default}";
+        if (!$value$plusargs("{WAVE_FROM_ENV}=%d", from_ps)) from_ps = 0;
+        if (!$value$plusargs("{WAVE_TO_ENV}=%d", to_ps)) to_ps = 64'hFFFF_FFFF_FFFF_FFFF;
+        $dumpfile(path);
+        $dumpvars(0, {self.hdl_toplevel});
+        if (from_ps > 0) begin
+            $dumpoff;
+            #(from_ps) $dumpon;
+        end
+        if (to_ps != 64'hFFFF_FFFF_FFFF_FFFF) begin
+            #(to_ps - from_ps) $dumpoff;
+        end
+    end
+endmodule
+""")
+
+    return WindowedIcarus()
+
+
 def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False,
         testcase: str | None = None, test_dir: Path | None = None, toplevel: str = TOPLEVEL,
-        sources: list[Path] | None = None, timing: bool = False, on_phase=None, quick: bool = False) -> RunResult:
+        sources: list[Path] | None = None, timing: bool = False, on_phase=None, quick: bool = False,
+        wave_window: tuple[int, int] | None = None, plusargs: list[str] | None = None) -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed.
     The test module sees the HDL parameters as the JSON environment variable SBM_PARAMS.
     timing: the toplevel has delays of its own (a clock generator); Verilator builds it with --timing.
     on_phase: called with "build" and then "simulate" as each begins (for a command's progress lines).
     quick: Verilator's C++ compiled without optimisation (QUICK_CXX_OPT): about a third less build time, a
-    slower model; for the small frames of most tests, where the build costs more than the simulation."""
+    slower model; for the small frames of most tests, where the build costs more than the simulation.
+    wave_window: (from, to) in picoseconds of simulation time: the waveform holds that window only.
+    plusargs: for the simulator (the probe's +SBM_EXPECTED, +SBM_FAULT)."""
     from cocotb_tools.runner import get_runner
 
     check_simulator(sim)
     wave_format = _wave_format(sim, waves)
     quick = quick and sim == "verilator"
     bdir = _build_dir(sim, params, toplevel, timing, waves, quick)
-    runner = _lean_verilator(toplevel) if sim == "verilator" else get_runner(sim)
+    runner = _lean_verilator(toplevel) if sim == "verilator" else (_windowed_icarus() if waves else get_runner(sim))
     build_args = []
     if sim == "verilator":
         # -Werror-USERERROR: the RTL's parameter checks ($error at elaboration) stop the build despite -Wno-fatal
@@ -194,10 +271,21 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     if on_phase:
         on_phase("simulate")
     xml = Path(test_dir or bdir).resolve() / "results.xml"
+    plusargs = list(plusargs or [])
+    env = dict(env)
+    if waves and sim == "icarus" and test_dir is not None:
+        plusargs.append(f"+dumpfile_path={Path(test_dir).resolve() / 'dump.fst'}")
+    if waves and wave_window is not None:
+        lo, hi = (max(0, int(v)) for v in wave_window)
+        if sim == "icarus":
+            plusargs += [f"+{WAVE_FROM_ENV}={lo}", f"+{WAVE_TO_ENV}={hi}"]
+        else:
+            env.update({WAVE_FROM_ENV: str(lo), WAVE_TO_ENV: str(hi)})
     try:
         runner.test(
             test_module=test_module, hdl_toplevel=toplevel, build_dir=bdir, test_dir=test_dir or bdir,
             extra_env={"SBM_PARAMS": json.dumps(params), **env}, waves=waves, testcase=testcase, results_xml=str(xml),
+            plusargs=plusargs,
         )
     except SystemExit:
         # Under pytest the cocotb runner exits on a failing test; the caller reports the scoreboard's
@@ -225,31 +313,39 @@ MODES = ("beat", "stream")
 
 
 def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 0, waves: bool = False,
-            test_dir: Path | None = None, on_phase=None, quick: bool = False) -> RunResult:
+            test_dir: Path | None = None, on_phase=None, quick: bool = False, probe: bool = False,
+            wave_window: tuple[int, int] | None = None, plusargs: list[str] | None = None) -> RunResult:
     """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.benches.core, every beat
     driven and sampled from Python; "stream": tb.benches.stream on the stream harness, which needs the job's
     total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
-    just enough; Verilator keeps the largest, one build for every job."""
-    build = _job_build(sim, params, mode, beats)
+    just enough; Verilator keeps the largest, one build for every job.
+    probe: the build holds tb/hdl/sbm_probe.v (waveform annotations, the test-only fault): the beat mode's
+    toplevel is then tb/hdl/core_probe.v, the stream harness is built with PROBE = 1."""
+    build = _job_build(sim, params, mode, beats, probe)
     return run(sim, build["params"], build["module"], env, waves=waves, test_dir=test_dir, toplevel=build["top"],
-               sources=build["sources"], timing=build["timing"], on_phase=on_phase, quick=quick)
+               sources=build["sources"], timing=build["timing"], on_phase=on_phase, quick=quick,
+               wave_window=wave_window, plusargs=plusargs)
 
 
-def _job_build(sim: str, params: dict, mode: str, beats: int) -> dict:
+def _job_build(sim: str, params: dict, mode: str, beats: int, probe: bool = False) -> dict:
     """The test module, toplevel, HDL parameters, sources and timing flag of a job's build in this mode."""
     if mode not in MODES:
         raise ValueError(f"unknown mode {mode!r}; choose one of {MODES}")
-    if mode == "beat":
-        return {"module": "tb.benches.core", "top": TOPLEVEL, "params": params, "sources": None, "timing": False}
     aw = STREAM_AW if sim == "verilator" else max(10, (beats - 1).bit_length())
+    if mode == "beat":
+        if probe:
+            return {"module": "tb.benches.core", "top": PROBE_TOPLEVEL, "params": {**params, "EXP_AW": aw},
+                    "sources": [*rtl_sources(), *PROBE_SOURCES], "timing": False}
+        return {"module": "tb.benches.core", "top": TOPLEVEL, "params": params, "sources": None, "timing": False}
     return {"module": "tb.benches.stream", "top": STREAM_TOPLEVEL,
-            "params": {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS},
-            "sources": [*rtl_sources(), STREAM_HARNESS], "timing": True}
+            "params": {**params, "AW": aw, "CLK_HALF_NS": STREAM_CLK_HALF_NS, **({"PROBE": 1} if probe else {})},
+            "sources": [*rtl_sources(), STREAM_HARNESS, *(PROBE_SOURCES[1:] if probe else [])], "timing": True}
 
 
-def is_built(sim: str, params: dict, mode: str = "beat", waves: bool = False, beats: int = 0) -> bool:
+def is_built(sim: str, params: dict, mode: str = "beat", waves: bool = False, beats: int = 0,
+             probe: bool = False) -> bool:
     """Whether run_job would find this job's simulator build already made (its executable exists)."""
-    build = _job_build(sim, params, mode, beats)
+    build = _job_build(sim, params, mode, beats, probe)
     bdir = _build_dir(sim, build["params"], build["top"], build["timing"], waves)
     return (bdir / (build["top"] if sim == "verilator" else "sim.vvp")).exists()
 

@@ -147,7 +147,7 @@ def test_a_planted_wrong_pixel_fails_that_entry_only(tmp_path):
     assert cases["clean"].find("failure") is None and cases["icarus"].find("failure") is None
     planted = cases["planted"].find("failure")
     assert planted is not None and "first mismatch at (x=40, y=9)" in planted.get("message")
-    assert "frame 0" in planted.get("message") and "ns (cycle" in planted.get("message")
+    assert "frame 0" in planted.get("message") and "ns (clock" in planted.get("message")
     refused = cases["refused"].find("failure")
     assert refused is not None and "--block 8: the block must be odd" in refused.get("message")
     summary = json.loads((out / "summary.json").read_text())

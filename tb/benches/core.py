@@ -7,10 +7,11 @@ import time
 from pathlib import Path
 
 import cocotb
+import numpy as np
 
 from ..bench import StereoCoreTB, pack_pair
 from ..job import read_job
-from ..outcome import RunCounts, finish
+from ..outcome import RunCounts, beat_record, finish
 
 
 @cocotb.test()
@@ -19,6 +20,7 @@ async def stream_job(dut):
     tb = StereoCoreTB(dut, [f.expected_beats() for f in frames], settings.source_pause, settings.sink_pause,
                       settings.seed, settings.period_ns)
     tb.checker.corrupt = settings.extra.get("corrupt_output")
+    tb.checker.time_ns = tb.sink_time_ns
     f0 = frames[0]
     tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb)
     await tb.reset()
@@ -48,6 +50,8 @@ async def stream_job(dut):
     counts = RunCounts(pixels=tb.expected_pixels, output_beats=snk.beats, cycles=span, input_cycles=cycles_in,
                        input_beats=src.beats_sent, status_err=status, wall_s=wall, timed_out=not done,
                        orphans=snk.orphans)
+    record = beat_record(frames, tb.source_times_ns(),
+                          [np.rint(tb.sink_time_ns(c)).astype(np.int64) for c in tb.checker.cycles])
     finish(tb.log, counts, frames, tb.checker,
            f"timeout: {snk.beats} of {tb.expected_pixels} output pixels after {timeout} cycles "
-           f"(status_err={status:#x})")
+           f"(status_err={status:#x})", record=record)

@@ -20,11 +20,11 @@ from ..axis_video import ReceivedFrame
 from ..bench import pack_pair
 from ..checker import FrameChecker
 from ..job import FrameSpec, read_job
-from ..outcome import RunCounts, finish
+from ..outcome import RunCounts, beat_record, finish
 from ..runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
-IN_FILE, OUT_FILE = "sbm_in.hex", "sbm_out.hex"
+IN_FILE, OUT_FILE, IN_AT_FILE = "sbm_in.hex", "sbm_out.hex", "sbm_in_at.hex"
 
 
 def input_words(frames: list[FrameSpec]) -> np.ndarray:
@@ -47,6 +47,12 @@ def read_output(path: Path) -> np.ndarray:
     for i, v in enumerate(vals):
         out[i] = (v >> 34, (v >> 33) & 1, (v >> 32) & 1, v & 0xFFFF_FFFF)
     return out
+
+
+def read_cycles(path: Path) -> np.ndarray:
+    """A $writememh file of 32-bit cycle counts."""
+    vals = [ln.split("//")[0].strip() for ln in path.read_text().splitlines()]
+    return np.array([int(v, 16) for v in vals if v and not v.startswith("@")], dtype=np.int64)
 
 
 def split_frames(rows: np.ndarray) -> tuple[list[ReceivedFrame], int]:
@@ -127,11 +133,18 @@ async def stream_job(dut):
     await Timer(1, "ns")
 
     rows = read_output(Path(OUT_FILE)) if int(dut.got.value) else np.zeros((0, 4), dtype=np.int64)
-    for scratch in (IN_FILE, OUT_FILE):        # the memory images; the result file holds what they held
+    in_at = read_cycles(Path(IN_AT_FILE)) if int(dut.sent.value) else np.zeros(0, dtype=np.int64)
+    for scratch in (IN_FILE, OUT_FILE, IN_AT_FILE):        # the memory images; the result file holds what they held
         Path(scratch).unlink(missing_ok=True)
     received, orphans = split_frames(rows)
+    t0_ns = int(dut.t0_ns.value)
+
+    def time_ns(cycle):
+        """Cycle c of the harness is the clock edge at t0_ns + (c + 1) x the period."""
+        return t0_ns + (cycle + 1) * settings.period_ns
+
     checker = FrameChecker([f.expected_beats() for f in frames], settings.period_ns, log,
-                           corrupt=settings.extra.get("corrupt_output"))
+                           corrupt=settings.extra.get("corrupt_output"), time_ns=time_ns)
     for rf in received:
         checker.on_frame(rf)
     span = int(rows[-1, 0]) + 1 if len(rows) else 0     # clocks from the first input beat to the last output
@@ -142,4 +155,6 @@ async def stream_job(dut):
                        orphans=orphans)
     finish(log, counts, frames, checker,
            f"timeout: {len(rows)} of {len(words)} output pixels after {waited} cycles "
-           f"(sent {int(dut.sent.value)}, status_err={status:#x})", mode="stream")
+           f"(sent {int(dut.sent.value)}, status_err={status:#x})", mode="stream",
+           record=beat_record(frames, time_ns(in_at).astype(np.int64),
+                              [time_ns(c).astype(np.int64) for c in checker.cycles]))

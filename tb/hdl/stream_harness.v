@@ -7,8 +7,11 @@
 // {cycle[31:0], tlast, tuser, depth, disparity} (66 bits). Once all n_in beats are in, at least n_out
 // beats are out and the core has been idle for 8 clocks (so extra beats are caught too), or on a `dump`
 // pulse (the cocotb test's timeout), it writes the `got` beats received with $writememh to
-// +SBM_OUT=<file> (default sbm_out.hex) and raises `done`. The cocotb test waits on `done` and scores
-// the file.
+// +SBM_OUT=<file> (default sbm_out.hex), and the cycle at which each input beat was accepted to
+// +SBM_IN_AT=<file> (default sbm_in_at.hex), and raises `done`. The cocotb test waits on `done` and scores
+// the file. Cycle c is the clock edge at t0_ns + (c + 1) x the period.
+// PROBE = 1 puts tb/hdl/sbm_probe.v between the core's output and the memory (waveform annotations and
+// the test-only fault of debugging runs).
 // The clock is generated here (period 2 x CLK_HALF_NS, `clk` is an output): the simulator schedules its
 // edges itself, with no callback into cocotb on each edge (Verilator builds it with --timing).
 // Idle cycles on the input and backpressure on the output come from two 32-bit LFSRs seeded from `seed`:
@@ -22,7 +25,8 @@ module stream_harness #(
     parameter integer SUBPIXEL  = 1,
     parameter integer INCREMENTAL = 1,
     parameter integer AW        = 21,            // memory address bits: up to 2^AW beats in, and out
-    parameter integer CLK_HALF_NS = 5            // half the clock period (ns)
+    parameter integer CLK_HALF_NS = 5,           // half the clock period (ns)
+    parameter integer PROBE     = 0              // 1 = sbm_probe's annotations and test-only fault (debug runs)
 ) (
     output reg         clk,
     input  wire        rst,
@@ -45,6 +49,7 @@ module stream_harness #(
     output reg  [31:0] sent,
     output reg  [31:0] got,
     output reg  [31:0] in_cycles,                // clocks until the last input beat was accepted
+    output reg  [63:0] t0_ns,                    // the time of the clock before cycle 0 ($time, ns)
     output wire [4:0]  status_err
 );
     initial clk = 1'b0;
@@ -53,10 +58,12 @@ module stream_harness #(
     localparam integer WORDS = 1 << AW;
     reg [17:0] in_mem  [0:WORDS-1];
     reg [65:0] out_mem [0:WORDS-1];
-    reg [8*256-1:0] in_file, out_file;
+    reg [31:0] in_at   [0:WORDS-1];             // the cycle at which each input beat was accepted
+    reg [8*256-1:0] in_file, out_file, in_at_file;
     initial begin
         if (!$value$plusargs("SBM_IN=%s", in_file)) in_file = "sbm_in.hex";
         if (!$value$plusargs("SBM_OUT=%s", out_file)) out_file = "sbm_out.hex";
+        if (!$value$plusargs("SBM_IN_AT=%s", in_at_file)) in_at_file = "sbm_in_at.hex";
     end
     always @(posedge clk) if (load) $readmemh(in_file, in_mem, 0, n_in - 1);
 
@@ -69,7 +76,7 @@ module stream_harness #(
     wire [17:0] beat = in_mem[sent[AW-1:0]];
     wire        s_valid = running && (sent < n_in) && !hold_s;
     wire        s_ready;
-    wire [31:0] m_data;
+    wire [31:0] m_data, core_data;
     wire        m_valid, m_user, m_last;
     wire        m_ready = running && !hold_k;
     wire        busy;
@@ -80,11 +87,26 @@ module stream_harness #(
         .clk(clk), .rst(rst),
         .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
         .s_axis_tuser(beat[16]), .s_axis_tlast(beat[17]),
-        .m_axis_tdata(m_data), .m_axis_tvalid(m_valid), .m_axis_tready(m_ready),
+        .m_axis_tdata(core_data), .m_axis_tvalid(m_valid), .m_axis_tready(m_ready),
         .m_axis_tuser(m_user), .m_axis_tlast(m_last),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
         .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(1'b0), .status_err(status_err),
         .busy(busy));
+
+    generate
+        if (PROBE != 0) begin : g_probe
+            sbm_probe #(.EXP_AW(AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .INCREMENTAL(INCREMENTAL))
+                probe (
+                .clk(clk), .rst(rst),
+                .s_valid(s_valid), .s_ready(s_ready), .s_user(beat[16]), .s_last(beat[17]),
+                .m_data_core(core_data), .m_valid(m_valid), .m_ready(m_ready), .m_user(m_user), .m_last(m_last),
+                .st_step(dut.st_step), .st_valid(dut.st_valid), .st_start(dut.st_start), .st_old(dut.st_old),
+                .desc_w({4'd0, dut.desc_w}), .desc_push(dut.desc_push), .sad(dut.sad),
+                .m_data(m_data));
+        end else begin : g_plain
+            assign m_data = core_data;
+        end
+    endgenerate
 
     always @(posedge clk) begin
         if (rst) begin
@@ -93,9 +115,13 @@ module stream_harness #(
         end else begin
             lfsr_s <= {lfsr_s[30:0], lfsr_s[31] ^ lfsr_s[21] ^ lfsr_s[1] ^ lfsr_s[0]};
             lfsr_k <= {lfsr_k[30:0], lfsr_k[31] ^ lfsr_k[21] ^ lfsr_k[1] ^ lfsr_k[0]};
-            if (start && !running && !done) running <= 1'b1;
+            if (start && !running && !done) begin
+                running <= 1'b1;
+                t0_ns <= $time;
+            end
             if (running) cycles <= cycles + 1;
             if (s_valid && s_ready) begin
+                in_at[sent[AW-1:0]] <= cycles;
                 sent <= sent + 1;
                 in_cycles <= cycles + 1;
             end
@@ -108,6 +134,7 @@ module stream_harness #(
                 done <= 1'b1;
                 running <= 1'b0;
                 if (got != 0) $writememh(out_file, out_mem, 0, got - 1);
+                if (sent != 0) $writememh(in_at_file, in_at, 0, sent - 1);
             end
         end
     end
