@@ -90,8 +90,9 @@ point: $(STAMP)
 
 # make debug OUT=<run> [X= Y= FRAME=]: the run again, with a waveform of its first mismatching pixel's window
 FRAME ?=
+MARGIN ?=
 debug: $(STAMP) check-sims
-	$(VENV)/bin/python -m cli.debug --out='$(OUT)' $(call opt,x,$(X)) $(call opt,y,$(Y)) $(call opt,frame,$(FRAME))
+	$(VENV)/bin/python -m cli.debug --out='$(OUT)' $(call opt,x,$(X)) $(call opt,y,$(Y)) $(call opt,frame,$(FRAME)) $(call opt,margin,$(MARGIN))
 
 # make wave OUT=<run> [X= Y=]: open the run's waveform in GTKWave, markers at the pixel
 wave: $(STAMP)

@@ -73,10 +73,11 @@ def lanes_for(explain: dict, received: int | None, ndisp: int) -> list[int]:
     best = explain.get("best") or 0
     got = received // 16 if received is not None and received >= 0 else best
     picks = []
-    for d in (best, got, best - 1, best + 1, got - 1, got + 1, best - 2, best + 2):
-        if 0 <= d < ndisp and d not in picks:
+    near = sorted(range(ndisp), key=lambda d: (min(abs(d - best), abs(d - got)), d))
+    for d in (best, got, *near):
+        if d not in picks:
             picks.append(d)
-    return (picks + [best] * 4)[:4]
+    return picks[:4]
 
 
 def sad_lines(explain: dict) -> list[str]:
@@ -190,9 +191,9 @@ def main(argv: list[str] | None = None) -> int:
     t_in, t_out = drec.clocks(frame, x, y)
     period = drep["period_ns"]
     gtkw = dbg / "waves.gtkw"
-    marks = {"out": t_out * period * 1000, "in": t_in * period * 1000} if t_out >= 0 else {"in": t_in * period * 1000}
-    write_gtkw(gtkw, Dump(dump), {k: v + _edge_offset(drep) for k, v in marks.items()},
-               f"make debug: frame {frame} pixel ({x}, {y}) of {rep['pair']}")
+    marks = markers(t_in, t_out, period * 1000, _edge_offset(drep))
+    write_gtkw(gtkw, Dump(dump), marks, f"make debug: frame {frame} pixel ({x}, {y}) of {rep['pair']}",
+               view_ps=view_around(next(iter(marks.values())), period * 1000))
     lines += story(dump, drec, frame, x, y, lanes, period)
     lines += [""] + sad_lines(explain)
     size = dump.stat().st_size
@@ -202,6 +203,23 @@ def main(argv: list[str] | None = None) -> int:
     (dbg / "debug.txt").write_text(text + "\n")
     print(text)
     return 0
+
+
+def markers(t_in: int, t_out: int, period_ps: float, offset_ps: float) -> dict[str, float]:
+    """The save file's markers: the primary half a clock before the output beat's edge (GTKWave shows the
+    values at the primary marker, so the beat on the bus), marker a at the input beat's edge, b at the
+    output beat's; the input's alone when the output never came."""
+    if t_out < 0:
+        return {"in": t_in * period_ps + offset_ps}
+    out = t_out * period_ps + offset_ps
+    return {"cursor": out - period_ps / 2, "in": t_in * period_ps + offset_ps, "out": out}
+
+
+VIEW_CLOCKS = (40, 24)      # clocks before and after the primary marker that the save file's view shows
+
+
+def view_around(t_ps: float, period_ps: float) -> tuple[float, float]:
+    return t_ps - VIEW_CLOCKS[0] * period_ps, t_ps + VIEW_CLOCKS[1] * period_ps
 
 
 def _edge_offset(rep: dict) -> float:

@@ -38,7 +38,7 @@ from models.pairs import PROJECT_ROOT, shared_pair_names
 
 SUITES_DIR = PROJECT_ROOT / "regress"
 SETTINGS = ("ndisp", "block", "prefilter", "cost", "mode", "sim", "crop", "frames", "cap", "texture", "uniqueness",
-            "max_width", "corrupt_output")
+            "max_width", "corrupt_output", "fault")
 ENTRY_KEYS = {"pair", "name", "throughput", *SETTINGS}
 SYNTHETIC = re.compile(r"synthetic:(\d+):(\d+)x(\d+)(?::(\d+))?$")
 # simulated pixels per second, roughly, for a shard's balance (docs/performance.md has the measured rates)

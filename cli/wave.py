@@ -85,14 +85,17 @@ def marked_save_file(folder: Path, rep: dict, frame: int, x: int | None, y: int 
     dump = Dump(Path(rep["waves"]))
     lo, hi = dump.span_ps()
     period_ps = rep["period_ns"] * 1000
+    from .debug import markers, view_around
+
     offset = period_ps / 2 if rep.get("mode") == "stream" else 0.0
-    marks = {name: c * period_ps + offset for name, c in (("out", t_out), ("in", t_in)) if c >= 0}
-    outside = [n for n, t in marks.items() if not lo <= t <= hi]
+    marks = markers(t_in, t_out, period_ps, offset)
+    outside = [n for n, t in marks.items() if n != "cursor" and not lo <= t <= hi]
     if outside:
         print(f"note: the {' and '.join(outside)} clock of pixel ({x}, {y}) is outside the dump "
               f"({lo / period_ps:.0f}..{hi / period_ps:.0f} clocks); 'make debug OUT=.. X={x} Y={y}' dumps its window")
     gtkw = folder / "waves.gtkw"
-    write_gtkw(gtkw, dump, marks, f"make wave: frame {frame} pixel ({x}, {y}) of {rep['pair']}")
+    write_gtkw(gtkw, dump, marks, f"make wave: frame {frame} pixel ({x}, {y}) of {rep['pair']}",
+               view_ps=view_around(next(iter(marks.values())), period_ps) if marks else None)
     return gtkw
 
 

@@ -113,24 +113,26 @@ def signed(value, width: int):
     return value
 
 
-def write_gtkw(path: Path, dump: Dump, markers_ps: dict[str, float], title: str) -> list[str]:
+def write_gtkw(path: Path, dump: Dump, markers_ps: dict[str, float], title: str,
+               view_ps: tuple[float, float] | None = None) -> list[str]:
     """A GTKWave save file beside the dump: the groups above (the signals the dump holds), values as
-    numbers, the primary marker and named markers at the given times, zoomed to the dump's span. Returns
-    the signal names it lists (the same list is in path.with_suffix('.txt') for other viewers)."""
+    numbers, the primary marker and named markers at the given times, the view on view_ps (default: the
+    dump's span). Returns the signal names it lists (the same list is in path.with_suffix('.txt') for
+    other viewers)."""
     from vcd.gtkw import GTKWSave
 
     listed = []
-    t0, t1 = dump.span_ps()
+    t0, t1 = view_ps or dump.span_ps()
     with open(path, "w") as f:
         g = GTKWSave(f)
         g.comment(title)
         g.dumpfile(str(dump.path.resolve()))
         g.savefile(str(Path(path).resolve()))
         g.timestart(int(t0 / dump.ps_per_unit))
+        g.size(1600, 900)
         marks = list(markers_ps.values())
         g.zoom_markers(zoom=-_zoom_for(t1 - t0, dump.ps_per_unit), marker=int(marks[0] / dump.ps_per_unit) if marks
                        else -1, **{k: int(v / dump.ps_per_unit) for k, v in zip("abcdefgh", marks[1:], strict=False)})
-        g.size(1600, 900)
         g.signals_width(320)
         for group, signals in GROUPS:
             found = [(dump.find(end), fmt, alias) for end, fmt, alias in signals]
@@ -146,12 +148,17 @@ def write_gtkw(path: Path, dump: Dump, markers_ps: dict[str, float], title: str)
     return listed
 
 
+# GTKWave 3.3.118 shows 2^-zoom / 200 time units per pixel for a save file's zoom (measured on FST dumps of
+# 1 ps resolution under Xvfb: zoom -20 showed 5.2 ns per pixel, -12.6 showed 32 ps)
+GTKW_ZOOM_UNITS = 200.0
+
+
 def _zoom_for(span_ps: float, ps_per_unit: float) -> float:
-    """GTKWave's zoom level (a power of two of time units per pixel, negative) that fits span in ~1200 px."""
+    """The magnitude of GTKWave's zoom level that fits span into the wave pane (about 1200 pixels)."""
     import math
 
-    units = max(1.0, span_ps / ps_per_unit)
-    return max(0.0, math.log2(units / 1200))
+    units_per_px = max(1.0, span_ps / ps_per_unit) / 1200
+    return max(0.0, math.log2(units_per_px * GTKW_ZOOM_UNITS))
 
 
 class Clocks:

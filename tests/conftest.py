@@ -20,6 +20,15 @@ def pytest_addoption(parser):
     parser.addoption("--full", action="store_true",
                      help="also run the full tier (marker full: cases that repeat another case of make test on "
                           "the other simulator, and long runs that add little per minute); make test-full")
+    parser.addoption("--waves", action="store_true",
+                     help="the RTL job tests (tests/rtl_helpers.py run_frames) write a waveform into their tmp "
+                          "folder and print its path (with -s, or in a failing test's output); e.g. "
+                          "make test PYTEST_ARGS=\"--waves -s -k 'test_name'\"")
+
+
+def pytest_configure(config):
+    if config.getoption("--waves"):
+        os.environ["SBM_TEST_WAVES"] = "1"     # read by tests/rtl_helpers.py in this process and the workers
 
 
 def pytest_collection_modifyitems(config, items):

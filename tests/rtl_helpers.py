@@ -1,6 +1,7 @@
 """Helpers for the RTL tests: build a job from pairs and configurations, run it, return what came back."""
 from __future__ import annotations
 
+import os
 import shutil
 from pathlib import Path
 
@@ -84,8 +85,11 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     job, result = tmp_path / "job.npz", tmp_path / "result.npz"
     write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
     beats = sum(f.left.size for f in frames)
+    waves = os.environ.get("SBM_TEST_WAVES") == "1"       # pytest --waves (tests/conftest.py)
     run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode, beats=beats,
-                         test_dir=tmp_path, quick=mode == "beat" or beats < QUICK_BUILD_BEATS)
+                         test_dir=tmp_path, quick=mode == "beat" or beats < QUICK_BUILD_BEATS, waves=waves)
+    if run.waves:
+        print(f"waveform: {run.waves}")
     assert result.exists(), f"no result written; simulator log in {tmp_path}"
     disparity, depth, stats = read_result(result)
     assert run.passed, "RTL test failed: " + "; ".join(stats["errors"][:3] or ["see the log"])

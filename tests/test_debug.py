@@ -30,11 +30,11 @@ def job_args(folder: Path, out: Path, sim: str, *extra: str) -> list[str]:
             *extra]
 
 
-def gtkw_markers(path: Path) -> tuple[int, int]:
-    """(primary marker, marker a) of a GTKWave save file."""
+def gtkw_markers(path: Path) -> tuple[int, int, int]:
+    """(primary marker, marker a, marker b) of a GTKWave save file."""
     line = next(ln for ln in path.read_text().splitlines() if ln.startswith("*"))
     fields = line[1:].split()
-    return int(fields[1]), int(fields[2])
+    return int(fields[1]), int(fields[2]), int(fields[3])
 
 
 @pytest.mark.parametrize("sim", [pytest.param("icarus", marks=pytest.mark.icarus),
@@ -76,8 +76,9 @@ def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim):
     assert t0 <= fm["in_clock"] * period_ps and fm["out_clock"] * period_ps <= t1
     assert t0 >= (lo - 1) * period_ps                 # the dump starts at the window, not at time 0
 
-    primary, a = gtkw_markers(run / "debug" / "waves.gtkw")
-    assert (primary, a) == (fm["out_clock"] * period_ps, fm["in_clock"] * period_ps)
+    primary, a, b = gtkw_markers(run / "debug" / "waves.gtkw")
+    assert (a, b) == (fm["in_clock"] * period_ps, fm["out_clock"] * period_ps)
+    assert primary == b - period_ps / 2            # the output beat on the bus
     names = (run / "debug" / "waves.txt").read_text().split()
     assert any(n.endswith("probe.mismatch") for n in names) and any(n.endswith("dut.m_axis_tdata") for n in names)
 

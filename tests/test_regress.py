@@ -171,3 +171,24 @@ def test_the_history_is_appended_and_plotted(tmp_path):
     assert [r["mean_bad_1px"] for r in runs] == [0.2, 0.25]
     page = (out / "index.html").read_text()
     assert "<svg" in page and "20.00 % to 25.00 %" in page
+
+
+@pytest.mark.icarus
+@pytest.mark.full
+def test_debug_1_puts_the_failing_pixels_story_into_junit(tmp_path):
+    """make regress DEBUG=1: the entry with a planted HDL fault is re-run by make debug, its JUnit failure
+    text carries the signal table (the corrupted beat's row, mismatch 1) and its folder the windowed dump;
+    the clean entry is left alone. An Icarus run of make debug's own test (tests/test_debug.py): full tier."""
+    need_sim("icarus")
+    suite = tmp_path / "debug.toml"
+    suite.write_text('[defaults]\nndisp = 16\nblock = 5\nsim = "icarus"\n'
+                     '[[entry]]\npair = "synthetic:3:40x16"\nname = "clean"\n'
+                     '[[entry]]\npair = "synthetic:3:40x16"\nname = "planted"\nfault = "0,25,8"\n')
+    out = tmp_path / "out"
+    assert regress.main(["--suite", str(suite), "--out", str(out), "--debug", "1"]) == 1
+    cases = junit_cases(out)
+    assert cases["clean"].find("failure") is None
+    text = cases["planted"].find("failure").text
+    assert "make debug:" in text and "pixel (25, 8) of frame 0" in text
+    assert "mismatch" in text and (out / "entries" / "planted" / "debug" / "waves.gtkw").is_file()
+    assert not (out / "entries" / "clean" / "debug").exists()
