@@ -50,7 +50,7 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
   $(call opt,prefilter,$(PREFILTER)) $(call opt,cap,$(CAP)) $(call opt,texture,$(TEXTURE)) \
   $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
   $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS) \
-  $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO))
+  $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO)) $(call opt,wave-scope,$(WAVE_SCOPE))
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
@@ -62,6 +62,7 @@ help:
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder> FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
 	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
+	@echo "  WAVE_SCOPE=core|all (what a Verilator waveform holds; default core)"
 
 venv: $(STAMP)
 

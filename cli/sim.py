@@ -46,7 +46,7 @@ MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOC
                   "cap": "CAP", "texture": "TEXTURE", "uniqueness": "UNIQUENESS", "max_width": "MAX_WIDTH",
                   "frames": "FRAMES", "crop": "CROP", "waves": "WAVES", "cost": "COST", "mode": "MODE",
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
-                  "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO"}
+                  "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO", "wave_scope": "WAVE_SCOPE"}
 
 
 def via_make() -> bool:
@@ -122,6 +122,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
                    "--waves 1")
     p.add_argument("--wave-to", default=None, help="end the waveform at this clock, or at the clock pixel "
                    "X,Y[,FRAME]'s output beat left in the earlier run in --out")
+    p.add_argument("--wave-scope", default="core", choices=runner.WAVE_SCOPES, help="core: the waveform holds "
+                   "the wrappers, the probe, the core's own signals and its control and decision modules (the "
+                   "save file's signals); all: every signal (Verilator; several times the size)")
     p.add_argument("--lanes", default=None, help="up to four disparities whose SAD lanes the waveform shows "
                    "(lane_sad0..3 of tb/hdl/sbm_probe.v; make debug picks them)")
     p.add_argument("--corrupt-output", default=None, help=argparse.SUPPRESS)   # test-only: F,X,Y (tb/checker.py)
@@ -159,6 +162,7 @@ class SimJob:
     wave_window: tuple[int, int] | None = None   # clocks
     lanes: list[int] = field(default_factory=list)
     argv: list[str] = field(default_factory=list)
+    wave_scope: str = "core"
 
     @property
     def probe(self) -> bool:
@@ -365,7 +369,7 @@ def validate(a: argparse.Namespace) -> SimJob:
     lanes = parse_lanes(a.lanes, ndisp)
     return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves) or window is not None,
                   Path(a.out).resolve(), bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output),
-                  parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])))
+                  parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])), a.wave_scope)
 
 
 def prepare(job: SimJob) -> Prepared:
@@ -402,7 +406,7 @@ def simulate(job: SimJob, prep: Prepared, on_phase=None) -> runner.RunResult:
         window = tuple(int(c * PERIOD_NS * 1000) for c in job.wave_window)   # clocks -> ps
     return runner.run_job(job.sim, job.params, {"SBM_JOB": str(prep.job), "SBM_RESULT": str(prep.result)},
                           job.mode, beats=w * h * job.frames, waves=job.waves, test_dir=job.out, on_phase=on_phase,
-                          probe=job.probe, wave_window=window, plusargs=plusargs)
+                          probe=job.probe, wave_window=window, plusargs=plusargs, wave_scope=job.wave_scope)
 
 
 def first_mismatch(received: list[np.ndarray], received_depth: list[np.ndarray], expected: np.ndarray,
@@ -528,7 +532,8 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
 def build_estimate(job: SimJob) -> str:
     """What the build phase will take, for its line."""
     h, w = job.pair.left.shape
-    if runner.is_built(job.sim, job.params, job.mode, job.waves, beats=w * h * job.frames, probe=job.probe):
+    if runner.is_built(job.sim, job.params, job.mode, job.waves, beats=w * h * job.frames, probe=job.probe,
+                       wave_scope=job.wave_scope):
         return "cached"
     return "about a minute" if job.sim == "verilator" else "a few seconds"
 

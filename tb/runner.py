@@ -106,6 +106,15 @@ def _wave_format(sim: str, waves: bool) -> str | None:
     return ("fst" if verilator_fst_supported() else "vcd") if (waves and sim == "verilator") else None
 
 
+# WAVE_SCOPES: "core" traces the wrappers, the probe, the core's own signals and those of the modules the
+# save file shows (cli/waves.py: the input control, the window, the decision); the modules inside the
+# datapath's lanes (the cost's lane groups, the argmin tree, the delay lines, the RAMs, the divider) are
+# most of a dump's size (three quarters of the signal changes on a 16-disparity core) and are left out
+# under Verilator (a control file of tracing_off per file); "all" traces everything. Icarus dumps all.
+WAVE_SCOPES = ("core", "all")
+UNTRACED_FILES = ("sbm_argmin.v", "sbm_cost_inc.v", "sbm_cost.v", "sbm_adder_tree.v", "sbm_lut_delay.v",
+                  "sbm_delay.v", "sbm_divider.v", "sbm_sdp_ram.v", "sbm_rowhist.v", "sbm_uniq.v")
+
 # verilated.mk puts $(OBJCACHE) before each compile: tb/objcache.py serves Verilator's and cocotb's runtime
 # objects from build/sim/objcache (a user's own OBJCACHE, for example ccache, is left in place)
 OBJCACHE_COMMAND = " ".join(shlex.quote(a) for a in (sys.executable, str(Path(__file__).with_name("objcache.py"))))
@@ -114,10 +123,13 @@ OBJCACHE_COMMAND = " ".join(shlex.quote(a) for a in (sys.executable, str(Path(__
 QUICK_CXX_OPT = "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"
 
 
-def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool, quick: bool = False) -> Path:
+def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool, quick: bool = False,
+               wave_scope: str = "core") -> Path:
     wave_format = _wave_format(sim, waves)
     if waves and sim == "icarus":
         wave_format = "fst-window"      # the windowed dump module (_windowed_icarus) is part of the build
+    elif wave_format:
+        wave_format += f"-window-{wave_scope}"     # the patched main and the traced scope too
     extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {}),
                  **({"opt": "quick"} if quick else {})}
     return build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
@@ -126,7 +138,7 @@ def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool,
 PUBLIC_PORTS_VLT = Path(__file__).with_name("public_ports.vlt")
 
 
-def _lean_verilator(toplevel: str):
+def _lean_verilator(toplevel: str, wave_scope: str = "core"):
     """cocotb's Verilator runner with --public-flat-rw replaced by a control file that makes only the
     top-level ports public (the whole-design flag costs 12x in simulation speed on this core), and, in a
     waved build, cocotb's main (verilator.cpp) with a dump window (windowed_verilator_main)."""
@@ -142,6 +154,11 @@ def _lean_verilator(toplevel: str):
                 main = self.build_dir / "verilator_windowed.cpp"
                 cmds[0] = [str(windowed_verilator_main(main)) if c.endswith("/verilator/verilator.cpp") else c
                            for c in cmds[0]]
+                if wave_scope == "core":
+                    off = self.build_dir / "trace_scope.vlt"
+                    off.write_text("`verilator_config\n" + "".join(f'tracing_off -file "*/{n}"\n'
+                                                                      for n in UNTRACED_FILES))
+                    cmds[0].append(str(off))
             return cmds
 
     return LeanVerilator()
@@ -215,7 +232,8 @@ endmodule
 def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False,
         testcase: str | None = None, test_dir: Path | None = None, toplevel: str = TOPLEVEL,
         sources: list[Path] | None = None, timing: bool = False, on_phase=None, quick: bool = False,
-        wave_window: tuple[int, int] | None = None, plusargs: list[str] | None = None) -> RunResult:
+        wave_window: tuple[int, int] | None = None, plusargs: list[str] | None = None,
+        traced: bool | None = None, wave_scope: str = "core") -> RunResult:
     """Build (cached per parameter set) and run one cocotb test module; True when every test passed.
     The test module sees the HDL parameters as the JSON environment variable SBM_PARAMS.
     timing: the toplevel has delays of its own (a clock generator); Verilator builds it with --timing.
@@ -223,23 +241,29 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     quick: Verilator's C++ compiled without optimisation (QUICK_CXX_OPT): about a third less build time, a
     slower model; for the small frames of most tests, where the build costs more than the simulation.
     wave_window: (from, to) in picoseconds of simulation time: the waveform holds that window only.
-    plusargs: for the simulator (the probe's +SBM_EXPECTED, +SBM_FAULT)."""
+    plusargs: for the simulator (the probe's +SBM_EXPECTED, +SBM_FAULT_*).
+    traced: build with the trace code (default: waves); a traced build runs without a dump when waves is
+    False, so that the runs of one probe build with and without a waveform share it.
+    wave_scope: WAVE_SCOPES, what a Verilator waveform holds."""
     from cocotb_tools.runner import get_runner
 
     check_simulator(sim)
-    wave_format = _wave_format(sim, waves)
+    traced = waves if traced is None else (traced or waves)
+    wave_format = _wave_format(sim, traced)
     quick = quick and sim == "verilator"
-    bdir = _build_dir(sim, params, toplevel, timing, waves, quick)
-    runner = _lean_verilator(toplevel) if sim == "verilator" else (_windowed_icarus() if waves else get_runner(sim))
+    if wave_scope not in WAVE_SCOPES:
+        raise ValueError(f"unknown wave scope {wave_scope!r}; choose one of {WAVE_SCOPES}")
+    bdir = _build_dir(sim, params, toplevel, timing, traced, quick, wave_scope)
+    runner = _lean_verilator(toplevel, wave_scope) if sim == "verilator" else (_windowed_icarus() if traced else get_runner(sim))
     build_args = []
     if sim == "verilator":
         # -Werror-USERERROR: the RTL's parameter checks ($error at elaboration) stop the build despite -Wno-fatal
         build_args = ["-Wno-fatal", "-Werror-USERERROR", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
         if timing:
             build_args += ["--timing"]
-        if waves:
+        if traced:
             build_args += ["--trace-structs"] + (["--trace-fst"] if wave_format == "fst" else [])
-            if wave_format == "vcd":
+            if wave_format == "vcd" and waves:
                 print("note: Verilator's FST writer needs the lz4 headers (apt-get install liblz4-dev); "
                       "writing a VCD waveform (dump.vcd) instead", flush=True)
     fixes = verilator_make_fixes() if sim == "verilator" else ""
@@ -260,7 +284,7 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
             fcntl.flock(lock, fcntl.LOCK_EX)
             runner.build(
                 sources=sources or rtl_sources(), includes=[RTL_DIR], hdl_toplevel=toplevel, parameters=params,
-                build_dir=bdir, build_args=build_args, waves=waves, timescale=("1ns", "1ps"), always=False,
+                build_dir=bdir, build_args=build_args, waves=traced, timescale=("1ns", "1ps"), always=False,
             )
     finally:
         os.environ["MAKEFLAGS"] = makeflags
@@ -314,17 +338,19 @@ MODES = ("beat", "stream")
 
 def run_job(sim: str, params: dict, env: dict, mode: str = "beat", beats: int = 0, waves: bool = False,
             test_dir: Path | None = None, on_phase=None, quick: bool = False, probe: bool = False,
-            wave_window: tuple[int, int] | None = None, plusargs: list[str] | None = None) -> RunResult:
+            wave_window: tuple[int, int] | None = None, plusargs: list[str] | None = None,
+            wave_scope: str = "core") -> RunResult:
     """Run a job file (tb/job.py, named in env) through the core. mode "beat": tb.benches.core, every beat
     driven and sampled from Python; "stream": tb.benches.stream on the stream harness, which needs the job's
     total beat count for its memory. Icarus initialises every memory word (seconds for 2^21), so it gets
     just enough; Verilator keeps the largest, one build for every job.
-    probe: the build holds tb/hdl/sbm_probe.v (waveform annotations, the test-only fault): the beat mode's
-    toplevel is then tb/hdl/core_probe.v, the stream harness is built with PROBE = 1."""
+    probe: the build holds tb/hdl/sbm_probe.v (waveform annotations, the test-only fault) and the trace code
+    (one build for the runs with and without a waveform): the beat mode's toplevel is then
+    tb/hdl/core_probe.v, the stream harness is built with PROBE = 1."""
     build = _job_build(sim, params, mode, beats, probe)
     return run(sim, build["params"], build["module"], env, waves=waves, test_dir=test_dir, toplevel=build["top"],
                sources=build["sources"], timing=build["timing"], on_phase=on_phase, quick=quick,
-               wave_window=wave_window, plusargs=plusargs)
+               wave_window=wave_window, plusargs=plusargs, traced=probe, wave_scope=wave_scope)
 
 
 def _job_build(sim: str, params: dict, mode: str, beats: int, probe: bool = False) -> dict:
@@ -343,10 +369,10 @@ def _job_build(sim: str, params: dict, mode: str, beats: int, probe: bool = Fals
 
 
 def is_built(sim: str, params: dict, mode: str = "beat", waves: bool = False, beats: int = 0,
-             probe: bool = False) -> bool:
+             probe: bool = False, wave_scope: str = "core") -> bool:
     """Whether run_job would find this job's simulator build already made (its executable exists)."""
     build = _job_build(sim, params, mode, beats, probe)
-    bdir = _build_dir(sim, build["params"], build["top"], build["timing"], waves)
+    bdir = _build_dir(sim, build["params"], build["top"], build["timing"], waves or probe, False, wave_scope)
     return (bdir / (build["top"] if sim == "verilator" else "sim.vvp")).exists()
 
 

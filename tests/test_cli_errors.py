@@ -15,7 +15,7 @@ import cv2
 import numpy as np
 import pytest
 
-from cli import point
+from cli import point, record
 from cli import sim as run_sim
 from cli.run_folder import OUTPUTS
 from tb import runner
@@ -172,7 +172,9 @@ def complete_run(out: Path, camera: dict | None = None) -> None:
     disp = np.full((H, W), 160, np.int16)
     np.save(out / "disparity.npy", disp)
     np.save(out / "depth.npy", np.full((H, W), 1000, np.uint16))
-    files = {n: hashlib.sha1((out / n).read_bytes()).hexdigest() for n in ("disparity.npy", "depth.npy")}
+    t_in = np.arange(H * W, dtype=np.int64).reshape(H, W) * 10 + 60
+    record.write_record(out / "clocks.npz", [(t_in, t_in + 3000)], 10.0)
+    files = {n: hashlib.sha1((out / n).read_bytes()).hexdigest() for n in ("disparity.npy", "depth.npy", "clocks.npz")}
     cam = camera or {"f": 500.0, "baseline": 20.0, "cx": 35.5, "cy": 9.5, "fb": 10000}
     (out / "report.json").write_text(json.dumps({"status": "complete", "pair": "dots", "camera": cam,
                                                  "files": files}))
@@ -190,6 +192,8 @@ POINT_CASES = {
         {"status": "failed", "reason": "NDISP=1 is out of range"})), [], "did not complete: NDISP=1 is out of range"),
     "a_file_of_another_run": (other_run_file, [], "depth.npy is missing or is not the file of the run"),
     "a_result_file_missing": (lambda out: (out / "disparity.npy").unlink(), [], "disparity.npy is missing"),
+    "clocks_of_another_run": (lambda out: record.write_record(out / "clocks.npz", [(np.zeros((H, W), np.int64),) * 2],
+                                                              10.0), [], "clocks.npz is missing or is not the file"),
     "camera_file_missing": (None, ["--camera", "/nonexistent.json"], "camera: camera file not found"),
     "camera_file_malformed": (lambda out: (out / "cam.json").write_text("[1]"), ["--camera", "{out}/cam.json"],
                               "expected a JSON object"),
@@ -218,6 +222,7 @@ def test_make_point_on_a_complete_run(tmp_path, capsys):
     assert point.main(["--out", str(out), "--x", "40", "--y", "10"]) == 0
     text = capsys.readouterr().out
     assert "disparity: 160 / 16" in text and "Z = 1000" in text
+    assert f"input beat accepted at clock {10 * W + 46}, output beat left at clock {10 * W + 346}" in text
 
 
 def test_a_crop_keeps_the_pairs_camera_and_moves_its_principal_point(tmp_path, monkeypatch):

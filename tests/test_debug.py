@@ -25,9 +25,9 @@ W, H, NDISP, BLOCK = 48, 24, 16, 5
 FAULT = (0, 30, 15)          # frame, x, y: a valid pixel (columns 17..45, rows 2..21)
 
 
-def job_args(folder: Path, out: Path, sim: str, *extra: str) -> list[str]:
+def job_args(folder: Path, out: Path, sim: str, *extra: str, mode: str = "beat") -> list[str]:
     return ["--pair", str(folder), "--ndisp", str(NDISP), "--block", str(BLOCK), "--out", str(out), "--sim", sim,
-            *extra]
+            "--mode", mode, *extra]
 
 
 def gtkw_markers(path: Path) -> tuple[int, int, int]:
@@ -37,19 +37,22 @@ def gtkw_markers(path: Path) -> tuple[int, int, int]:
     return int(fields[1]), int(fields[2]), int(fields[3])
 
 
-@pytest.mark.parametrize("sim", [pytest.param("icarus", marks=pytest.mark.icarus),
-                                 pytest.param("verilator", marks=[pytest.mark.verilator, pytest.mark.full])])
-def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim):
+@pytest.mark.parametrize("sim,mode", [
+    pytest.param("icarus", "beat", marks=pytest.mark.icarus),
+    pytest.param("verilator", "stream", marks=pytest.mark.verilator),
+    pytest.param("verilator", "beat", marks=[pytest.mark.verilator, pytest.mark.full]),
+])
+def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim, mode):
     """From a failing run to the windowed dump of its failing pixel: the dump holds the pixel's clocks and
     is much smaller than the whole run's; the save file's markers are at the record's clocks; the table
-    shows the corrupted beat; make point gives the same clocks. Verilator's probe build is a build of its
-    own (full tier)."""
+    shows the corrupted beat; make point gives the same clocks. Verilator's stream-mode probe build is the
+    one tests/test_make_sim.py's waveform test makes; its beat-mode one is a build of its own (full tier)."""
     need_sim(sim)
     folder = tmp_path / "dots"
     write_pair_folder(folder, width=W, height=H)
     run = tmp_path / "run"
     f, x, y = FAULT
-    assert run_sim.main(job_args(folder, run, sim, "--fault", f"{f},{x},{y}")) == 1
+    assert run_sim.main(job_args(folder, run, sim, "--fault", f"{f},{x},{y}", mode=mode)) == 1
     rep = json.loads((run / "report.json").read_text())
     fm = rep["first_mismatch"]
     assert (fm["frame"], fm["x"], fm["y"]) == FAULT
@@ -58,7 +61,7 @@ def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim):
     assert "make debug OUT=" in capfd.readouterr().out
 
     full = tmp_path / "full"
-    assert run_sim.main(job_args(folder, full, sim, "--fault", f"{f},{x},{y}", "--waves", "1")) == 1
+    assert run_sim.main(job_args(folder, full, sim, "--fault", f"{f},{x},{y}", "--waves", "1", mode=mode)) == 1
     full_dump = Path(json.loads((full / "report.json").read_text())["waves"])
 
     capfd.readouterr()
@@ -73,11 +76,12 @@ def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim):
     d = Dump(dump)
     t0, t1 = d.span_ps()
     period_ps = rep["period_ns"] * 1000
-    assert t0 <= fm["in_clock"] * period_ps and fm["out_clock"] * period_ps <= t1
+    edge = period_ps / 2 if mode == "stream" else 0       # the stream harness's edges are half a clock late
+    assert t0 <= fm["in_clock"] * period_ps + edge and fm["out_clock"] * period_ps + edge <= t1
     assert t0 >= (lo - 1) * period_ps                 # the dump starts at the window, not at time 0
 
     primary, a, b = gtkw_markers(run / "debug" / "waves.gtkw")
-    assert (a, b) == (fm["in_clock"] * period_ps, fm["out_clock"] * period_ps)
+    assert (a, b) == (fm["in_clock"] * period_ps + edge, fm["out_clock"] * period_ps + edge)
     assert primary == b - period_ps / 2            # the output beat on the bus
     names = (run / "debug" / "waves.txt").read_text().split()
     assert any(n.endswith("probe.mismatch") for n in names) and any(n.endswith("dut.m_axis_tdata") for n in names)
@@ -227,3 +231,15 @@ def test_explain_pixel_agrees_with_the_block_matcher():
                 assert (e["reason"] == "valid") == (exp[y, x] != -16), (x, y, e)
                 if exp[y, x] != -16:
                     assert exp[y, x] // 16 in (e["best"] - 1, e["best"]), (x, y, e)
+
+
+def test_the_stream_harness_cycle_file_reads_back(tmp_path):
+    """$writememh's 32-bit words, plain (the fast path) or with comments and addresses (line by line)."""
+    from tb.benches.stream import read_cycles
+
+    words = [0, 5, (1 << 32) - 1, 123]
+    p = tmp_path / "at.hex"
+    p.write_text("\n".join(f"{v:08x}" for v in words) + "\n")
+    assert read_cycles(p).tolist() == words
+    p.write_text("// 0x00000000\n0000000a\n@00000002\n0000000b\n")
+    assert read_cycles(p).tolist() == [10, 11]

@@ -50,8 +50,15 @@ def read_output(path: Path) -> np.ndarray:
 
 
 def read_cycles(path: Path) -> np.ndarray:
-    """A $writememh file of 32-bit cycle counts."""
-    vals = [ln.split("//")[0].strip() for ln in path.read_text().splitlines()]
+    """A $writememh file of 32-bit cycle counts (eight hex digits a word; the line-by-line parse when the
+    file also holds comments or addresses)."""
+    text = path.read_text()
+    if "/" not in text and "@" not in text:
+        words = text.split()
+        joined = "".join(words)
+        if len(joined) == 8 * len(words):
+            return np.frombuffer(bytes.fromhex(joined), dtype=">u4").astype(np.int64)
+    vals = [ln.split("//")[0].strip() for ln in text.splitlines()]
     return np.array([int(v, 16) for v in vals if v and not v.startswith("@")], dtype=np.int64)
 
 
