@@ -410,10 +410,11 @@ def simulate(job: SimJob, prep: Prepared, on_phase=None) -> runner.RunResult:
 
 
 def first_mismatch(received: list[np.ndarray], received_depth: list[np.ndarray], expected: np.ndarray,
-                   expected_depth: np.ndarray, clocks: record.Record | None) -> dict | None:
+                   expected_depth: np.ndarray, clocks: record.Record | None, frames: int = 1) -> dict | None:
     """The first output pixel (frame order, then raster order) whose disparity or depth differs from the
     model's, with the clocks its input beat was accepted and its output beat left; a frame of the wrong
-    size or missing is reported at its first pixel."""
+    size is reported at its first pixel, a missing frame (a run that timed out) at its first pixel with
+    "missing"."""
     for k, (d, z) in enumerate(zip(received, received_depth, strict=True)):
         if d.shape != expected.shape:
             bad = [(0, 0)]
@@ -428,6 +429,12 @@ def first_mismatch(received: list[np.ndarray], received_depth: list[np.ndarray],
             if clocks is not None and k < len(clocks.in_clock):
                 item["in_clock"], item["out_clock"] = clocks.clocks(k, x, y)
             return item
+    if len(received) < frames:
+        k = len(received)
+        item = {"frame": k, "x": 0, "y": 0, "missing": True}
+        if clocks is not None and k < len(clocks.in_clock):
+            item["in_clock"], item["out_clock"] = clocks.clocks(k, 0, 0)
+        return item
     return None
 
 
@@ -461,10 +468,9 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
         "waves": str(run.waves) if run.waves else None,
         "wave_window_clocks": list(job.wave_window) if job.wave_window and run.waves else None,
         "period_ns": PERIOD_NS, "argv": job.argv, "fault": job.fault,
-        "first_mismatch": first_mismatch(received, received_depth, prep.expected, prep.expected_depth, clocks),
+        "first_mismatch": first_mismatch(received, received_depth, prep.expected, prep.expected_depth, clocks,
+                                         job.frames),
     }
-    if not received and report["first_mismatch"] is None:
-        report["first_mismatch"] = {"frame": 0, "x": 0, "y": 0, "missing": True}
     if rtl is None:
         return Scored(report)
     if cfg.prefilter == "xsobel" and cfg.ndisp % 16 == 0:
@@ -521,8 +527,12 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
     print(f"log                  : {log}")
     fm = rep.get("first_mismatch")
     if fm and "in_clock" in fm:
-        print(f"first mismatch       : frame {fm['frame']} pixel ({fm['x']}, {fm['y']}): input accepted at clock "
-              f"{fm['in_clock']}, output left at clock {fm['out_clock']} ({rep['period_ns']:g} ns clocks)")
+        never = "never"
+        label = "first missing pixel" if fm.get("missing") else "first mismatch"
+        print(f"{label:21s}: frame {fm['frame']} pixel "
+              f"({fm['x']}, {fm['y']}): input accepted at clock {fm['in_clock'] if fm['in_clock'] >= 0 else never}, "
+              f"output left at clock {fm['out_clock'] if fm['out_clock'] >= 0 else never} "
+              f"({rep['period_ns']:g} ns clocks)")
     if not rep["passed"] and not job.wave_window:
         print(f"debug it             : make debug OUT={r}   (re-runs it with a waveform of that pixel's window)")
     for e in rep["errors"]:
