@@ -15,7 +15,9 @@ A suite file is TOML::
                                           # pair), or "synthetic:<seed>:<W>x<H>[:<max disparity>]"
     ndisp = 16                            # optional (the pair's suggested range rounded up to 16)
     block = 9                             # and the other make sim settings: prefilter, cost, mode, sim, crop,
-                                          # frames, cap, texture, uniqueness, max_width
+                                          # frames, cap, texture, uniqueness, max_width, waves (1: the
+                                          # entry's waveform in its folder), wave_scope; fault = "F,X,Y"
+                                          # plants the probe's test-only fault (tb/hdl/sbm_probe.v)
     throughput = true                     # optional: fail when the input takes < 0.99 pixels per clock
                                           # over the entry's back-to-back frames (use frames >= 2)
     name = "..."                          # optional: the entry's id (default: pair and settings)
@@ -38,7 +40,7 @@ from models.pairs import PROJECT_ROOT, shared_pair_names
 
 SUITES_DIR = PROJECT_ROOT / "regress"
 SETTINGS = ("ndisp", "block", "prefilter", "cost", "mode", "sim", "crop", "frames", "cap", "texture", "uniqueness",
-            "max_width", "corrupt_output", "fault")
+            "max_width", "waves", "wave_scope", "corrupt_output", "fault")
 ENTRY_KEYS = {"pair", "name", "throughput", *SETTINGS}
 SYNTHETIC = re.compile(r"synthetic:(\d+):(\d+)x(\d+)(?::(\d+))?$")
 # simulated pixels per second, roughly, for a shard's balance (docs/performance.md has the measured rates)

@@ -192,3 +192,14 @@ def test_debug_1_puts_the_failing_pixels_story_into_junit(tmp_path):
     assert "make debug:" in text and "pixel (25, 8) of frame 0" in text
     assert "mismatch" in text and (out / "entries" / "planted" / "debug" / "waves.gtkw").is_file()
     assert not (out / "entries" / "clean" / "debug").exists()
+
+
+def test_an_entry_passes_its_waveform_settings_to_make_sim(tmp_path):
+    """waves, wave_scope and fault are entry settings like the others: make sim gets them as options."""
+    from cli.regress import sim_argv
+
+    suite = tmp_path / "w.toml"
+    suite.write_text('[[entry]]\npair = "synthetic:3:40x16"\nwaves = 1\nwave_scope = "all"\nfault = "0,20,8"\n')
+    entry = load_suite(str(suite)).entries[0]
+    argv = sim_argv(entry, "p", tmp_path / "e")
+    assert {"--waves=1", "--wave-scope=all", "--fault=0,20,8"} <= set(argv), argv
