@@ -54,7 +54,7 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
-.PHONY: help venv sim point debug wave diverge test test-full lint bench synth synth-list clean check-sims regress regress-merge
+.PHONY: help venv sim point debug wave diverge regmap test test-full lint bench synth synth-list clean check-sims regress regress-merge
 
 help:
 	@sed -n '1,11p' Makefile | sed 's/^# \{0,1\}//'
@@ -98,6 +98,11 @@ debug: $(STAMP) check-sims
 # make wave OUT=<run> [X= Y=]: open the run's waveform in GTKWave, markers at the pixel
 wave: $(STAMP)
 	$(VENV)/bin/python -m cli.wave --out='$(OUT)' $(call opt,x,$(X)) $(call opt,y,$(Y)) $(call opt,frame,$(FRAME))
+
+# make regmap: the register map's generated files (Verilog, C, Python, the README's table) from
+# rtl/stereo_bm_regs.toml
+regmap: $(STAMP)
+	$(VENV)/bin/python -m cli.regmap
 
 # make diverge [make sim variables]: the same job on Icarus and Verilator; the first output beat and the
 # first annotated signal where they differ

@@ -1,6 +1,6 @@
 // sbm_output: the output raster. For every frame descriptor (width, height) it emits exactly
 // width x height beats in raster order on an AXI4-Stream video port (tuser = start of frame, tlast = end
-// of line): pixels inside OpenCV's valid region [NDISP-1+R, W-R) x [R, H-R) are taken in order from the
+// of line, teof = end of frame): pixels inside OpenCV's valid region [NDISP-1+R, W-R) x [R, H-R) are taken in order from the
 // result FIFO, all others are the constant INVALID word, emitted as soon as the port is ready (so the
 // bottom border rows never wait for more input). One beat per clock. The port is an sbm_skid register
 // slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic. The result
@@ -30,6 +30,7 @@ module sbm_output #(
     input  wire             m_tready,
     output wire             m_tuser,
     output wire             m_tlast,
+    output wire             m_teof,     // with the frame's last beat (last line, last column)
     output wire             busy
 );
     localparam integer R  = BLOCK / 2;
@@ -144,11 +145,11 @@ module sbm_output #(
     (* keep *) always @(posedge clk) in_e <= in_nxt;
     (* keep *) always @(posedge clk) in_m <= in_nxt;
 
-    // tdata, tuser (start of frame), tlast (end of line)
-    sbm_skid #(.W(DW + 2)) u_port (
+    // tdata, tuser (start of frame), tlast (end of line), teof (end of frame)
+    sbm_skid #(.W(DW + 3)) u_port (
         .clk(clk), .rst(rst),
-        .s_data({in_m ? rs_data : INVALID, first, last_x}), .s_valid(emit),
+        .s_data({in_m ? rs_data : INVALID, first, last_x, last_x && last_y}), .s_valid(emit),
         .s_ready(sk_ready),
-        .m_data({m_tdata, m_tuser, m_tlast}), .m_valid(m_tvalid), .m_ready(m_tready));
+        .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready));
 endmodule
 `default_nettype wire

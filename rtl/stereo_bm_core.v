@@ -5,7 +5,8 @@
 // In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
 //      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame (in the clock before its
 //      first beat is accepted: that beat waits one clock while they are registered).
-// Out: AXI4-Stream video, one beat per input pixel with the same width x height framing:
+// Out: AXI4-Stream video, one beat per input pixel with the same width x height framing (tuser = start of
+//      frame, tlast = end of line, and the side-band teof = the frame's last beat):
 //      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid;
 //      tdata[31:16] = depth Z = round(16 * cfg_fb / disparity), unsigned 16 bits, saturating at 65535,
 //                     0 = no depth (invalid or zero disparity), from a pipelined divider (sbm_depth).
@@ -49,6 +50,7 @@ module stereo_bm_core #(
     input  wire             m_axis_tready,
     output wire             m_axis_tuser,
     output wire             m_axis_tlast,
+    output wire             m_axis_teof,    // with the last beat of a frame (a side-band beside tlast)
     input  wire [DIM_W-1:0] cfg_width,
     input  wire [DIM_W-1:0] cfg_height,
     input  wire [5:0]       cfg_cap,        // 1 .. 63 (xsobel clamp)
@@ -367,7 +369,7 @@ module stereo_bm_core #(
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready),
-        .m_tuser(m_axis_tuser), .m_tlast(m_axis_tlast), .busy(out_busy));
+        .m_tuser(m_axis_tuser), .m_tlast(m_axis_tlast), .m_teof(m_axis_teof), .busy(out_busy));
 
     // busy is registered (one clock after the state it reports), so that whatever the status output drives
     // pulls on no register of the step decision (`drained`, the input state)

@@ -29,6 +29,7 @@ CONFIGS = {
     "smoke-trees": {"MAX_WIDTH": 32, "NDISP": 4, "BLOCK": 3, "PREFILTER": 1, "INCREMENTAL": 0},
     "A": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1},
     "A-trees": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 0},
+    "A-axil": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1},   # stereo_bm_axil
     "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1},
     "B-trees": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 0},
     "divider": {"NW": 30, "DW": 17, "QW": 16, "TW": 1},   # the depth stage's divider alone
@@ -36,7 +37,7 @@ CONFIGS = {
 # The core configurations are synthesised inside synth/sbm_synth_top.v (two register stages on every port),
 # so that Fmax is the core's register-to-register speed, not the reach of the package pins.
 WRAPPER = Path(__file__).with_name("sbm_synth_top.v")
-TOPS = {"divider": "sbm_divider"}
+TOPS = {"divider": "sbm_divider", "A-axil": "sbm_synth_axil_top"}
 # nextpnr's router per configuration when --router is not given: router2 for B, which router1 does not
 # route to the end in this flow (docs/timing-history.md); router1 elsewhere
 ROUTERS = {"B": "router2", "B-trees": "router2"}

@@ -67,3 +67,43 @@ module sbm_synth_top #(
         .cfg_fb(c_fb), .err_clear(c_clr), .status_err(core_out[5:1]), .busy(core_out[0]));
 endmodule
 `default_nettype wire
+
+// sbm_synth_axil_top: the same for stereo_bm_axil (the AXI4-Lite top), two register stages on every port,
+// so that `make synth CONFIG=A-axil` against CONFIG=A gives the register interface's cost and its Fmax.
+`default_nettype none
+module sbm_synth_axil_top #(
+    parameter integer MAX_WIDTH = 640,
+    parameter integer NDISP     = 64,
+    parameter integer BLOCK     = 9,
+    parameter integer PREFILTER = 1,
+    parameter integer INCREMENTAL = 1
+) (
+    input  wire        clk,
+    input  wire [91:0] pins_in,      // rst, the AXI4-Lite master's signals, s_axis_*, m_axis_tready
+    output wire [78:0] pins_out      // the AXI4-Lite slave's signals, s_axis_tready, m_axis_*, irq
+);
+    reg [91:0] in1, in2;
+    reg [78:0] out1, out2;
+    wire [78:0] top_out;
+    always @(posedge clk) begin
+        in1 <= pins_in;  in2 <= in1;
+        out1 <= top_out; out2 <= out1;
+    end
+    assign pins_out = out2;
+    stereo_bm_axil #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+                     .INCREMENTAL(INCREMENTAL)) u_top (
+        .clk(clk), .rst(in2[91]),
+        .s_axil_awaddr(in2[90:79]), .s_axil_awprot(in2[78:76]), .s_axil_awvalid(in2[75]),
+        .s_axil_awready(top_out[78]),
+        .s_axil_wdata(in2[74:43]), .s_axil_wstrb(in2[42:39]), .s_axil_wvalid(in2[38]), .s_axil_wready(top_out[77]),
+        .s_axil_bresp(top_out[76:75]), .s_axil_bvalid(top_out[74]), .s_axil_bready(in2[37]),
+        .s_axil_araddr(in2[36:25]), .s_axil_arprot(in2[24:22]), .s_axil_arvalid(in2[21]),
+        .s_axil_arready(top_out[73]),
+        .s_axil_rdata(top_out[72:41]), .s_axil_rresp(top_out[40:39]), .s_axil_rvalid(top_out[38]),
+        .s_axil_rready(in2[20]),
+        .s_axis_tdata(in2[19:4]), .s_axis_tvalid(in2[3]), .s_axis_tready(top_out[37]), .s_axis_tuser(in2[2]),
+        .s_axis_tlast(in2[1]),
+        .m_axis_tdata(top_out[36:5]), .m_axis_tvalid(top_out[4]), .m_axis_tready(in2[0]),
+        .m_axis_tuser(top_out[3]), .m_axis_tlast(top_out[2]), .m_axis_teof(top_out[1]), .irq(top_out[0]));
+endmodule
+`default_nettype wire

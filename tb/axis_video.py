@@ -111,6 +111,7 @@ class ReceivedFrame:
     data: list[int] = field(default_factory=list)
     cycles: list[int] = field(default_factory=list)   # clock count at each beat
     lasts: list[int] = field(default_factory=list)     # indices of beats with tlast
+    eofs: list[int] | None = None                      # indices of beats with teof (None: the port has none)
 
 
 class AxisVideoSink(BusMonitor):
@@ -121,6 +122,7 @@ class AxisVideoSink(BusMonitor):
     """
 
     _signals = ["tdata", "tvalid", "tready", "tuser", "tlast"]
+    _optional_signals = ["teof"]           # stereo_bm_core's end-of-frame side-band, read on tlast beats
 
     def __init__(self, entity, name: str, clock, pause: PauseGen | None = None,
                  callback: Callable[[ReceivedFrame], None] | None = None, signed: bool = True):
@@ -138,6 +140,7 @@ class AxisVideoSink(BusMonitor):
     async def _monitor_recv(self) -> None:
         tdata, tvalid, tready = self.bus.tdata, self.bus.tvalid, self.bus.tready
         tuser, tlast = self.bus.tuser, self.bus.tlast
+        teof = getattr(self.bus, "teof", None)
         edge = RisingEdge(self.clock)
         pause = self.pause
         ready = 0
@@ -156,7 +159,7 @@ class AxisVideoSink(BusMonitor):
                 if tuser.value:
                     if self.current is not None:
                         self._recv(self.current)
-                    self.current = ReceivedFrame()
+                    self.current = ReceivedFrame(eofs=[] if teof is not None else None)
                 cur = self.current
                 self.beats += 1
                 self.last_cycle = cycle
@@ -169,6 +172,8 @@ class AxisVideoSink(BusMonitor):
                 cur.cycles.append(cycle)
                 if tlast.value:
                     cur.lasts.append(len(cur.data) - 1)
+                    if teof is not None and teof.value:
+                        cur.eofs.append(len(cur.data) - 1)
 
     def flush(self) -> None:
         """Hand over the frame in progress (call at the end of a test)."""

@@ -54,11 +54,13 @@ class FrameChecker:
         if self.corrupt and self.corrupt[0] == k and self.corrupt[2] * w + self.corrupt[1] < len(frame.data):
             i = self.corrupt[2] * w + self.corrupt[1]
             frame.data[i] = int(frame.data[i]) ^ 0x10      # one pixel's disparity off by 1 px
-        framing_ok = len(frame.data) == h * w and frame.lasts == list(range(w - 1, h * w, w))
+        framing_ok = len(frame.data) == h * w and frame.lasts == list(range(w - 1, h * w, w)) and \
+            (frame.eofs is None or frame.eofs == [h * w - 1])
         if not framing_ok:
             self.errors.append(
                 f"{self.name} frame {k}: framing wrong: {len(frame.data)} beats (expected {h * w} = {w} x {h}), "
-                f"{len(frame.lasts)} tlast (expected {h}); first tlast at beat {frame.lasts[:1]}"
+                f"{len(frame.lasts)} tlast (expected {h}); first tlast at beat {frame.lasts[:1]}; teof at beats "
+                f"{frame.eofs} (expected [{h * w - 1}])"
             )
             self.reports.append(FrameReport(k, (h, w), False, h * w))
             self.received.append(np.array(frame.data))

@@ -39,14 +39,15 @@ def gtkw_markers(path: Path) -> tuple[int, int, int]:
 
 @pytest.mark.parametrize("sim,mode", [
     pytest.param("icarus", "beat", marks=pytest.mark.icarus),
-    pytest.param("verilator", "stream", marks=pytest.mark.verilator),
+    pytest.param("verilator", "stream", marks=[pytest.mark.verilator, pytest.mark.full]),
     pytest.param("verilator", "beat", marks=[pytest.mark.verilator, pytest.mark.full]),
 ])
 def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim, mode):
     """From a failing run to the windowed dump of its failing pixel: the dump holds the pixel's clocks and
     is much smaller than the whole run's; the save file's markers are at the record's clocks; the table
-    shows the corrupted beat; make point gives the same clocks. Verilator's stream-mode probe build is the
-    one tests/test_make_sim.py's waveform test makes; its beat-mode one is a build of its own (full tier)."""
+    shows the corrupted beat; make point gives the same clocks. Icarus in make test; Verilator's probe
+    builds (a minute each, the windowed main loop of tb/runner.py) in the full tier, beside
+    tests/test_make_sim.py's waveform tests."""
     need_sim(sim)
     folder = tmp_path / "dots"
     write_pair_folder(folder, width=W, height=H)

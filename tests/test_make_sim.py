@@ -74,16 +74,15 @@ def test_make_sim_on_a_user_folder(tmp_path, capfd):
 
 
 @pytest.mark.parametrize("sim,mode", [
-    pytest.param("verilator", "stream", marks=pytest.mark.verilator),
+    pytest.param("verilator", "stream", marks=[pytest.mark.verilator, pytest.mark.full]),
     pytest.param("icarus", "beat", marks=[pytest.mark.icarus, pytest.mark.full]),
     pytest.param("verilator", "beat", marks=[pytest.mark.verilator, pytest.mark.full]),
 ])
 def test_make_sim_waves(tmp_path, sim, mode):
     """WAVES=1 writes a waveform with the core's ports in it (FST, or VCD where Verilator's FST writer
     lacks the lz4 headers) and report.json names it; in both modes (stream mode's clock is the harness's)
-    and on both simulators. Verilator's beat mode traces the same model as its stream mode (a build of two
-    minutes of its own), and Icarus's beat mode is what make debug's test (tests/test_debug.py) dumps:
-    full tier."""
+    and on both simulators. A waveform run is a probe build of its own (a minute under Verilator), and
+    make debug's test (tests/test_debug.py) dumps Icarus's beat mode in make test: full tier."""
     need_sim(sim)
     folder = tmp_path / "dots"
     write_pair_folder(folder, width=40, height=12)

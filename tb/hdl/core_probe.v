@@ -29,6 +29,7 @@ module core_probe #(
     input  wire             m_axis_tready,
     output wire             m_axis_tuser,
     output wire             m_axis_tlast,
+    output wire             m_axis_teof,
     input  wire [DIM_W-1:0] cfg_width,
     input  wire [DIM_W-1:0] cfg_height,
     input  wire [5:0]       cfg_cap,
@@ -47,7 +48,7 @@ module core_probe #(
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
         .m_axis_tdata(core_data), .m_axis_tvalid(m_axis_tvalid), .m_axis_tready(m_axis_tready),
-        .m_axis_tuser(m_axis_tuser), .m_axis_tlast(m_axis_tlast),
+        .m_axis_tuser(m_axis_tuser), .m_axis_tlast(m_axis_tlast), .m_axis_teof(m_axis_teof),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
         .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(err_clear), .status_err(status_err),
         .busy(busy));

@@ -88,7 +88,7 @@ module stream_harness #(
         .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
         .s_axis_tuser(beat[16]), .s_axis_tlast(beat[17]),
         .m_axis_tdata(core_data), .m_axis_tvalid(m_valid), .m_axis_tready(m_ready),
-        .m_axis_tuser(m_user), .m_axis_tlast(m_last),
+        .m_axis_tuser(m_user), .m_axis_tlast(m_last), .m_axis_teof(),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
         .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(1'b0), .status_err(status_err),
         .busy(busy));
