@@ -13,8 +13,7 @@
 // the same width, the new frame's first row doubles as the old frame's flush row (no stall between
 // back-to-back frames); otherwise it runs the flush row itself (input held) and drains the pipeline.
 //
-// Framing faults (each sets a sticky bit of err, cleared by err_clear or reset; a fault in the clock of
-// err_clear is kept):
+// Framing faults (each sets a sticky bit of err, cleared by err_clear or reset):
 //   err[0] cfg     configuration out of range at start of frame (width not in BLOCK+1..MAX_WIDTH, height
 //                  < BLOCK+1, cap = 0): the frame is consumed and dropped, no output frame
 //   err[1] short   tlast before the configured width: the rest of the line is padded with zero pixels
@@ -338,9 +337,9 @@ module sbm_input_ctrl #(
             // inflight_nxt == 0 without its adder: 0 and no change, or 1 and a push only
             drained  <= (inflight == {IFW{1'b0}} && inc == push) ||
                         (inflight == {{(IFW-1){1'b0}}, 1'b1} && !inc && push);
-            // err_clear clears what was set before; a fault of the clearing clock itself is kept
-            err <= (err_clear ? 5'd0 : err) | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
-                   {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};
+            if (err_clear) err <= 5'd0;
+            else err <= err | {err_set_orphan, err_set_sof, 1'b0, 1'b0, err_set_cfg} |
+                              {2'b00, input_step && last_col && !s_tlast, input_step && !last_col && s_tlast, 1'b0};
             if (state == S_END) begin
                 timer <= timer + ((timer == 8'hFF) ? 8'd0 : 8'd1);
                 timed_out <= timed_out || ({1'b0, timer} + 9'd1 >= {1'b0, WAIT_MAX});

@@ -9,8 +9,10 @@
 // IRQ_STATUS (write 1 to clear), the count of completed output frames and the last one's size and beats.
 // An address no register has reads 0 and ignores writes; a write to a read-only register is ignored; both
 // answer OKAY.
-// Faults: the core's status_err is cleared in every clock (err_clear) and its bits gathered here, so that
-// each fault bit is cleared alone; a fault of the clock in which software clears its bit is kept.
+// Faults: FAULTS gathers the core's sticky status_err in every clock. Writing 1 to a FAULTS bit clears it
+// here and, one clock later, clears the core's flags (err_clear, registered) so that the bit can be set
+// again by the next fault of its kind; the other bits stay set in FAULTS. A fault in the two clocks of
+// that clearing (the FAULTS write and the one after) is not recorded.
 // Interrupt: irq = any IRQ_STATUS bit whose IRQ_ENABLE bit is set, registered; IRQ_STATUS.FRAME is set in the
 // clock after a frame's last output beat (m_axis_teof) is transferred, IRQ_STATUS.FAULT when a fault bit is set.
 // AXI4-Lite: one write and one read in flight. A write waits for both its address and its data (AWREADY and
@@ -72,6 +74,8 @@ module stereo_bm_axil #(
     reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_irq_en;
     wire [4:0] status_err;
     wire       busy;
+    reg        err_clear;
+    reg  [4:0] clear_r;                 // the FAULTS bits written 1 in the clock before (err_clear's clock)
     wire       teof_beat = m_axis_tvalid && m_axis_tready && m_axis_teof;
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
@@ -87,7 +91,7 @@ module stereo_bm_axil #(
         .cfg_texture(r_texture[SBM_REG_TEXTURE_VALUE_LSB +: SBM_REG_TEXTURE_VALUE_W]),
         .cfg_uniqueness(r_uniq[SBM_REG_UNIQUENESS_VALUE_LSB +: SBM_REG_UNIQUENESS_VALUE_W]),
         .cfg_fb(r_fb[SBM_REG_FB_VALUE_LSB +: SBM_REG_FB_VALUE_W]),
-        .err_clear(1'b1), .status_err(status_err), .busy(busy));
+        .err_clear(err_clear), .status_err(status_err), .busy(busy));
 
     // ---- the output frames: count, size and beats of the last one
     reg [31:0] frames, beats, last_beats;
@@ -144,11 +148,14 @@ module stereo_bm_axil #(
     reg        frame_done;
     always @(posedge clk) begin
         if (rst) begin
-            faults <= 0; irq_status <= 0; frame_done <= 1'b0; irq <= 1'b0;
+            faults <= 0; irq_status <= 0; frame_done <= 1'b0; irq <= 1'b0; err_clear <= 1'b0; clear_r <= 0;
         end else begin
             frame_done <= teof_beat;
-            faults <= (faults & ~fault_clear) | status_err;
-            irq_status <= (irq_status & ~irq_clear) | {|status_err, frame_done};
+            // the core's flags still hold a cleared bit until err_clear (the next clock) has acted
+            faults <= (faults | status_err) & ~(fault_clear | clear_r);
+            clear_r <= fault_clear;
+            err_clear <= |fault_clear;
+            irq_status <= (irq_status & ~irq_clear) | {|(status_err & ~faults & ~(fault_clear | clear_r)), frame_done};
             irq <= |(irq_status & {r_irq_en[SBM_REG_IRQ_ENABLE_FAULT_LSB], r_irq_en[SBM_REG_IRQ_ENABLE_FRAME_LSB]});
         end
     end
