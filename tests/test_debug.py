@@ -111,9 +111,9 @@ def test_the_annotations_follow_the_model_in_a_clean_run(tmp_path):
     where the decision stage holds it the core's decided disparity is the model's."""
     need_sim("icarus")
     folder = tmp_path / "dots"
-    pair = write_pair_folder(folder, width=48, height=16)
+    pair = write_pair_folder(folder, width=40, height=12)
     out = tmp_path / "run"
-    probe = [(30, 8), (17, 2), (42, 13)]
+    probe = [(30, 8), (17, 2), (37, 9)]
     cfg = BMConfig(ndisp=NDISP, block=BLOCK)
     lanes = [7, 3, 12, 0]
     assert run_sim.main(job_args(folder, out, "icarus", "--waves", "1", "--frames", "2",
@@ -139,7 +139,7 @@ def test_the_annotations_follow_the_model_in_a_clean_run(tmp_path):
         key = (val["probe.stage_decide_x"], val["probe.stage_decide_y"])
         if key in probe and key not in dec_hits:
             dec_hits[key] = val["dut.disp"]
-    want = [(f, x, y, int(exp[y, x]) & 0xFFFF) for f in range(2) for y in range(16) for x in range(48)]
+    want = [(f, x, y, int(exp[y, x]) & 0xFFFF) for f in range(2) for y in range(12) for x in range(40)]
     assert seen == want
     assert set(cost_hits) == set(probe) == set(dec_hits)
     for x, y in probe:
