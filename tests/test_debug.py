@@ -44,7 +44,8 @@ def gtkw_markers(path: Path) -> tuple[int, int, int]:
 ])
 def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim, mode):
     """From a failing run to the windowed dump of its failing pixel: the dump holds the pixel's clocks and
-    is much smaller than the whole run's; the save file's markers are at the record's clocks; the table
+    is much smaller than the whole run's (under Icarus: its window is under half the run's clocks, and the
+    dump starts at the window); the save file's markers are at the record's clocks; the table
     shows the corrupted beat; make point gives the same clocks. Icarus in make test; Verilator's probe
     builds (a minute each, the windowed main loop of tb/runner.py) in the full tier, beside
     tests/test_make_sim.py's waveform tests."""
@@ -61,9 +62,11 @@ def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim, 
     assert 0 < fm["in_clock"] < fm["out_clock"]
     assert "make debug OUT=" in capfd.readouterr().out
 
-    full = tmp_path / "full"
-    assert run_sim.main(job_args(folder, full, sim, "--fault", f"{f},{x},{y}", "--waves", "1", mode=mode)) == 1
-    full_dump = Path(json.loads((full / "report.json").read_text())["waves"])
+    full_dump = None
+    if sim != "icarus":      # the whole run's dump for comparison (under Icarus, the record's clocks below)
+        full = tmp_path / "full"
+        assert run_sim.main(job_args(folder, full, sim, "--fault", f"{f},{x},{y}", "--waves", "1", mode=mode)) == 1
+        full_dump = Path(json.loads((full / "report.json").read_text())["waves"])
 
     capfd.readouterr()
     assert debug.main(["--out", str(run)]) == 0
@@ -71,9 +74,13 @@ def test_make_debug_takes_a_planted_fault_to_its_waveform(tmp_path, capfd, sim, 
     drep = json.loads((run / "debug" / "report.json").read_text())
     dump = Path(drep["waves"])
     assert dump.parent == run / "debug"
-    assert dump.stat().st_size < 0.5 * full_dump.stat().st_size, (dump.stat().st_size, full_dump.stat().st_size)
     lo, hi = drep["wave_window_clocks"]
     assert lo <= fm["in_clock"] and fm["out_clock"] <= hi
+    if full_dump is not None:
+        assert dump.stat().st_size < 0.5 * full_dump.stat().st_size, (dump.stat().st_size, full_dump.stat().st_size)
+    else:
+        run_clocks = record.read_record(run / record.RECORD_FILE).last_clock()
+        assert hi - lo < 0.5 * run_clocks, (lo, hi, run_clocks)
     d = Dump(dump)
     t0, t1 = d.span_ps()
     period_ps = rep["period_ns"] * 1000
