@@ -5,6 +5,7 @@
 #   make point   X=.. Y=.. disparity, depth, 3D point and clocks of one pixel of the last make sim run
 #   make debug   OUT=<run>: the run again with a waveform of its first mismatching pixel; make wave opens it
 #   make diverge the same job on Icarus and Verilator: where they first differ
+#   make regmap  the register map's generated files (Verilog, C, Python, README table) from rtl/stereo_bm_regs.toml
 #   make regress SUITE=smoke|shared|<file> or PAIRS=<dataset>: a suite through the RTL, JUnit + HTML report
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
 #   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
@@ -57,7 +58,7 @@ CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt
 .PHONY: help venv sim point debug wave diverge regmap test test-full lint bench synth synth-list clean check-sims regress regress-merge
 
 help:
-	@sed -n '1,11p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,12p' Makefile | sed 's/^# \{0,1\}//'
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|none"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder> FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
