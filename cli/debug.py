@@ -191,7 +191,7 @@ def main(argv: list[str] | None = None) -> int:
     t_in, t_out = drec.clocks(frame, x, y)
     period = drep["period_ns"]
     gtkw = dbg / "waves.gtkw"
-    marks = markers(t_in, t_out, period * 1000, _edge_offset(drep))
+    marks = markers(t_in, t_out, period * 1000, edge_offset_ps(drep))
     write_gtkw(gtkw, Dump(dump), marks, f"make debug: frame {frame} pixel ({x}, {y}) of {rep['pair']}",
                view_ps=view_around(next(iter(marks.values())), period * 1000))
     lines += story(dump, drec, frame, x, y, lanes, period)
@@ -222,7 +222,7 @@ def view_around(t_ps: float, period_ps: float) -> tuple[float, float]:
     return t_ps - VIEW_CLOCKS[0] * period_ps, t_ps + VIEW_CLOCKS[1] * period_ps
 
 
-def _edge_offset(rep: dict) -> float:
+def edge_offset_ps(rep: dict) -> float:
     """Picoseconds from n x period to clock n's edge: half a period in stream mode (the harness's clock)."""
     return rep["period_ns"] * 500 if rep.get("mode") == "stream" else 0.0
 

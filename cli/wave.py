@@ -85,10 +85,9 @@ def marked_save_file(folder: Path, rep: dict, frame: int, x: int | None, y: int 
     dump = Dump(Path(rep["waves"]))
     lo, hi = dump.span_ps()
     period_ps = rep["period_ns"] * 1000
-    from .debug import markers, view_around
+    from .debug import edge_offset_ps, markers, view_around
 
-    offset = period_ps / 2 if rep.get("mode") == "stream" else 0.0
-    marks = markers(t_in, t_out, period_ps, offset)
+    marks = markers(t_in, t_out, period_ps, edge_offset_ps(rep))
     outside = [n for n, t in marks.items() if n != "cursor" and not lo <= t <= hi]
     if outside:
         print(f"note: the {' and '.join(outside)} clock of pixel ({x}, {y}) is outside the dump "
