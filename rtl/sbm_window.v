@@ -84,18 +84,22 @@ module sbm_window #(
         sobel = $signed({{3{a[8]}}, a}) + ($signed({{3{c[8]}}, c}) <<< 1) + $signed({{3{b[8]}}, b});
     endfunction
     reg [2*BLOCK*12-1:0] g_n;     // {right, left} x BLOCK rows of 12-bit signed sums (or raw pixels)
-    integer j, s, ka, kb;
+    // The reflected rows are chosen by a two-way multiplexer between constant part-selects: a variable
+    // row index here is an address computation that synthesis may map to a multiplier.
+    integer j, s;
+    reg [8:0] d_above, d_below;
     always @* begin
         g_n = {2*BLOCK*12{1'b0}};
         for (j = 0; j < BLOCK; j = j + 1) begin
-            ka = (j == BLOCK - 1 && top3) ? j : j + 2;   // row above (reflect row -1 -> row 1)
-            kb = (j == 0 && bot3) ? 2 : j;               // row below (reflect row H -> row H-2)
             for (s = 0; s < 2; s = s + 1) begin          // s = 0: left view (bits 7:0), 1: right (15:8)
+                // row above: row j + 2, or row j when row -1 reflects to row 1 (top of the frame)
+                d_above = (j == BLOCK - 1 && top3) ? dif3[(s*ROWS + j)*9 +: 9] : dif3[(s*ROWS + j + 2)*9 +: 9];
+                // row below: row j, or row 2 when row H reflects to row H-2 (bottom of the frame)
+                d_below = (j == 0 && bot3) ? dif3[(s*ROWS + 2)*9 +: 9] : dif3[(s*ROWS + j)*9 +: 9];
                 if (PREFILTER == 0)
                     g_n[(s*BLOCK + j)*12 +: 12] = {4'd0, raw3[(s*BLOCK + j)*8 +: 8]};
                 else
-                    g_n[(s*BLOCK + j)*12 +: 12] = sobel(dif3[(s*ROWS + ka)*9 +: 9],
-                                                        dif3[(s*ROWS + j + 1)*9 +: 9], dif3[(s*ROWS + kb)*9 +: 9]);
+                    g_n[(s*BLOCK + j)*12 +: 12] = sobel(d_above, dif3[(s*ROWS + j + 1)*9 +: 9], d_below);
             end
         end
     end
