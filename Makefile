@@ -7,6 +7,7 @@
 #   make diverge the same job on Icarus and Verilator: where they first differ
 #   make regmap  the register map's generated files (Verilog, C, Python, README table) from rtl/stereo_bm_regs.toml
 #   make regress SUITE=smoke|shared|<file> or PAIRS=<dataset>: a suite through the RTL, JUnit + HTML report
+#   make formal  SymbiYosys proofs of the stream blocks (tb/formal/*.sby), report in build/formal
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
 #   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
 #   make clean   remove build products (keeps .venv)
@@ -55,10 +56,10 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
-.PHONY: help venv sim point debug wave diverge regmap test test-full lint bench synth synth-list clean check-sims regress regress-merge
+.PHONY: help venv sim point debug wave diverge regmap formal test test-full lint bench synth synth-list clean check-sims regress regress-merge
 
 help:
-	@sed -n '1,12p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,13p' Makefile | sed 's/^# \{0,1\}//'
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|none"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder> FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
@@ -99,6 +100,10 @@ debug: $(STAMP) check-sims
 # make wave OUT=<run> [X= Y=]: open the run's waveform in GTKWave, markers at the pixel
 wave: $(STAMP)
 	$(VENV)/bin/python -m cli.wave --out='$(OUT)' $(call opt,x,$(X)) $(call opt,y,$(Y)) $(call opt,frame,$(FRAME))
+
+# make formal: the SymbiYosys proofs and cover checks of tb/formal/*.sby (report in build/formal/report.md)
+formal: $(STAMP)
+	$(VENV)/bin/python -m cli.formal $(FORMAL_ARGS)
 
 # make regmap: the register map's generated files (Verilog, C, Python, the README's table) from
 # rtl/stereo_bm_regs.toml

@@ -42,5 +42,56 @@ module sbm_fifo #(
             end
         end
     end
+
+`ifdef FORMAL
+    // Properties (tb/formal/sbm_fifo.sby, proved by k-induction): the flags and count agree with the
+    // pointers, nothing is written when full or read when empty, and one tracked entry, chosen by the
+    // solver among all writes, comes out unchanged after exactly the entries written before it (no entry
+    // lost, duplicated or reordered).
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @(*) if (!f_past_valid) assume(rst);
+
+    wire [AW-1:0] f_fill = wp - rp;
+    always @(*) if (f_past_valid && !rst) begin
+        assert(count <= DEPTH);
+        assert(f_fill == count[AW-1:0]);
+        assert(empty == (count == 0));
+        assert(full  == (count == DEPTH));
+    end
+    always @(posedge clk) if (f_past_valid && !$past(rst)) begin
+        if ($past(full && wr_en && !rd_en))  assert(wp == $past(wp));     // no overflow
+        if ($past(empty && rd_en))           assert(rp == $past(rp));     // no underflow
+    end
+
+    (* anyseq *) wire f_pick;          // the solver picks the write to track
+    reg              f_tracking;
+    reg [WIDTH-1:0]  f_data;
+    reg [AW:0]       f_ahead;         // entries in front of the tracked one
+    always @(posedge clk) begin
+        if (rst) f_tracking <= 1'b0;
+        else if (f_tracking && do_rd && f_ahead == 0) f_tracking <= 1'b0;
+        else if (!f_tracking && do_wr && f_pick) begin
+            f_tracking <= 1'b1;
+            f_data     <= wr_data;
+            f_ahead    <= count - {{AW{1'b0}}, do_rd};
+        end
+        if (f_tracking && do_rd && f_ahead != 0) f_ahead <= f_ahead - 1'b1;
+    end
+    always @(*) if (f_past_valid && !rst && f_tracking) begin
+        assert(f_ahead < count);
+        assert(mem[rp + f_ahead[AW-1:0]] == f_data);
+        if (f_ahead == 0) assert(rd_data == f_data);
+    end
+
+    // Not vacuous: the antecedents of the overflow and underflow checks, an entry tracked behind
+    // DEPTH - 1 others, and a tracked entry read out.
+    always @(posedge clk) if (f_past_valid && !rst) begin
+        cover(full && wr_en && !rd_en);
+        cover(empty && rd_en);
+        cover(f_tracking && f_ahead == DEPTH - 1);
+        cover($past(f_tracking && f_ahead != 0) && f_tracking && f_ahead == 0 && do_rd);
+    end
+`endif
 endmodule
 `default_nettype wire

@@ -151,5 +151,84 @@ module sbm_output #(
         .s_data({in_m ? rs_data : INVALID, first, last_x, last_x && last_y}), .s_valid(emit),
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready));
+
+`ifdef FORMAL
+    // Properties (tb/formal/sbm_output.sby). The environment: frames of one size f_w x f_h, chosen by the
+    // solver; descriptors pushed only while the FIFO has room (as the input side does, counting desc_pop);
+    // results that arrive at any time, each carrying its own index; any m_tready. Then the port obeys
+    // AXI4-Stream (a beat not taken stays, unchanged), every frame is exactly f_w x f_h beats in raster
+    // order with tuser on the first, tlast on each line's last and teof on the frame's last, the beats
+    // inside the valid region carry the results in order (none lost, repeated or reordered), the others
+    // INVALID, and no beat leaves without a descriptor for it.
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @(*) if (!f_past_valid) assume(rst);
+
+    (* anyconst *) wire [DIM_W-1:0] f_w, f_h;
+    always @(*) begin
+        assume(f_w >= 1 && f_h >= 1);
+        if (desc_push) assume(desc_w == f_w && desc_h == f_h);
+    end
+    reg [2:0] f_desc;                 // descriptors pushed and not yet popped (as the input side counts)
+    reg [2:0] f_frames;               // frames announced and not yet delivered to the port's reader
+    reg [DW-1:0] f_res_in, f_res_out; // results popped from the FIFO; results delivered at the port
+    wire f_beat = m_tvalid && m_tready;
+    always @(posedge clk) begin
+        if (rst) begin
+            f_desc <= 0; f_frames <= 0; f_res_in <= 0; f_res_out <= 0;
+        end else begin
+            f_desc   <= f_desc + desc_push - desc_pop;
+            f_frames <= f_frames + desc_push - (f_beat && m_teof);
+            if (res_pop) f_res_in <= f_res_in + 1'b1;
+            if (f_beat && in_region(f_x, f_y)) f_res_out <= f_res_out + 1'b1;
+        end
+    end
+    always @(*) begin
+        if (f_desc >= DESC_DEPTH) assume(!desc_push);
+        if (!res_empty) assume(res_data == f_res_in);
+    end
+
+    reg [DIM_W-1:0] f_x, f_y;         // position of the next beat the reader takes
+    always @(posedge clk) begin
+        if (rst) begin
+            f_x <= 0; f_y <= 0;
+        end else if (f_beat) begin
+            f_x <= (f_x == f_w - 1) ? 0 : f_x + 1'b1;
+            if (f_x == f_w - 1) f_y <= (f_y == f_h - 1) ? 0 : f_y + 1'b1;
+        end
+    end
+    function in_region(input [DIM_W-1:0] x, input [DIM_W-1:0] y);
+        in_region = ({1'b0, x} >= X0) && ({1'b0, x} + R < {1'b0, f_w}) &&
+                    ({1'b0, y} >= R)  && ({1'b0, y} + R < {1'b0, f_h});
+    endfunction
+
+    always @(posedge clk) if (f_past_valid && !$past(rst) && !rst) begin
+        if ($past(m_tvalid && !m_tready)) begin
+            assert(m_tvalid);
+            assert({m_tdata, m_tuser, m_tlast, m_teof} == $past({m_tdata, m_tuser, m_tlast, m_teof}));
+        end
+    end
+    always @(*) if (f_past_valid && !rst) begin
+        assert(f_desc <= DESC_DEPTH);
+        assert(f_frames <= DESC_DEPTH + 3);                       // queued, active, two in the port
+        if (f_frames == 0) assert(!m_tvalid);                     // nothing without a descriptor
+        if (m_tvalid) begin
+            assert(m_tuser == (f_x == 0 && f_y == 0));
+            assert(m_tlast == (f_x == f_w - 1));
+            assert(m_teof  == (f_x == f_w - 1 && f_y == f_h - 1));
+            if (in_region(f_x, f_y)) assert(m_tdata == f_res_out);
+            else                     assert(m_tdata == INVALID);
+        end
+    end
+
+    // Not vacuous: a frame with a valid pixel delivered, a stalled beat, two frames back to back.
+    reg [1:0] f_eofs;
+    always @(posedge clk) if (rst) f_eofs <= 0; else if (f_beat && m_teof && f_eofs != 2'd3) f_eofs <= f_eofs + 1'b1;
+    always @(posedge clk) if (f_past_valid && !rst) begin
+        cover(f_beat && m_teof && f_res_out != 0);
+        cover($past(m_tvalid && !m_tready) && m_tvalid && in_region(f_x, f_y));
+        cover(f_eofs == 2'd2 && f_w == 2 && f_h == 2);
+    end
+`endif
 endmodule
 `default_nettype wire

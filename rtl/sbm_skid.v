@@ -36,5 +36,61 @@ module sbm_skid #(
         // leaves skid_valid low): its enable is a flip-flop, not m_valid and m_ready through a LUT
         if (s_ready) skid_data <= s_data;
     end
+
+`ifdef FORMAL
+    // Properties (tb/formal/sbm_skid.sby, proved by k-induction). The upstream obeys AXI4-Stream: a beat
+    // offered and not taken stays, unchanged. Then the output obeys it too, and the beats that leave are
+    // the beats that entered, in order, none lost or repeated: a two-entry shadow queue of the accepted
+    // payloads is compared with m_data and the skid register.
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @(*) if (!f_past_valid) assume(rst);
+
+    wire f_in  = s_valid && s_ready;
+    wire f_out = m_valid && m_ready;
+    always @(posedge clk) if (f_past_valid && !$past(rst) && $past(s_valid && !s_ready)) begin
+        assume(s_valid);
+        assume(s_data == $past(s_data));
+    end
+
+    reg [1:0]   f_count;          // beats inside: accepted and not yet delivered
+    reg [W-1:0] f_q0, f_q1;       // their payloads, oldest first
+    always @(posedge clk) begin
+        if (rst) f_count <= 2'd0;
+        else     f_count <= f_count + {1'b0, f_in} - {1'b0, f_out};
+        if (f_out) f_q0 <= f_q1;
+        if (f_in) begin
+            if (f_count - {1'b0, f_out} == 2'd0) f_q0 <= s_data;
+            else                                  f_q1 <= s_data;
+        end
+    end
+
+    always @(posedge clk) if (f_past_valid && !$past(rst)) begin
+        // output rules: a beat not taken stays, unchanged
+        if ($past(m_valid && !m_ready)) begin
+            assert(m_valid);
+            assert(m_data == $past(m_data));
+        end
+    end
+    always @(*) if (f_past_valid && !rst) begin
+        assert(f_count <= 2'd2);                           // no overflow
+        assert(m_valid == (f_count != 2'd0));              // a beat inside is offered: none stuck, none made up
+        assert(skid_valid == (f_count == 2'd2));
+        if (skid_valid) assert(!s_ready);                  // the skid register takes what m_data cannot
+        if (m_valid)    assert(m_data == f_q0);            // the oldest beat is at the output ...
+        if (skid_valid) assert(skid_data == f_q1);         // ... the next one in the skid register
+    end
+    always @(posedge clk) if (f_past_valid) begin
+        if ($past(rst)) assert(!m_valid && !s_ready);      // the clock after reset takes nothing
+        else            assert(s_ready == !skid_valid);    // then ready exactly while the skid register is free
+    end
+
+    // Not vacuous: both registers fill, a stalled beat is held, and full throughput is reachable.
+    always @(posedge clk) if (f_past_valid && !rst) begin
+        cover(skid_valid && m_valid && !m_ready);
+        cover($past(f_in && f_out) && f_in && f_out);
+        cover($past(skid_valid) && !skid_valid && m_valid);
+    end
+`endif
 endmodule
 `default_nettype wire

@@ -1,0 +1,83 @@
+"""The formal proofs (tb/formal/*.sby, `make formal`): each passes on the RTL as it is, and each fails on a
+copy of the RTL with a planted bug, so a proof that passes is one that could have failed."""
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+from cli import formal
+from models.pairs import PROJECT_ROOT
+
+
+def need_tools() -> None:
+    try:
+        formal.check_tools()
+    except formal.FormalError as e:
+        pytest.skip(str(e))
+
+
+def run(name: str, out: Path, root: Path = PROJECT_ROOT) -> dict[str, formal.TaskResult]:
+    return {r.task: r for r in formal.run_proof(root / "tb" / "formal" / f"{name}.sby", out)}
+
+
+def planted(tmp_path: Path, module: str, old: str, new: str) -> Path:
+    """A copy of rtl/ and tb/formal/ under tmp_path with ``old`` replaced by ``new`` in rtl/<module>.v."""
+    shutil.copytree(PROJECT_ROOT / "rtl", tmp_path / "rtl")
+    shutil.copytree(PROJECT_ROOT / "tb" / "formal", tmp_path / "tb" / "formal")
+    src = tmp_path / "rtl" / f"{module}.v"
+    text = src.read_text()
+    assert text.count(old) == 1, f"the planted bug's anchor is not unique in {module}.v: {old!r}"
+    src.write_text(text.replace(old, new))
+    return tmp_path
+
+
+@pytest.mark.parametrize("name", ["sbm_skid", "sbm_fifo"])
+def test_proof_passes(name, tmp_path):
+    need_tools()
+    results = run(name, tmp_path)
+    assert set(results) == {"prove", "cover"}
+    for r in results.values():
+        assert r.status == "PASS", f"{name}/{r.task}: {r.status} {r.findings}"
+
+
+@pytest.mark.full
+def test_output_bounded_check_passes(tmp_path):
+    need_tools()
+    results = run("sbm_output", tmp_path)
+    for task in ("bmc", "cover"):
+        assert results[task].status == "PASS", f"sbm_output/{task}: {results[task].findings}"
+
+
+PLANTED = [
+    # the skid register's beat is dropped: the output takes the new beat when both are there
+    pytest.param("sbm_skid", "prove", "if (out_free) m_data <= skid_valid ? skid_data : s_data;",
+                 "if (out_free) m_data <= s_data;", id="sbm_skid"),
+    # a write into a full FIFO overwrites the oldest entry
+    pytest.param("sbm_fifo", "prove", "wire do_wr = wr_en && !full;", "wire do_wr = wr_en;", id="sbm_fifo"),
+    # teof on every line's last beat (a bounded check of a minute or two: full tier)
+    pytest.param("sbm_output", "bmc", "first, last_x, last_x && last_y}", "first, last_x, last_x}",
+                 id="sbm_output", marks=pytest.mark.full),
+]
+
+
+@pytest.mark.parametrize("name,task,old,new", PLANTED)
+def test_a_planted_bug_fails_the_proof(name, task, old, new, tmp_path):
+    need_tools()
+    root = planted(tmp_path / "tree", name, old, new)
+    results = run(name, tmp_path / "out", root)
+    r = results[task]
+    assert r.status == "FAIL", f"{name}/{task} did not catch the planted bug: {r.status}"
+    assert any(f.startswith("failed assertion") for f in r.findings), r.findings
+    assert r.traces and Path(r.traces[0]).exists()
+
+
+def test_cli_names_an_unknown_proof(capsys):
+    assert formal.main(["no_such_block"]) == 2
+    assert "no proof named no_such_block" in capsys.readouterr().err
+
+
+def test_tasks_are_read_from_the_sby_file():
+    tasks = formal.tasks_of(PROJECT_ROOT / "tb" / "formal" / "sbm_output.sby")
+    assert [t for t in tasks] == [("bmc", "bmc", 16), ("cover", "cover", 20)]
