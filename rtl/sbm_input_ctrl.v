@@ -394,5 +394,74 @@ module sbm_input_ctrl #(
             end
         end
     end
+
+`ifdef FORMAL
+    // Bounded checks (tb/formal/sbm_input_ctrl.sby) under any AXI4-Stream input and any configuration:
+    // the back end takes descriptors and pushes results at any time, but only those that exist. Then: no
+    // beat is taken in reset; a frame starts only on an accepted start-of-frame beat with a configuration in
+    // range, and never into a full descriptor FIFO; the fault flags are sticky until err_clear, which clears
+    // all five; and a frame whose last pixel is in returns to idle within a bound.
+    reg f_past_valid = 1'b0;
+    always @(posedge clk) f_past_valid <= 1'b1;
+    always @(*) if (!f_past_valid) assume(rst);
+
+    always @(posedge clk) if (f_past_valid && !$past(rst) && $past(s_tvalid && !s_tready)) begin
+        assume(s_tvalid);
+        assume({s_tdata, s_tuser, s_tlast} == $past({s_tdata, s_tuser, s_tlast}));
+    end
+    reg [2:0]     f_desc;           // descriptors pushed and not yet taken by the output side
+    reg [IFW-1:0] f_results;        // valid centres stepped and not yet pushed
+    always @(posedge clk) begin
+        if (rst) begin
+            f_desc <= 0; f_results <= 0;
+        end else begin
+            f_desc    <= f_desc + desc_push - desc_pop;
+            f_results <= f_results + (st_step && st_valid) - push;
+        end
+    end
+    always @(*) begin
+        if (f_desc == 0 || rst) assume(!desc_pop);
+        if (f_results == 0 || rst) assume(!push);
+    end
+
+    always @(*) if (f_past_valid) begin
+        if (rst) assert(!s_tready);
+        if (desc_push && !rst) begin
+            assert(s_tvalid && s_tready && s_tuser);                 // on an accepted start of frame
+            assert(q_ok);
+            assert(desc_w >= MIN_DIM && desc_w <= MAX_W && desc_h >= MIN_DIM);
+            assert(f_desc < DESC_DEPTH);                             // never into a full FIFO
+        end
+    end
+    always @(posedge clk) if (f_past_valid && !$past(rst) && !rst) begin
+        if ($past(err_clear)) assert(err == 5'd0);
+        else                  assert((err & $past(err)) == $past(err));
+    end
+
+    // The bound: once a frame's last pixel is in (S_END, then S_FLUSH), with the input quiet, space, and
+    // every result pushed a clock after its step (a back end without stalls), the block is back in idle
+    // within FLUSH_WAIT, the flush row and the drain. (Inside a frame it waits for its pixels, as it must.)
+    reg [7:0] f_quiet;              // clocks in S_END / S_FLUSH with a quiet input and a flowing back end
+    always @(posedge clk) begin
+        if (rst || !(state == S_END || state == S_FLUSH) || s_tvalid || !space || (f_results != 0 && !push))
+            f_quiet <= 0;
+        else if (f_quiet != 8'hFF)
+            f_quiet <= f_quiet + 1'b1;
+    end
+    // FLUSH_WAIT, the flush row (MAX_WIDTH + 1 steps) and the drain: tight, the cover below reaches
+    // F_BOUND - 1 (13 clocks for the parameters of the .sby file).
+    localparam integer F_BOUND = FLUSH_WAIT + MAX_WIDTH + 7;
+    always @(*) if (f_past_valid && !rst) assert(f_quiet < F_BOUND);
+
+    always @(posedge clk) if (f_past_valid && !rst) begin
+        cover(state == S_END);
+        cover(state == S_FLUSH);
+        cover($past(state == S_FLUSH) && state == S_IDLE);
+        cover(err[3]);              // a start of frame inside a frame
+        cover(err[2] && err[1]);    // a long line and a short line
+        cover(start_merge);         // back-to-back frames merged
+        cover(f_quiet == F_BOUND - 1);  // the bound's antecedent: the longest quiet tail reached
+    end
+`endif
 endmodule
 `default_nettype wire

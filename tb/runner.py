@@ -123,6 +123,17 @@ OBJCACHE_COMMAND = " ".join(shlex.quote(a) for a in (sys.executable, str(Path(__
 QUICK_CXX_OPT = "OPT_FAST=-O0 OPT_SLOW=-O0 OPT_GLOBAL=-O0"
 
 
+# make coverage (cli/coverage.py) sets COVERAGE_ENV to a folder: Verilator builds then carry line, toggle and
+# user coverage (COVERAGE_ARGS, a build of their own) and every run writes its counts there as a .dat file.
+COVERAGE_ENV = "SBM_COVERAGE_DIR"
+COVERAGE_ARGS = ["--coverage-line", "--coverage-toggle", "--coverage-user"]
+
+
+def coverage_dir() -> Path | None:
+    value = os.environ.get(COVERAGE_ENV)
+    return Path(value).resolve() if value else None
+
+
 def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool, quick: bool = False,
                wave_scope: str = "core") -> Path:
     wave_format = _wave_format(sim, waves)
@@ -131,7 +142,8 @@ def _build_dir(sim: str, params: dict, toplevel: str, timing: bool, waves: bool,
     elif wave_format:
         wave_format += f"-window-{wave_scope}"     # the patched main and the traced scope too
     extra_key = {**({"timing": 1} if timing else {}), **({"wave": wave_format} if wave_format else {}),
-                 **({"opt": "quick"} if quick else {})}
+                 **({"opt": "quick"} if quick else {}),
+                 **({"coverage": 1} if sim == "verilator" and coverage_dir() else {})}
     return build_dir_for(sim, {"top": toplevel, **params, **extra_key}, waves)
 
 
@@ -261,6 +273,8 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
         build_args = ["-Wno-fatal", "-Werror-USERERROR", "-O3", "--x-assign", "fast", "--x-initial", "fast"]
         if timing:
             build_args += ["--timing"]
+        if coverage_dir():
+            build_args += COVERAGE_ARGS
         if traced:
             build_args += ["--trace-structs"] + (["--trace-fst"] if wave_format == "fst" else [])
             if wave_format == "vcd" and waves:
@@ -297,6 +311,11 @@ def run(sim: str, params: dict, test_module: str, env: dict, waves: bool = False
     xml = Path(test_dir or bdir).resolve() / "results.xml"
     plusargs = list(plusargs or [])
     env = dict(env)
+    cov = coverage_dir()
+    if cov is not None and sim == "verilator":
+        cov.mkdir(parents=True, exist_ok=True)
+        run_id = hashlib.sha1(f"{test_dir or bdir}:{testcase}:{time.time_ns()}:{os.getpid()}".encode()).hexdigest()[:12]
+        plusargs.append(f"+verilator+coverage+file+{cov / f'{toplevel}-{run_id}.dat'}")
     if waves and sim == "icarus" and test_dir is not None:
         plusargs.append(f"+dumpfile_path={Path(test_dir).resolve() / 'dump.fst'}")
     if waves and wave_window is not None:

@@ -18,8 +18,8 @@ def need_tools() -> None:
         pytest.skip(str(e))
 
 
-def run(name: str, out: Path, root: Path = PROJECT_ROOT) -> dict[str, formal.TaskResult]:
-    return {r.task: r for r in formal.run_proof(root / "tb" / "formal" / f"{name}.sby", out)}
+def run(name: str, out: Path, root: Path = PROJECT_ROOT, only: list[str] | None = None) -> dict[str, formal.TaskResult]:
+    return {r.task: r for r in formal.run_proof(root / "tb" / "formal" / f"{name}.sby", out, only)}
 
 
 def planted(tmp_path: Path, module: str, old: str, new: str) -> Path:
@@ -43,11 +43,13 @@ def test_proof_passes(name, tmp_path):
 
 
 @pytest.mark.full
-def test_output_bounded_check_passes(tmp_path):
+@pytest.mark.parametrize("name", ["sbm_output", "sbm_input_ctrl"])
+def test_bounded_check_passes(name, tmp_path):
     need_tools()
-    results = run("sbm_output", tmp_path)
-    for task in ("bmc", "cover"):
-        assert results[task].status == "PASS", f"sbm_output/{task}: {results[task].findings}"
+    results = run(name, tmp_path)
+    assert set(results) == {"bmc", "cover"}
+    for r in results.values():
+        assert r.status == "PASS", f"{name}/{r.task}: {r.status} {r.findings}"
 
 
 PLANTED = [
@@ -59,6 +61,8 @@ PLANTED = [
     # teof on every line's last beat (a bounded check of a minute or two: full tier)
     pytest.param("sbm_output", "bmc", "first, last_x, last_x && last_y}", "first, last_x, last_x}",
                  id="sbm_output", marks=pytest.mark.full),
+    # the fault flags not sticky: each clock's new faults replace the old ones
+    pytest.param("sbm_input_ctrl", "bmc", "else err <= err | {", "else err <= {", id="sbm_input_ctrl"),
 ]
 
 
@@ -66,7 +70,8 @@ PLANTED = [
 def test_a_planted_bug_fails_the_proof(name, task, old, new, tmp_path):
     need_tools()
     root = planted(tmp_path / "tree", name, old, new)
-    results = run(name, tmp_path / "out", root)
+    results = run(name, tmp_path / "out", root, only=[task])
+    assert set(results) == {task}
     r = results[task]
     assert r.status == "FAIL", f"{name}/{task} did not catch the planted bug: {r.status}"
     assert any(f.startswith("failed assertion") for f in r.findings), r.findings
