@@ -24,10 +24,11 @@ import shutil
 import subprocess
 import sys
 import time
-import tomllib
 from collections import defaultdict
 from dataclasses import dataclass, field
 from pathlib import Path
+
+import tomllib
 
 from models.pairs import PROJECT_ROOT
 
@@ -113,7 +114,7 @@ def toggle_name(comment: str) -> str:
     return ".".join(parts) + (f":{edge}" if edge else "")
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def rtl_file(path: str) -> Path | None:
     """The file as a Path when it is in rtl/, else None (cached: a run's records name a few files)."""
     f = Path(path)
@@ -185,7 +186,7 @@ def glob_match(pattern: str, name: str) -> bool:
     return re.fullmatch(".*".join(re.escape(part) for part in pattern.split("*")), name) is not None
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def function_lines(file: str, name: str) -> frozenset[int]:
     """The lines of function ``name`` in rtl/<file>, from its header to its endfunction."""
     path = RTL / file
@@ -241,7 +242,7 @@ def summary_rows(res: Result) -> list[tuple[str, dict[str, tuple[int, int, int]]
     total = {"line": [0, 0, 0], "toggle": [0, 0, 0]}
     for f in table.values():
         for k in total:
-            total[k] = [a + b for a, b in zip(total[k], f[k])]
+            total[k] = [a + b for a, b in zip(total[k], f[k], strict=True)]
     rows = [(name, {k: tuple(v) for k, v in table[name].items()}) for name in sorted(table)]
     rows.append(("rtl/ (all)", {k: tuple(v) for k, v in total.items()}))
     return rows
