@@ -36,6 +36,7 @@ RTL = PROJECT_ROOT / "rtl"
 WAIVERS = PROJECT_ROOT / "tb" / "coverage_waivers.toml"
 DEFAULT_OUT = PROJECT_ROOT / "build" / "coverage"
 GOALS = {"line": 95.0, "toggle": 90.0}
+KINDS = ("line", "toggle", "user")
 RTL_TESTS = ["tests/test_rtl_core.py", "tests/test_rtl_framing.py", "tests/test_rtl_argmin.py",
              "tests/test_rtl_uniq.py", "tests/test_rtl_divider.py"]
 # Verilator in the full tier only: stereo_bm_axil and the unit testbenches (their configurations, the far
@@ -51,7 +52,7 @@ class CoverageError(RuntimeError):
 class Point:
     """One coverage point, independent of the instance and the build that reached it."""
 
-    kind: str          # "line" (line and branch points) or "toggle"
+    kind: str          # "line" (line and branch points), "toggle" or "user" (cover property)
     file: str          # the file's name in rtl/
     line: int
     name: str          # toggles: "signal[bit]:0->1"; lines: "line N col C block|if|else|..."
@@ -135,6 +136,8 @@ def point_of(fields: dict[str, str]) -> Point | None:
     span = parse_span(fields.get("S", ""), line)
     if kind == "toggle":
         return Point("toggle", f.name, line, toggle_name(fields.get("o", "")), span)
+    if fields.get("page", "").startswith("v_user") or kind == "user":
+        return Point("user", f.name, line, f"cover line {line} {fields.get('o', '')}".strip(), span)
     if kind in ("line", "branch"):
         return Point("line", f.name, line, f"line {line} col {fields.get('n', '0')} {fields.get('o', '')}", span)
     return None
@@ -160,15 +163,15 @@ def load_waivers(path: Path = WAIVERS) -> list[Waiver]:
     out = []
     for i, w in enumerate(data.get("waiver", []), 1):
         kind, file, reason = w.get("kind"), w.get("file"), w.get("reason", "").strip()
-        if kind not in ("line", "toggle") or not file or not reason:
-            raise CoverageError(f"{path}: waiver {i} needs kind = \"line\" or \"toggle\", file and a reason")
+        if kind not in ("line", "toggle", "user") or not file or not reason:
+            raise CoverageError(f"{path}: waiver {i} needs kind = \"line\", \"toggle\" or \"user\", file and a reason")
         lists = {key: w.get(key, []) for key in ("signals", "texts", "functions")}
         if not all(isinstance(v, list) and all(isinstance(x, str) and x for x in v) for v in lists.values()):
             raise CoverageError(f"{path}: waiver {i}: signals, texts and functions are lists of strings")
         if kind == "toggle" and not lists["signals"]:
             raise CoverageError(f"{path}: waiver {i} (toggle) needs signals = [\"<pattern>\", ...]")
-        if kind == "line" and not (lists["texts"] or lists["functions"]):
-            raise CoverageError(f"{path}: waiver {i} (line) needs texts = [...] or functions = [...]")
+        if kind in ("line", "user") and not (lists["texts"] or lists["functions"]):
+            raise CoverageError(f"{path}: waiver {i} ({kind}) needs texts = [...] or functions = [...]")
         out.append(Waiver(kind, file, reason, **lists))
     return out
 
@@ -211,6 +214,8 @@ def waiver_for(p: Point, waivers: list[Waiver]) -> Waiver | None:
             continue
         if p.kind == "toggle":
             hits = [pat for pat in w.signals if glob_match(pat, p.name)]
+        elif p.kind == "user":
+            hits = [t for t in w.texts if t in source_line(p.file, p.line)]
         else:
             hits = [t for t in w.texts if any(t in source_line(p.file, ln) for ln in p.span)]
             hits += [f for f in w.functions if p.line in function_lines(p.file, f)]
@@ -233,13 +238,13 @@ def apply_waivers(counts: dict[Point, int], waivers: list[Waiver]) -> Result:
 
 def summary_rows(res: Result) -> list[tuple[str, dict[str, tuple[int, int, int]]]]:
     """Per file: kind -> (points, hit, waived)."""
-    table: dict[str, dict[str, list[int]]] = defaultdict(lambda: {"line": [0, 0, 0], "toggle": [0, 0, 0]})
+    table: dict[str, dict[str, list[int]]] = defaultdict(lambda: {k: [0, 0, 0] for k in KINDS})
     for p, n in res.counts.items():
         row = table[p.file][p.kind]
         row[0] += 1
         row[1] += n > 0
         row[2] += p in res.waived
-    total = {"line": [0, 0, 0], "toggle": [0, 0, 0]}
+    total = {k: [0, 0, 0] for k in KINDS}
     for f in table.values():
         for k in total:
             total[k] = [a + b for a, b in zip(total[k], f[k], strict=True)]
@@ -253,14 +258,17 @@ def pct(hit: int, total: int) -> float:
 
 
 def format_summary(res: Result) -> list[str]:
-    """A line per file: line points and toggles hit of all, and the waived rest."""
-    out = [f"{'module file':<20} {'line points: hit / all, waived':>34} {'toggles: hit / all, waived':>36}"]
+    """A line per file: line points, toggles and cover points hit of all, and the waived rest."""
+    out = [f"{'module file':<20} {'line points: hit / all, waived':>34} {'toggles: hit / all, waived':>36}"
+           f" {'covers':>14}"]
     for name, k in summary_rows(res):
         cells = []
         for kind in ("line", "toggle"):
             n, hit, waived = k[kind]
             cells.append(f"{hit:>6} / {n:<6} {pct(hit, n):5.1f} %, {waived:>5} waived")
-        out.append(f"{name:<20} {cells[0]:>34} {cells[1]:>36}")
+        n, hit, waived = k["user"]
+        cells.append(f"{hit:>3} / {n:<3}" + (f" +{waived}w" if waived else "     ") if n else "")
+        out.append(f"{name:<20} {cells[0]:>34} {cells[1]:>36} {cells[2]:>14}")
     return out
 
 

@@ -43,6 +43,14 @@ module sbm_fifo #(
         end
     end
 
+`ifdef VERILATOR
+    // Functional cover points for make coverage (Verilator --coverage-user): full, a push refused when
+    // full, a pop and a push in one clock.
+    cover property (@(posedge clk) !rst && full);
+    cover property (@(posedge clk) !rst && full && wr_en && !rd_en);
+    cover property (@(posedge clk) !rst && do_wr && do_rd);
+`endif
+
 `ifdef FORMAL
     // Properties (tb/formal/sbm_fifo.sby, proved by k-induction): the flags and count agree with the
     // pointers, nothing is written when full or read when empty, and one tracked entry, chosen by the

@@ -395,6 +395,29 @@ module sbm_input_ctrl #(
         end
     end
 
+`ifdef VERILATOR
+    // Functional cover points for make coverage (Verilator --coverage-user; other tools skip them): each
+    // framing fault, each state transition, the flush, merged frames, a full descriptor FIFO.
+    cover property (@(posedge clk) !rst && err_set_cfg);
+    cover property (@(posedge clk) !rst && input_step && !last_col && s_tlast);     // short line
+    cover property (@(posedge clk) !rst && input_step && last_col && !s_tlast);     // long line
+    cover property (@(posedge clk) !rst && err_set_sof);
+    cover property (@(posedge clk) !rst && err_set_orphan);
+    cover property (@(posedge clk) !rst && err_clear && err != 5'd0);
+    cover property (@(posedge clk) !rst && start_idle);
+    cover property (@(posedge clk) !rst && start_merge);
+    cover property (@(posedge clk) !rst && go_flush && timed_out);                  // flush after the wait
+    cover property (@(posedge clk) !rst && go_flush && !timed_out);                 // flush for a new size
+    cover property (@(posedge clk) !rst && desc_full);
+    cover property (@(posedge clk) !rst && state == S_RUN && step && last_col && last_row);  // RUN -> END
+    cover property (@(posedge clk) !rst && state == S_RUN && input_step && s_tlast && !last_col);  // -> PADL
+    cover property (@(posedge clk) !rst && state == S_PADL && step && last_col);    // PADL -> RUN
+    cover property (@(posedge clk) !rst && state == S_PADF && step && last_col && last_row);  // PADF -> END
+    cover property (@(posedge clk) !rst && state == S_FLUSH && go_idle);            // FLUSH -> IDLE
+    cover property (@(posedge clk) !rst && state == S_DROP && go_idle);             // DROP -> IDLE
+    cover property (@(posedge clk) !rst && state == S_END && s_tvalid && !s_tuser && discard);  // long last line
+`endif
+
 `ifdef FORMAL
     // Bounded checks (tb/formal/sbm_input_ctrl.sby) under any AXI4-Stream input and any configuration:
     // the back end takes descriptors and pushes results at any time, but only those that exist. Then: no

@@ -152,6 +152,15 @@ module sbm_output #(
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready));
 
+`ifdef VERILATOR
+    // Functional cover points for make coverage (Verilator --coverage-user): the port stalled on the
+    // frame's first beat, inside a line and on the frame's last beat; a descriptor waiting behind a frame.
+    cover property (@(posedge clk) !rst && m_tvalid && !m_tready && m_tuser);
+    cover property (@(posedge clk) !rst && m_tvalid && !m_tready && !m_tlast);
+    cover property (@(posedge clk) !rst && m_tvalid && !m_tready && m_teof);
+    cover property (@(posedge clk) !rst && active && !desc_empty);
+`endif
+
 `ifdef FORMAL
     // Properties (tb/formal/sbm_output.sby). The environment: frames of one size f_w x f_h, chosen by the
     // solver; descriptors pushed only while the FIFO has room (as the input side does, counting desc_pop);

@@ -99,3 +99,18 @@ def test_a_function_waiver_covers_the_lines_of_that_function_only(tmp_path):
     res = coverage.apply_waivers(coverage.merge([dat]), [waiver])
     assert sorted(p.line for p in res.waived) == [inside]
     assert waiver.unused() == []
+
+
+def test_cover_points_are_scored_and_waived_by_their_source_text(tmp_path):
+    fifo = PROJECT_ROOT / "rtl" / "sbm_fifo.v"
+    lines = fifo.read_text().splitlines()
+    full = next(i for i, ln in enumerate(lines, 1) if "cover property" in ln and "&& full);" in ln)
+    both = next(i for i, ln in enumerate(lines, 1) if "cover property" in ln and "do_wr && do_rd" in ln)
+    rec = [record(fifo, full, "line", "cover", 0), record(fifo, both, "line", "cover", 7)]
+    rec = [r.replace("\x01t\x02line\x01page\x02v_line/x", "\x01t\x02user\x01page\x02v_user/x") for r in rec]
+    dat = write_dat(tmp_path / "u.dat", rec)
+    counts = coverage.merge([dat])
+    assert sorted((p.kind, p.line, n) for p, n in counts.items()) == [("user", full, 0), ("user", both, 7)]
+    waiver = coverage.Waiver("user", "sbm_fifo.v", "r", texts=["&& full);"])
+    res = coverage.apply_waivers(counts, [waiver])
+    assert [p.line for p in res.waived] == [full] and waiver.unused() == []
