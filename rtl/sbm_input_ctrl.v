@@ -18,6 +18,7 @@
 //                  < BLOCK+1, cap = 0): the frame is consumed and dropped, no output frame
 //   err[1] short   tlast before the configured width: the rest of the line is padded with zero pixels
 //   err[2] long    no tlast at the configured width: pixels are dropped up to and including the next tlast
+//                  (on a frame's last line too, after the frame has flushed and the block is idle)
 //   err[3] sof     start of frame inside a frame: the frame is completed with zero pixels, then the new
 //                  frame starts with that beat
 //   err[4] orphan  a pixel outside any frame (before a start of frame): dropped
@@ -169,7 +170,11 @@ module sbm_input_ctrl #(
         case (state)
             S_IDLE: if (s_tvalid) begin
                 if (!s_tuser) begin
-                    s_tready = 1'b1; err_set_orphan = 1'b1;
+                    // the rest of a long last line (its frame flushed meanwhile) is dropped up to its tlast
+                    // like any long line's; any other pixel here is an orphan
+                    s_tready = 1'b1;
+                    if (discard) clr_discard = s_tlast;
+                    else err_set_orphan = 1'b1;
                 end else if (!sof_pend) begin
                     // wait one clock: q_* take this beat's configuration
                 end else if (!q_ok) begin
@@ -314,7 +319,9 @@ module sbm_input_ctrl #(
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
     assign desc_h    = q_height;
-    assign busy      = (state != S_IDLE) || !drained || inc;
+    // busy: a frame is being taken in or its centres are still in the pipeline. A frame dropped for its
+    // configuration (S_DROP) is not: resetting then loses nothing.
+    assign busy      = (state != S_IDLE && state != S_DROP) || !drained || inc;
     wire [IFW-1:0] inflight_nxt = inflight + {{(IFW-1){1'b0}}, inc} - {{(IFW-1){1'b0}}, push};
 
     // ---- position after this step

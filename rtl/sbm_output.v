@@ -104,7 +104,7 @@ module sbm_output #(
     wire          sk_ready;
     wire          emit = active && sk_ready && (!in_e || rs_valid);
     assign rs_pop = emit && in_e;
-    assign busy    = active || !desc_empty;
+    assign busy    = active || !desc_empty || m_tvalid;    // m_tvalid: beats still held by the port
 
     wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
     always @(posedge clk) begin

@@ -48,7 +48,7 @@ localparam integer SBM_REG_FB_VALUE_LSB = 0, SBM_REG_FB_VALUE_W = 24;   // pixel
 // STATUS (ro): the core's state
 localparam [11:0] SBM_REG_STATUS = 12'h030;
 localparam [31:0] SBM_REG_STATUS_RESET = 32'h00000000;
-localparam integer SBM_REG_STATUS_BUSY_LSB = 0, SBM_REG_STATUS_BUSY_W = 1;   // the core's busy output: a frame is being processed
+localparam integer SBM_REG_STATUS_BUSY_LSB = 0, SBM_REG_STATUS_BUSY_W = 1;   // the core's busy output: a frame is taken in, processed or held at the output port (0: a reset loses nothing)
 // FAULTS (w1c): sticky framing faults (README: the framing rules); write 1 to clear a bit
 localparam [11:0] SBM_REG_FAULTS = 12'h034;
 localparam [31:0] SBM_REG_FAULTS_RESET = 32'h00000000;

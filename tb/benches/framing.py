@@ -107,6 +107,72 @@ async def long_last_line_then_next_frame(dut):
 
 
 @cocotb.test()
+async def long_last_line_rest_after_the_flush(dut):
+    """The rest of a long last line that comes after the frame has flushed (a gap longer than FLUSH_WAIT):
+    dropped up to its tlast like any long line's, flagged long only, not orphan."""
+    a, b = make_frame(20), make_frame(21)
+    lines = beats(*a[:2])
+    lines[-1][-1].last = False
+    rest = [Beat(1), Beat(2), Beat(3, last=True)]
+    await run_case(dut, [(W, H, flat(lines)), (W, H, rest), (W, H, flat(beats(*b[:2])))], [a[2], b[2]],
+                   expect_err=ERR_LONG, gap_cycles=300)
+
+
+@cocotb.test()
+async def busy_until_the_output_port_is_empty(dut):
+    """busy stays high while the output port holds a frame's last beats under backpressure and falls only
+    after they have left, so a reset on busy low loses nothing."""
+    a = make_frame(22)
+    tb = StereoCoreTB(dut, [a[2]], seed=1)
+    hold = {"on": False}
+
+    def gate():
+        while True:
+            yield hold["on"]
+
+    tb._sink_pause = gate()
+    tb.set_config(W, H, CFG.cap, CFG.texture, CFG.uniqueness)
+    await tb.reset()
+    await tb.source.send(flat(beats(*a[:2])))
+    total = a[2].size
+    for _ in range(20 * total + 5000):
+        await RisingEdge(dut.clk)
+        if tb.sink.beats >= total - 2:
+            break
+    hold["on"] = True
+    await ClockCycles(dut.clk, 8 * W + 200)         # the input side drains and flushes meanwhile
+    await ReadOnly()
+    held = total - tb.sink.beats
+    assert held > 0, "the sink took every beat: the hold came too late"
+    assert int(dut.m_axis_tvalid.value) == 1, "no beat waits at the port"
+    assert int(dut.busy.value) == 1, f"busy low with {held} beat(s) still in the output port"
+    await RisingEdge(dut.clk)
+    hold["on"] = False
+    assert await tb.wait_output(total, 1000), f"{tb.sink.beats} of {total} output beats"
+    await ClockCycles(dut.clk, 4)
+    await ReadOnly()
+    assert int(dut.busy.value) == 0, "busy high after the last beat left"
+    assert not tb.checker.errors, "\n".join(tb.checker.errors)
+
+
+@cocotb.test()
+async def busy_low_after_a_dropped_frame(dut):
+    """A frame dropped for its configuration leaves the core idle for busy: waiting for the next start of
+    frame, it holds nothing that a reset would lose."""
+    tb = StereoCoreTB(dut, [], seed=1)
+    wide_w = PARAMS["MAX_WIDTH"] + 5
+    wide = np.random.default_rng(23).integers(0, 256, (2, 6, wide_w), dtype=np.uint8)
+    tb.set_config(wide_w, 6, CFG.cap, CFG.texture, CFG.uniqueness)
+    await tb.reset()
+    await tb.source.send(flat(beats(*wide)))
+    await ClockCycles(dut.clk, 4 * W + 200)
+    await ReadOnly()
+    assert int(dut.status_err.value) == ERR_CFG
+    assert int(dut.busy.value) == 0, "busy high after a dropped frame, with nothing in flight"
+    assert tb.sink.beats == 0
+
+
+@cocotb.test()
 async def start_of_frame_inside_a_frame(dut):
     a, b = make_frame(10), make_frame(11, w=W - 3)
     cut = flat(beats(*a[:2]))[: 4 * W + 7]
