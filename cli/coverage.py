@@ -31,6 +31,7 @@ from pathlib import Path
 import tomllib
 
 from models.pairs import PROJECT_ROOT
+from tb.runner import COVERAGE_ENV
 
 RTL = PROJECT_ROOT / "rtl"
 WAIVERS = PROJECT_ROOT / "tb" / "coverage_waivers.toml"
@@ -67,11 +68,7 @@ class Waiver:
     signals: list[str] = field(default_factory=list)    # toggles: patterns on "signal[bit]:dir" (`*` any run)
     texts: list[str] = field(default_factory=list)      # lines: pieces of the source line
     functions: list[str] = field(default_factory=list)  # lines: every point inside these functions
-    matched: int = 0
     used: set[str] = field(default_factory=set)         # the entries that matched an uncovered point
-
-    def describe(self) -> str:
-        return f"{self.kind} {self.file} {self.signals or self.texts or self.functions}"
 
     def unused(self) -> list[str]:
         """Entries that match no uncovered point: stale (the point is covered now, or gone)."""
@@ -176,11 +173,15 @@ def load_waivers(path: Path = WAIVERS) -> list[Waiver]:
     return out
 
 
-def source_line(file: str, line: int, _cache: dict = {}) -> str:  # noqa: B006 (a per-process cache)
-    if file not in _cache:
-        path = RTL / file
-        _cache[file] = path.read_text().splitlines() if path.exists() else []
-    lines = _cache[file]
+@functools.cache
+def rtl_lines(file: str) -> tuple[str, ...]:
+    """The lines of rtl/<file> (read once per run), or none when it is gone."""
+    path = RTL / file
+    return tuple(path.read_text().splitlines()) if path.exists() else ()
+
+
+def source_line(file: str, line: int) -> str:
+    lines = rtl_lines(file)
     return lines[line - 1] if 0 < line <= len(lines) else ""
 
 
@@ -192,11 +193,9 @@ def glob_match(pattern: str, name: str) -> bool:
 @functools.cache
 def function_lines(file: str, name: str) -> frozenset[int]:
     """The lines of function ``name`` in rtl/<file>, from its header to its endfunction."""
-    path = RTL / file
-    lines = path.read_text().splitlines() if path.exists() else []
     out: set[int] = set()
     start = None
-    for i, ln in enumerate(lines, 1):
+    for i, ln in enumerate(rtl_lines(file), 1):
         if start is None and re.search(rf"\bfunction\b.*\b{re.escape(name)}\s*\(", ln):
             start = i
         if start is not None:
@@ -231,7 +230,6 @@ def apply_waivers(counts: dict[Point, int], waivers: list[Waiver]) -> Result:
         if n == 0:
             w = waiver_for(p, waivers)
             if w is not None:
-                w.matched += 1
                 res.waived[p] = w
     return res
 
@@ -302,7 +300,7 @@ def run_tests(dat_dir: Path, full: bool, pytest_args: list[str]) -> int:
     if dat_dir.exists():
         shutil.rmtree(dat_dir)
     dat_dir.mkdir(parents=True)
-    env = {**os.environ, "SBM_COVERAGE_DIR": str(dat_dir)}
+    env = {**os.environ, COVERAGE_ENV: str(dat_dir)}
     runs = [[*(["--full"] if full else []), *RTL_TESTS]]
     if not full:
         runs.append(["--full", *FULL_TIER_TOPS])   # tops that make test simulates under Icarus only

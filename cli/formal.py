@@ -137,8 +137,9 @@ def run_proof(sby: Path, out: Path, only: list[str] | None = None) -> list[TaskR
         work = Path(f"{prefix}_{task}") if task else prefix
         status_file, log_file = work / "status", work / "logfile.txt"
         status = "TIMEOUT" if timed_out else "ERROR"
-        if status_file.exists() and status_file.read_text().split():
-            status = status_file.read_text().split()[0]
+        words = status_file.read_text().split() if status_file.exists() else []
+        if words:
+            status = words[0]
         log = log_file.read_text() if log_file.exists() else (proc.stdout + proc.stderr if proc else "")
         findings, traces = parse_log(log)
         if status == "ERROR" and not findings:

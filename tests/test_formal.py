@@ -33,21 +33,17 @@ def planted(tmp_path: Path, module: str, old: str, new: str) -> Path:
     return tmp_path
 
 
-@pytest.mark.parametrize("name", ["sbm_skid", "sbm_fifo"])
-def test_proof_passes(name, tmp_path):
+@pytest.mark.parametrize("name,tasks", [
+    ("sbm_skid", {"prove", "cover"}),
+    ("sbm_fifo", {"prove", "cover"}),
+    # bounded checks of a minute to several: full tier
+    pytest.param("sbm_output", {"bmc", "cover"}, marks=pytest.mark.full),
+    pytest.param("sbm_input_ctrl", {"bmc", "cover"}, marks=pytest.mark.full),
+])
+def test_proof_passes(name, tasks, tmp_path):
     need_tools()
     results = run(name, tmp_path)
-    assert set(results) == {"prove", "cover"}
-    for r in results.values():
-        assert r.status == "PASS", f"{name}/{r.task}: {r.status} {r.findings}"
-
-
-@pytest.mark.full
-@pytest.mark.parametrize("name", ["sbm_output", "sbm_input_ctrl"])
-def test_bounded_check_passes(name, tmp_path):
-    need_tools()
-    results = run(name, tmp_path)
-    assert set(results) == {"bmc", "cover"}
+    assert set(results) == tasks
     for r in results.values():
         assert r.status == "PASS", f"{name}/{r.task}: {r.status} {r.findings}"
 
