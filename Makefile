@@ -9,6 +9,7 @@
 #   make regress SUITE=smoke|shared|<file> or PAIRS=<dataset>: a suite through the RTL, JUnit + HTML report
 #   make formal  SymbiYosys proofs of the stream blocks (tb/formal/*.sby), report in build/formal
 #   make coverage line, branch and toggle coverage of rtl/ over the Verilator tests, report in build/coverage
+#   make soak    SEEDS=1-100 EPISODES=10 (or B2B=<frames>): the protocol fuzzer, report in build/soak
 #   make lint    Verilator -Wall on every RTL module, ruff on the Python
 #   make synth   CONFIG=<name>: Yosys + nextpnr-ecp5 figures (make synth-list names them); make bench: speed figures
 #   make clean   remove build products (keeps .venv)
@@ -57,10 +58,10 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
-.PHONY: help venv sim point debug wave diverge regmap formal coverage test test-full lint bench synth synth-list clean check-sims regress regress-merge
+.PHONY: help venv sim point debug wave diverge regmap formal coverage soak test test-full lint bench synth synth-list clean check-sims regress regress-merge
 
 help:
-	@sed -n '1,14p' Makefile | sed 's/^# \{0,1\}//'
+	@sed -n '1,15p' Makefile | sed 's/^# \{0,1\}//'
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|none"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder> FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
@@ -113,6 +114,17 @@ coverage: $(STAMP)
 	  { echo "coverage: installing lcov (genhtml)"; apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq lcov >/dev/null; } || \
 	  echo "coverage: lcov is not installed and cannot be installed here (apt-get install lcov): no HTML report"; }
 	$(VENV)/bin/python -m cli.coverage $(COVERAGE_ARGS)
+
+# make soak: the constrained-random protocol fuzzer over SEEDS (EPISODES per seed, or B2B back-to-back
+# frames); KEEP= replays the steps of a shrunk failure; SIM=verilator|icarus|both
+SEEDS ?=
+EPISODES ?=
+B2B ?=
+KEEP ?=
+SOAK_ARGS = --sim='$(SIM)' $(call opt,seeds,$(SEEDS)) $(call opt,episodes,$(EPISODES)) $(call opt,b2b,$(B2B)) \
+  $(call opt,keep,$(KEEP))
+soak: $(STAMP)
+	$(VENV)/bin/python -m cli.soak $(SOAK_ARGS)
 
 # make regmap: the register map's generated files (Verilog, C, Python, the README's table) from
 # rtl/stereo_bm_regs.toml
