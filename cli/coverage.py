@@ -9,10 +9,13 @@ instances and configurations: a point counts once, hit when any run hit it), and
 - OUT/coverage.info, an lcov tracefile of the rtl/ files (DA per line, BRDA per branch), and OUT/html (lcov's
   genhtml, when it is installed);
 - OUT/summary.txt and a line per RTL module on the terminal: lines (line and branch points) and toggles;
-- OUT/uncovered.txt, every point no run reached, with the waiver that covers it, if any.
+- OUT/uncovered.txt, every point no run reached, with the waiver that covers it, if any;
+- OUT/functional.yml and OUT/functional.txt: the functional coverage (cocotb-coverage, tb/fcov.py) that the
+  monitors and scoreboards sampled, merged over the runs (cli/fcov_report.py).
 It exits 1 when the goals (rtl/: 95 % of line points, 90 % of toggles) are missed after waivers, when an
 uncovered point has no waiver in tb/coverage_waivers.toml, or when a waiver matches no uncovered point (it is
-stale: the point is covered now, or gone).
+stale: the point is covered now, or gone), or when a functional coverage bin is neither hit nor argued
+unreachable in tb/fcov.py.
 """
 from __future__ import annotations
 
@@ -31,14 +34,17 @@ from pathlib import Path
 import tomllib
 
 from models.pairs import PROJECT_ROOT
+from tb.fcov import FCOV_ENV, UNREACHABLE
 from tb.runner import COVERAGE_ENV
+
+from . import fcov_report
 
 RTL = PROJECT_ROOT / "rtl"
 WAIVERS = PROJECT_ROOT / "tb" / "coverage_waivers.toml"
 DEFAULT_OUT = PROJECT_ROOT / "build" / "coverage"
 GOALS = {"line": 95.0, "toggle": 90.0}
 KINDS = ("line", "toggle", "user")
-RTL_TESTS = ["tests/test_rtl_core.py", "tests/test_rtl_framing.py", "tests/test_rtl_argmin.py",
+RTL_TESTS = ["tests/test_rtl_core.py", "tests/test_rtl_framing.py", "tests/test_rtl_fuzz.py", "tests/test_rtl_argmin.py",
              "tests/test_rtl_uniq.py", "tests/test_rtl_divider.py"]
 # Verilator in the full tier only: stereo_bm_axil and the unit testbenches (their configurations, the far
 # minimum of the argmin tree for one, are not all inside the core)
@@ -300,7 +306,10 @@ def run_tests(dat_dir: Path, full: bool, pytest_args: list[str]) -> int:
     if dat_dir.exists():
         shutil.rmtree(dat_dir)
     dat_dir.mkdir(parents=True)
-    env = {**os.environ, COVERAGE_ENV: str(dat_dir)}
+    fcov_dir = dat_dir.parent / "fcov"
+    if fcov_dir.exists():
+        shutil.rmtree(fcov_dir)
+    env = {**os.environ, COVERAGE_ENV: str(dat_dir), FCOV_ENV: str(fcov_dir)}
     runs = [[*(["--full"] if full else []), *RTL_TESTS]]
     if not full:
         runs.append(["--full", *FULL_TIER_TOPS])   # tops that make test simulates under Icarus only
@@ -377,10 +386,14 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"  stale waiver: {w.kind} {w.file} {entry!r} matches no uncovered point ({w.reason})")
     lines += [f"  goal missed: {m}" for m in missed]
     lines.append(f"lcov: {info}" + (f"; HTML: {args.out / 'html' / 'index.html'}" if html else ""))
+    fcov_dir = args.out / "fcov"
+    flines, fok = fcov_report.write(sorted(fcov_dir.glob("*.yml")) if fcov_dir.exists() else [], args.out,
+                                    UNREACHABLE)
+    lines += [""] + flines
     lines.append(f"coverage: {time.monotonic() - t0:.0f} s")
     (args.out / "summary.txt").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
-    return 1 if (unwaived or stale or missed) else 0
+    return 1 if (unwaived or stale or missed or not fok) else 0
 
 
 if __name__ == "__main__":

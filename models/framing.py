@@ -20,6 +20,7 @@ reconcile (their output may be lost). The output frames' contents come from the 
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -101,6 +102,9 @@ class FramingModel:
     frames: list[OutFrame] = field(default_factory=list)
     dropping: bool = False        # after a cfg fault: beats dropped up to the next start of frame
     discard: bool = False         # the rest of a long line is being dropped
+    # called with (flag, where) for every fault: where is "outside a frame", "first row", "middle row" or
+    # "last row" (for the functional coverage of tb/fcov.py)
+    on_fault: Callable[[int, str], None] | None = None
     _cur: OutFrame | None = None
     _x: int = 0
     _y: int = 0
@@ -148,6 +152,11 @@ class FramingModel:
         self._take(beat)
 
     def _flag(self, bit: int) -> None:
+        if self.on_fault is not None:
+            cur = self._cur
+            where = "outside a frame" if cur is None else "first row" if self._y == 0 else \
+                "last row" if self._y == cur.settings.height - 1 else "middle row"
+            self.on_fault(bit, where)
         self.err |= bit
         if self._cur is not None and bit != ERR_ORPHAN:
             self._cur.faults |= bit

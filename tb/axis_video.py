@@ -14,6 +14,7 @@ from cocotb.utils import get_sim_time
 from cocotb_bus.drivers import BusDriver
 from cocotb_bus.monitors import BusMonitor
 
+from . import fcov
 from .pause import PauseGen, never
 
 
@@ -58,7 +59,13 @@ class AxisVideoSource(BusDriver):
             flat = [b.data for b in transaction]
             users = [b.user for b in transaction]
             lasts = [b.last for b in transaction]
+        n0 = len(self.accepted)
+        prev = self.accepted[-1] if self.accepted else None
+        size = fcov.frame_size(self.entity) if fcov.ENABLED else None
         await self._stream(flat, users, lasts)
+        if size is not None:      # input gaps by position (the frame size from the core's cfg_* inputs)
+            fcov.sample_sent(users, lasts, self.accepted[n0:], prev, *size, fcov.PARAMS["BLOCK"],
+                             fcov.PARAMS.get("FLUSH_WAIT", 16))
 
     async def _stream(self, flat: list[int], users: list[bool], lasts: list[bool]) -> None:
         tdata, tvalid, tready = self.bus.tdata, self.bus.tvalid, self.bus.tready
@@ -127,6 +134,9 @@ class AxisVideoSink(BusMonitor):
     def __init__(self, entity, name: str, clock, pause: PauseGen | None = None,
                  callback: Callable[[ReceivedFrame], None] | None = None, signed: bool = True):
         self.pause = pause if pause is not None else never()
+        self.stalls = None
+        if fcov.ENABLED:        # output stalls by position and length, sampled per received frame
+            self.pause = self.stalls = fcov.StallRecorder(self.pause)
         self.signed = signed
         self.current: ReceivedFrame | None = None
         self.beats = 0
@@ -174,6 +184,16 @@ class AxisVideoSink(BusMonitor):
                     cur.lasts.append(len(cur.data) - 1)
                     if teof is not None and teof.value:
                         cur.eofs.append(len(cur.data) - 1)
+
+    def _recv(self, frame: ReceivedFrame) -> None:
+        if self.stalls is not None and frame.lasts:
+            w = frame.lasts[0] + 1
+            runs = self.stalls.runs
+            fcov.sample_frame_stalls(frame.cycles, w, len(frame.data) // w, fcov.PARAMS["BLOCK"],
+                                     fcov.PARAMS.get("FIFO_DEPTH", 32), runs)
+            end = frame.cycles[-1] if frame.cycles else 0
+            self.stalls.runs = [r for r in runs if r[0] + 1 > end]     # the later frames' stalls only
+        super()._recv(frame)
 
     def flush(self) -> None:
         """Hand over the frame in progress (call at the end of a test)."""

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import fcov
 from .axis_video import ReceivedFrame
 
 
@@ -41,6 +42,8 @@ class FrameChecker:
     corrupt: list[int] | None = None
     # the simulation time (ns) of a sink cycle count; None: cycle x period
     time_ns: Callable[[int], float] | None = None
+    # the frames' inputs (tb.job.FrameSpec: left, right, settings), for the functional coverage's samples
+    inputs: list | None = None
 
     def on_frame(self, frame: ReceivedFrame) -> None:
         k = len(self.reports)
@@ -67,6 +70,10 @@ class FrameChecker:
             return
         got = np.array(frame.data, dtype=np.int64).reshape(h, w)
         self.received.append(got)
+        if fcov.ENABLED and self.inputs is not None and k < len(self.inputs):
+            f = self.inputs[k]
+            fcov.sample_model_frame(f.left, f.right, f.cap, f.texture, f.uniqueness, f.fb,
+                                    (exp & 0xFFFF).astype(np.uint16).view(np.int16), (exp >> 16) & 0xFFFF)
         if k in self.size_only:
             self.reports.append(FrameReport(k, (h, w), True, 0))
             return

@@ -129,7 +129,8 @@ def junk(rng: random.Random, n: int, last_p: float = 0.2) -> list[InBeat]:
 class EpisodeDrawer:
     """Draws episodes from one seed: ``draw()`` returns the next one."""
 
-    KINDS = ("clean", "clean", "short", "long", "long_last", "sof", "orphan", "cfg", "reset", "err_clear")
+    KINDS = {"clean": 20, "short": 10, "long": 10, "long_last": 10, "sof": 10, "orphan": 10, "cfg": 10,
+             "reset": 14, "err_clear": 8, "tallest": 1}      # relative weights
 
     def __init__(self, target: FuzzTarget, seed: int):
         self.t = target
@@ -190,7 +191,7 @@ class EpisodeDrawer:
 
     # episodes
     def draw(self) -> Episode:
-        kind = self.rng.choice(self.KINDS)
+        kind = self.rng.choices(list(self.KINDS), weights=list(self.KINDS.values()))[0]
         ep = Episode(kind, [self.stalls()])
         getattr(self, f"_ep_{kind}")(ep.steps)
         ep.steps.append(Drain())
@@ -214,16 +215,19 @@ class EpisodeDrawer:
             same = r.random() < 0.5     # the same width merges with the frame before
             steps.append(self.clean_send(self.settings(width=first.width if same else None)))
 
-    def _ep_short(self, steps: list[Step]) -> None:
+    def short_send(self, keep: int | None = None) -> Send:
         s = self.settings()
         left, right = self.image(s)
         lines = lines_of(frame_beats(left, right), s.width)
         row = self.rng.randrange(s.height)
-        keep = self.rng.randrange(1, s.width)
+        keep = keep or self.rng.randrange(1, s.width)
         lines[row] = lines[row][:keep]
         b = lines[row][-1]
         lines[row][-1] = InBeat(b.left, b.right, b.user, True)
-        steps.append(Send(s, flat(lines), f"short line {row} of {keep} pixels"))
+        return Send(s, flat(lines), f"short line {row} of {keep} pixels")
+
+    def _ep_short(self, steps: list[Step]) -> None:
+        steps.append(self.short_send())
         self._then_clean(steps, self.rng.randrange(0, 2))
 
     def _ep_long(self, steps: list[Step]) -> None:
@@ -263,11 +267,14 @@ class EpisodeDrawer:
             steps.append(Send(s, beats, "last line without tlast"))
         self._then_clean(steps)
 
-    def _ep_sof(self, steps: list[Step]) -> None:
+    def cut_send(self) -> Send:
         s = self.settings()
         left, right = self.image(s)
         cut = self.rng.randrange(1, s.width * s.height)
-        steps.append(Send(s, frame_beats(left, right)[:cut], f"frame cut after {cut} beats"))
+        return Send(s, frame_beats(left, right)[:cut], f"frame cut after {cut} beats")
+
+    def _ep_sof(self, steps: list[Step]) -> None:
+        steps.append(self.cut_send())
         if self.rng.random() < 0.3:
             steps.append(Idle(self.rng.randrange(1, 3 * self.t.flush_wait)))
         steps.append(self.clean_send(label="clean, its start inside the frame before"))
@@ -283,7 +290,7 @@ class EpisodeDrawer:
         steps.append(Send(s, junk(r, r.randrange(1, 30)), "pixels outside a frame"))
         steps.append(self.clean_send(s))
 
-    def _ep_cfg(self, steps: list[Step]) -> None:
+    def bad_send(self) -> Send:
         r, t = self.rng, self.t
         good = self.settings()
         bad_kind = r.choice(["wide", "narrow", "low", "cap0"])
@@ -297,16 +304,36 @@ class EpisodeDrawer:
             bad = FrameSettings(good.width, good.height, cap=0)
         bw, bh = max(1, min(bad.width, t.max_width + 40)), max(1, min(bad.height, 12))
         data = np.random.default_rng(r.randrange(1 << 30)).integers(0, 256, (2, bh, bw), dtype=np.uint8)
-        steps.append(Send(bad, frame_beats(data[0], data[1]), f"configuration out of range ({bad_kind})"))
-        if r.random() < 0.7:      # else the episode ends in the dropped frame (busy must be low there)
+        return Send(bad, frame_beats(data[0], data[1]), f"configuration out of range ({bad_kind})")
+
+    def _ep_cfg(self, steps: list[Step]) -> None:
+        steps.append(self.bad_send())
+        if self.rng.random() < 0.7:      # else the episode ends in the dropped frame (busy must be low there)
             self._then_clean(steps)
 
+    def _ep_tallest(self, steps: list[Step]) -> None:
+        """The tallest frame the size inputs allow (2^DIM_W - 1 rows), at the smallest width."""
+        s = self.settings(width=self.t.min_dim, height=(1 << self.t.dim_w) - 1)
+        steps.append(self.clean_send(s, label="the tallest frame"))
+
     def _ep_reset(self, steps: list[Step]) -> None:
-        r = self.rng
+        """A reset while a frame is taken in, while a line or a frame is padded, while a frame is dropped,
+        in the wait for a next frame or in the flush, or when idle."""
+        r, fw = self.rng, self.t.flush_wait
         if r.random() < 0.4:
             steps.append(self.clean_send())
-        send = self.clean_send(label="frame cut by a reset")
-        after = r.randrange(0, 3 * len(send.beats))
+        variant = r.choice(["clean", "clean", "short", "sof", "cfg"])
+        if variant == "short":
+            send = self.short_send(keep=1)
+        elif variant == "sof":
+            cut, nxt = self.cut_send(), self.clean_send()
+            send = Send(cut.settings, cut.beats + nxt.beats, f"{cut.label}, then a frame start")
+        elif variant == "cfg":
+            send = self.bad_send()
+        else:
+            send = self.clean_send(label="frame cut by a reset")
+        n = len(send.beats)
+        after = r.choice([r.randrange(0, n + 1), n + r.randrange(0, fw + 1), n + fw + r.randrange(1, 2 * send.settings.width + 4)])
         steps.append(ResetDuring(send, after, r.choice([1, 1, 2, r.randrange(3, 10)])))
         self._then_clean(steps, r.randrange(0, 2))
 

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import fcov
 from .checker import FrameChecker
 from .job import FrameSpec, unpack, write_result
 
@@ -78,6 +79,7 @@ def finish(log, counts: RunCounts, frames: list[FrameSpec], checker: FrameChecke
     """Write the result file (SBM_RESULT, with the beats' times when recorded), log the summary, then fail
     on a timeout, a mismatch, a missing frame, an orphan output beat or a fault flag on a clean stream."""
     stats = job_stats(counts, frames, checker, **extra)
+    fcov.export()
     if os.environ.get("SBM_RESULT"):
         write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats, record)
     log.info("%s; %.3f px/clk; %.0f simulated px/s", checker.summary(), stats["pixels_per_clock"],

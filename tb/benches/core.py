@@ -21,6 +21,7 @@ async def stream_job(dut):
                       settings.seed, settings.period_ns)
     tb.checker.corrupt = settings.extra.get("corrupt_output")
     tb.checker.time_ns = tb.sink_time_ns
+    tb.checker.inputs = frames
     f0 = frames[0]
     tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb)
     await tb.reset()

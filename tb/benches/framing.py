@@ -15,6 +15,7 @@ from models.depth import depth_from_disparity
 from models.stereobm import BMConfig, block_match
 from models.synthetic import random_dot_pair
 
+from .. import fcov
 from ..axis_video import AxisVideoSink, Beat
 from ..bench import StereoCoreTB, pack_pair
 from ..job import DEFAULT_FB, pack
@@ -62,6 +63,7 @@ async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycl
     assert not tb.checker.errors, "\n".join(tb.checker.errors)
     assert tb.checker.missing() == 0
     assert tb.sink.beats == pixels, f"{tb.sink.beats} output beats, expected {pixels}"
+    fcov.export()
     assert int(dut.busy.value) == 0, "core still busy after the stream ended"
     err = int(dut.status_err.value)
     assert err == expect_err, f"status_err = {err:#07b}, expected {expect_err:#07b}"

@@ -23,10 +23,10 @@ from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, ReadOnly, RisingEdge, Timer
 
 from models.depth import depth_from_disparity
-from models.framing import FramingModel, OutFrame, err_text
+from models.framing import ERR_NAMES, FramingModel, OutFrame, err_text
 from models.stereobm import BMConfig, block_match
 
-from .. import pause
+from .. import fcov, pause
 from ..axis_video import AxisVideoSink, AxisVideoSource, Beat, ReceivedFrame
 from ..fuzz import (
     Drain,
@@ -200,6 +200,10 @@ class FuzzBench:
             if got.eofs is not None and got.eofs != want_eofs:
                 return f"output frame {k}: teof at beats {got.eofs}, expected {want_eofs}"
             exp = self.expected_beats(e)[:n]
+            if fcov.ENABLED and n == e.pixels:
+                s, full = e.settings, exp.reshape(e.settings.height, w)
+                fcov.sample_model_frame(e.left, e.right, s.cap, s.texture, s.uniqueness, s.fb,
+                                        (full & 0xFFFF).astype(np.uint16).view(np.int16), (full >> 16) & 0xFFFF)
             bad = np.flatnonzero(np.array(got.data, dtype=np.int64) != exp)
             if len(bad):
                 i = int(bad[0])
@@ -211,6 +215,13 @@ class FuzzBench:
         if self.sink.orphans:
             return f"{self.sink.orphans} output beat(s) before any output start of frame"
         return None
+
+    def input_state(self) -> int:
+        """sbm_input_ctrl's state (public in the Verilator builds: tb/public_ports.vlt); -1 when unreadable."""
+        try:
+            return int(self.dut.u_in.state.value)
+        except (AttributeError, ValueError):
+            return -1
 
     async def wait_beats(self, total: int, timeout: int) -> bool:
         waited = 0
@@ -276,6 +287,8 @@ class FuzzBench:
         base = len(self.source.accepted)
         sending = cocotb.start_soon(self.source.send([Beat(b.data, b.user, b.last) for b in s.beats]))
         await ClockCycles(d.clk, step.after + 1)
+        if fcov.ENABLED:
+            fcov.sample_reset_state(self.input_state())
         d.rst.value = 1
         await ClockCycles(d.clk, step.hold)
         d.rst.value = 0
@@ -305,6 +318,8 @@ class FuzzBench:
         await self.hard_reset()
         self.src_pause.gen, self.snk_pause.gen = pause.never(), pause.never()
         self.model = FramingModel(self.target.limits)
+        if fcov.ENABLED:
+            self.model.on_fault = lambda bit, where: fcov.sample_fault(ERR_NAMES[bit], where)
         self._expected_cache.clear()
         self.busy_errors.clear()
         self.win_frame, self.win_beats = 0, self.sink.beats
@@ -398,6 +413,7 @@ async def fuzz(dut):
                          "shrunk": [str(prefix[i]) for i in shrunk],
                          "shrunk_message": last.message if last else None, "reproduce": repro})
     wall = time.time() - t_start
+    fcov.export()
     report = {"seeds": seeds, "episodes_per_seed": episodes, "back_to_back": b2b, "wall_s": wall,
               "stats": total.__dict__, "failures": failures, "params": PARAMS}
     log.info("fuzz total: %d episodes, %d frames (%d with faults, %d cut by a reset), %d resets, %d err_clear, "

@@ -151,7 +151,7 @@ async def stream_job(dut):
         return t0_ns + (cycle + 1) * settings.period_ns
 
     checker = FrameChecker([f.expected_beats() for f in frames], settings.period_ns, log,
-                           corrupt=settings.extra.get("corrupt_output"), time_ns=time_ns)
+                           corrupt=settings.extra.get("corrupt_output"), time_ns=time_ns, inputs=frames)
     for rf in received:
         checker.on_frame(rf)
     span = int(rows[-1, 0]) + 1 if len(rows) else 0     # clocks from the first input beat to the last output
