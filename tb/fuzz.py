@@ -67,14 +67,17 @@ class ErrClear:
 
 @dataclass
 class ResetDuring:
-    """``send`` starts; ``after`` clocks later rst is raised for ``hold`` clocks; the rest of it follows."""
+    """``send`` starts; ``after`` clocks later (counted from its last accepted beat when ``at_end``) rst is
+    raised for ``hold`` clocks; the rest of the send follows."""
 
     send: Send
     after: int
     hold: int
+    at_end: bool = False
 
     def __str__(self) -> str:
-        return f"reset for {self.hold} clock(s), {self.after} clocks into: {self.send}"
+        when = "after the end of" if self.at_end else "into"
+        return f"reset for {self.hold} clock(s), {self.after} clocks {when}: {self.send}"
 
 
 @dataclass
@@ -317,24 +320,39 @@ class EpisodeDrawer:
         steps.append(self.clean_send(s, label="the tallest frame"))
 
     def _ep_reset(self, steps: list[Step]) -> None:
-        """A reset while a frame is taken in, while a line or a frame is padded, while a frame is dropped,
-        in the wait for a next frame or in the flush, or when idle."""
+        """A reset aimed at one state of the input controller: while a frame is taken in (RUN), a short line
+        is padded (PADL), a frame cut by a start is padded (PADF), a bad frame is dropped (DROP), in the
+        wait for a next frame (END), in the flush (FLUSH), or idle after it (IDLE)."""
         r, fw = self.rng, self.t.flush_wait
         if r.random() < 0.4:
             steps.append(self.clean_send())
-        variant = r.choice(["clean", "clean", "short", "sof", "cfg"])
-        if variant == "short":
-            send = self.short_send(keep=1)
-        elif variant == "sof":
+        target = r.choice(["RUN", "PADL", "PADF", "DROP", "END", "FLUSH", "IDLE"])
+        hold = r.choice([1, 1, 2, r.randrange(3, 10)])
+        if target == "PADL":        # a frame up to a short line of one pixel; reset while it is padded
+            st = self.settings()
+            lines = lines_of(frame_beats(*self.image(st)), st.width)
+            row = r.randrange(st.height)
+            b = lines[row][0]
+            send = Send(st, flat(lines[:row]) + [InBeat(b.left, b.right, b.user, True)],
+                        f"frame up to its short line {row} of 1 pixel")
+            step = ResetDuring(send, r.randrange(0, max(1, st.width // 2)), hold, at_end=True)
+        elif target == "PADF":
             cut, nxt = self.cut_send(), self.clean_send()
             send = Send(cut.settings, cut.beats + nxt.beats, f"{cut.label}, then a frame start")
-        elif variant == "cfg":
+            step = ResetDuring(send, len(cut.beats) + r.randrange(1, 4), hold)
+        elif target == "DROP":
             send = self.bad_send()
-        else:
+            step = ResetDuring(send, r.randrange(1, len(send.beats) + 1), hold)
+        elif target == "RUN":
             send = self.clean_send(label="frame cut by a reset")
-        n = len(send.beats)
-        after = r.choice([r.randrange(0, n + 1), n + r.randrange(0, fw + 1), n + fw + r.randrange(1, 2 * send.settings.width + 4)])
-        steps.append(ResetDuring(send, after, r.choice([1, 1, 2, r.randrange(3, 10)])))
+            step = ResetDuring(send, r.randrange(0, len(send.beats)), hold)
+        else:
+            send = self.clean_send(label="frame, then a reset")
+            w = send.settings.width
+            after = {"END": r.randrange(0, fw), "FLUSH": fw + 3 + r.randrange(0, w),
+                     "IDLE": fw + 3 * w + 200}[target]
+            step = ResetDuring(send, after, hold, at_end=True)
+        steps.append(step)
         self._then_clean(steps, r.randrange(0, 2))
 
     def _ep_err_clear(self, steps: list[Step]) -> None:

@@ -286,6 +286,8 @@ class FuzzBench:
         self.set_config(s.settings)
         base = len(self.source.accepted)
         sending = cocotb.start_soon(self.source.send([Beat(b.data, b.user, b.last) for b in s.beats]))
+        if step.at_end:
+            await sending
         await ClockCycles(d.clk, step.after + 1)
         if fcov.ENABLED:
             fcov.sample_reset_state(self.input_state())
