@@ -35,6 +35,9 @@ def sample(tmp_path: Path) -> Path:
         record(SKID, 17, "toggle", "g_l[1].skid_data[3]:0->1", 2, hier="top.b"),     # another lane: hit
         record(SKID, 17, "toggle", "skid_data[4]:1->0", 0),
     ])
+    fcov = tmp_path / "out" / "fcov"        # a functional coverage database with its one bin hit
+    fcov.mkdir()
+    (fcov / "run.yml").write_text("sbm.a:\n  bins:_hits:\n    x: 1\n")
     return tmp_path / "out"
 
 
