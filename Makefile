@@ -45,6 +45,7 @@ BASELINE ?=
 CX ?=
 CY ?=
 VERBOSE ?= 0
+SPECKLE ?=
 
 # Each value is passed quoted, as --option='value' (a folder with spaces, a value that starts with '-');
 # SBM_CLI=make makes the commands name a setting as its make variable (NDISP=) in their messages.
@@ -54,7 +55,8 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
   $(call opt,prefilter,$(PREFILTER)) $(call opt,cap,$(CAP)) $(call opt,texture,$(TEXTURE)) \
   $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
   $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS) \
-  $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO)) $(call opt,wave-scope,$(WAVE_SCOPE))
+  $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO)) $(call opt,wave-scope,$(WAVE_SCOPE)) \
+  $(call opt,speckle,$(SPECKLE))
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
@@ -67,6 +69,7 @@ help:
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
 	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
 	@echo "  WAVE_SCOPE=core|all (what a Verilator waveform holds; default core)"
+	@echo "  SPECKLE=<window>,<range> (OpenCV's speckle filter as a software step after the RTL, range in 1/16 px)"
 
 venv: $(STAMP)
 
@@ -151,7 +154,7 @@ regress: $(STAMP) check-sims
 	$(VENV)/bin/python -m cli.regress --suite='$(SUITE)' --out='$(REGRESS_OUT)' $(call opt,pairs,$(PAIRS)) \
 	  $(if $(PAIRS),$(call opt,ndisp,$(NDISP)) $(call opt,block,$(BLOCK)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST))) \
 	  $(if $(filter command line,$(origin SIM)),--sim='$(SIM)') $(call opt,jobs,$(JOBS)) $(call opt,shard,$(SHARD)) \
-	  $(call opt,debug,$(DEBUG)) \
+	  $(call opt,debug,$(DEBUG)) $(call opt,speckle,$(SPECKLE)) \
 	  --update-baseline='$(UPDATE_BASELINE)' --history='$(HISTORY)'
 
 # make regress-merge IN="out/shard1 out/shard2" [OUT=out/regress-merged]

@@ -51,6 +51,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--sim", default=None, help="run every entry on this simulator")
     for opt in ("ndisp", "block", "mode", "cost"):
         p.add_argument(f"--{opt}", default=None, help=f"with --pairs: every entry's {opt} (else make sim's default)")
+    p.add_argument("--speckle", default=None, help="window,range: every entry also through OpenCV's speckle filter "
+                   "after the RTL (make sim SPECKLE=); the report gives its quality beside the raw output's")
     p.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="entries run at once (default: cores)")
     p.add_argument("--shard", default=None, help="k/N: the k-th of N parts of the suite, balanced by expected cost")
     p.add_argument("--out", default="out/regress")
@@ -79,6 +81,9 @@ def select(a: argparse.Namespace) -> Suite:
             if e.settings.get("sim") != a.sim:
                 e.settings["sim"] = a.sim
                 e.name = entry_name(e.pair, e.settings)
+    if a.speckle:
+        for e in suite.entries:
+            e.settings["speckle"] = a.speckle
     check_unique(suite)
     return suite
 

@@ -27,6 +27,7 @@ FIGURES = ("mismatches_vs_model", "mismatches_vs_opencv", "mismatches_depth_vs_m
            "build_s", "sim_s", "model_s", "total_s", "width", "height", "ndisp", "block", "mode", "sim", "cost",
            "input_pixels_per_clock")
 QUALITY = ("bad_1px", "bad_2px", "density")
+SPECKLE_FIGURES = ("bad_1px", "density", "removed", "mismatches_vs_model", "mismatches_vs_opencv")   # make sim SPECKLE=
 THROUGHPUT_MIN = 0.99
 THUMB_W = 200
 
@@ -64,6 +65,8 @@ def entry_row(suite: Suite, entry: Entry, folder: Path, run: dict) -> dict:
     except (OSError, ValueError):
         rep = {"status": "failed", "reason": f"no report.json (cli.sim exit code {run.get('rc')}); see console.txt"}
     row.update({k: rep.get(k) for k in FIGURES})
+    sp = rep.get("speckle") or {}
+    row.update({f"speckle_{k}": sp.get(k) for k in SPECKLE_FIGURES} if sp else {})
     debug_txt = folder / "debug" / "debug.txt"      # make debug's story of the first mismatch (DEBUG=1)
     if debug_txt.exists():
         row["debug"] = debug_txt.read_text()
@@ -185,6 +188,15 @@ def write_markdown(path: Path, summary: dict) -> None:
         lines.append(f"| {r['name']} | {res} | {r.get('mismatches_vs_model')} / {r.get('mismatches_vs_opencv')} / "
                      f"{r.get('mismatches_depth_vs_model')} | {_pct(r.get('bad_1px'))}{_delta(r, 'bad_1px')} | "
                      f"{_pct(r.get('density'))} | {ppc} | {r.get('build_s')} | {r.get('sim_s')} |")
+    speckled = [r for r in summary["rows"] if r.get("speckle_removed") is not None]
+    if speckled:
+        lines += ["", "With the speckle filter (a software step after the RTL, OpenCV's filterSpeckles):", "",
+                  "| entry | bad 1 px | density | pixels removed | mismatches (model / OpenCV StereoBM) |",
+                  "|---|---|---|---|---|"]
+        for r in speckled:
+            lines.append(f"| {r['name']} | {_pct(r.get('speckle_bad_1px'))} | {_pct(r.get('speckle_density'))} | "
+                         f"{r['speckle_removed']} | {r.get('speckle_mismatches_vs_model')} / "
+                         f"{r.get('speckle_mismatches_vs_opencv')} |")
     path.write_text("\n".join(lines) + "\n")
 
 

@@ -40,7 +40,7 @@ from models.pairs import PROJECT_ROOT, shared_pair_names
 
 SUITES_DIR = PROJECT_ROOT / "regress"
 SETTINGS = ("ndisp", "block", "prefilter", "cost", "mode", "sim", "crop", "frames", "cap", "texture", "uniqueness",
-            "max_width", "waves", "wave_scope", "corrupt_output", "fault")
+            "max_width", "waves", "wave_scope", "corrupt_output", "fault", "speckle")
 ENTRY_KEYS = {"pair", "name", "throughput", *SETTINGS}
 SYNTHETIC = re.compile(r"synthetic:(\d+):(\d+)x(\d+)(?::(\d+))?$")
 # simulated pixels per second, roughly, for a shard's balance (docs/performance.md has the measured rates)

@@ -19,7 +19,8 @@ import numpy as np
 OUTPUTS = ("disparity.png", "model_disparity.png", "difference.png", "disparity.npy", "model_disparity.npy",
            "depth.png", "depth.npy", "model_depth.npy", "points.ply", "left_gray.png", "right_gray.png",
            "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd",
-           "gt_disparity.npy", "clocks.npz", "expected.hex", "waves.gtkw", "debug.txt")
+           "gt_disparity.npy", "clocks.npz", "expected.hex", "waves.gtkw", "debug.txt", "disparity_speckle.npy",
+           "disparity_speckle.png")
 
 
 DEBUG_FOLDER = "debug"
@@ -55,7 +56,7 @@ def digest(path: Path) -> str:
 # the result files make point reads; report.json records their digests, so a file of another run is refused
 RUN_FILES = ("disparity.npy", "depth.npy")
 # recorded too, and checked when the report lists them (the run's clocks: make point prints them when present)
-OPTIONAL_RUN_FILES = ("clocks.npz",)
+OPTIONAL_RUN_FILES = ("clocks.npz", "disparity_speckle.npy")
 
 
 class RunError(Exception):

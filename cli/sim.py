@@ -29,6 +29,7 @@ from models.images import PairError, StereoPair
 from models.metrics import mismatches
 from models.metrics import score as score_gt
 from models.pairs import resolve_pair
+from models.speckle import Speckle, filter_speckles, opencv_with_speckles
 from models.stereobm import BMConfig, block_match, opencv_block_match
 from tb import ports, runner
 from tb.job import FrameSpec, JobSettings, read_result, write_job
@@ -46,7 +47,8 @@ MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOC
                   "cap": "CAP", "texture": "TEXTURE", "uniqueness": "UNIQUENESS", "max_width": "MAX_WIDTH",
                   "frames": "FRAMES", "crop": "CROP", "waves": "WAVES", "cost": "COST", "mode": "MODE",
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
-                  "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO", "wave_scope": "WAVE_SCOPE"}
+                  "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO", "wave_scope": "WAVE_SCOPE",
+                  "speckle": "SPECKLE"}
 
 
 def via_make() -> bool:
@@ -114,6 +116,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--mode", default="beat", choices=runner.MODES, help="beat: every beat driven and "
                    "checked from Python (cocotb-bus source and sink); stream: the HDL stream harness feeds the "
                    "frame from memory (no Python per clock, several times faster), same scoring")
+    p.add_argument("--speckle", default=None, help="window,range: OpenCV's speckle filter (filterSpeckles, "
+                   "StereoBM's speckleWindowSize and speckleRange in 1/16 px) as a software step after the RTL and "
+                   "the model; the report gives the quality with and without it")
     p.add_argument("--out", default="out/sim")
     p.add_argument("--verbose", type=int, default=0, choices=(0, 1), help="1 = show the compiler's and "
                    "simulator's output as it comes (else it goes to sim.log in --out)")
@@ -163,6 +168,7 @@ class SimJob:
     lanes: list[int] = field(default_factory=list)
     argv: list[str] = field(default_factory=list)
     wave_scope: str = "core"
+    speckle: Speckle | None = None     # the software post-step (models/speckle.py)
 
     @property
     def probe(self) -> bool:
@@ -367,9 +373,16 @@ def validate(a: argparse.Namespace) -> SimJob:
         raise UserError(str(e)) from e
     window = wave_window(a)
     lanes = parse_lanes(a.lanes, ndisp)
+    speckle = None
+    if getattr(a, "speckle", None):
+        try:
+            speckle = Speckle.parse(a.speckle)
+        except ValueError as e:
+            raise UserError(f"{setting('speckle')}{a.speckle}: {e}") from e
     return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves) or window is not None,
                   Path(a.out).resolve(), bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output),
-                  parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])), a.wave_scope)
+                  parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])), a.wave_scope,
+                  speckle)
 
 
 def prepare(job: SimJob) -> Prepared:
@@ -478,12 +491,34 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
     s = score_gt(rtl, pair.gt, pair.mask)
     report.update({"bad_1px": s["bad_1px"], "density": s["density"], "mae_px": s["mae_px"],
                    "bad_0.5px": s["bad_0.5px"], "bad_2px": s["bad_2px"], "bad_4px": s["bad_4px"]})
-    return Scored(report, rtl, received_depth[0])
+    extra = {}
+    if job.speckle is not None:
+        report["speckle"], extra["speckle"] = speckle_report(job, prep, rtl)
+    return Scored(report, rtl, received_depth[0], extra)
+
+
+def speckle_report(job: SimJob, prep: Prepared, rtl: np.ndarray) -> tuple[dict, np.ndarray]:
+    """The software speckle step on the RTL's output: its quality, and its agreement with the same step on
+    the model's output and with cv2.StereoBM's own speckle filter."""
+    cfg, pair, sp = job.cfg, job.pair, job.speckle
+    filtered = filter_speckles(rtl, cfg, sp)
+    rep = {"window": sp.window, "range": sp.range,
+           "removed": int(((rtl != cfg.invalid) & (filtered == cfg.invalid)).sum()),
+           "mismatches_vs_model": mismatches(filtered, filter_speckles(prep.expected, cfg, sp)),
+           "mismatches_vs_opencv": None}
+    if cfg.prefilter != "none" and cfg.ndisp % 16 == 0:
+        rep["mismatches_vs_opencv"] = mismatches(filtered, opencv_with_speckles(pair.left, pair.right, cfg, sp))
+    g = score_gt(filtered, pair.gt, pair.mask)
+    rep.update({"bad_1px": g["bad_1px"], "density": g["density"], "bad_2px": g["bad_2px"]})
+    return rep, filtered
 
 
 def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
     """The maps, the point cloud, the stimulus and report.json."""
     out, pair = job.out, job.pair
+    if "speckle" in sc.extra:
+        np.save(out / "disparity_speckle.npy", sc.extra["speckle"])
+        write_png(out / "disparity_speckle.png", disparity_colour(sc.extra["speckle"], job.cfg.ndisp))
     if sc.rtl is not None:
         np.save(out / "disparity.npy", sc.rtl.astype(np.int16))
         write_png(out / "disparity.png", disparity_colour(sc.rtl, job.cfg.ndisp))
@@ -516,6 +551,11 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
     print(f"mismatches vs model  : {rep['mismatches_vs_model']}   vs OpenCV: {rep['mismatches_vs_opencv']}"
           f"   depth vs model: {rep['mismatches_depth_vs_model']}")
     print(f"bad pixels > 1 px    : {pct(rep.get('bad_1px'))}   density: {pct(rep.get('density'))}")
+    if rep.get("speckle"):
+        sp = rep["speckle"]
+        print(f"speckle {sp['window']},{sp['range']} (software): bad > 1 px {pct(sp.get('bad_1px'))}, density "
+              f"{pct(sp.get('density'))}, {sp['removed']} pixels removed; vs model: {sp['mismatches_vs_model']}, "
+              f"vs OpenCV StereoBM with speckles: {sp['mismatches_vs_opencv']}")
     print(f"pixels per clock     : {rep['pixels_per_clock']:.4f} ({rep['pixels']} px in {rep['cycles']} cycles)")
     print(f"build {rep['build_s']} s, simulation {rep['sim_s']} s ({rep['sim_pixels_per_s']} px/s)")
     if rep["waves"]:

@@ -87,6 +87,8 @@ SIM_CASES = {
     "block_taller_than_frame": (None, ["--block", "21", "--ndisp", "16"], True, "BLOCK=21 needs a frame at least "
                                 "21 rows high"),
     "cap_zero": (None, ["--cap", "0"], True, "CAP=0 is out of range: 1..63"),
+    "speckle_one_number": (None, ["--speckle", "100"], True, "SPECKLE=100: expected window,range"),
+    "speckle_window_zero": (None, ["--speckle", "0,16"], False, "--speckle 0,16: the speckle window must be >= 1"),
     "cap_too_large": (None, ["--cap", "64"], True, "CAP=64 is out of range: 1..63"),
     "texture_too_large": (None, ["--texture", "65536"], True, "TEXTURE=65536 is out of range: 0..65535"),
     "uniqueness_too_large": (None, ["--uniqueness", "256"], True, "UNIQUENESS=256 is out of range: 0..255"),

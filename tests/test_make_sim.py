@@ -73,6 +73,25 @@ def test_make_sim_on_a_user_folder(tmp_path, capfd):
     assert point.main(["--out", str(out), "--x", "500", "--y", "0"]) == 2
 
 
+@pytest.mark.verilator
+def test_make_sim_speckle_post_step(tmp_path, capfd):
+    """SPECKLE=window,range: OpenCV's filterSpeckles after the RTL, scored with and without, equal to the same
+    step on the model and to cv2.StereoBM with its speckle filter on."""
+    need_sim("verilator")
+    folder = tmp_path / "dots"
+    write_pair_folder(folder, width=96, height=40, seed=9)
+    out = tmp_path / "out"
+    assert run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--out", str(out),
+                         "--speckle", "60,16"]) == 0
+    assert "speckle 60,16 (software)" in capfd.readouterr().out
+    rep = json.loads((out / "report.json").read_text())
+    sp = rep["speckle"]
+    assert sp["mismatches_vs_model"] == 0 and sp["mismatches_vs_opencv"] == 0
+    assert sp["removed"] > 0 and sp["density"] < rep["density"]
+    filtered, raw = np.load(out / "disparity_speckle.npy"), np.load(out / "disparity.npy")
+    assert ((filtered == raw) | (filtered == -16)).all() and (out / "disparity_speckle.png").is_file()
+
+
 @pytest.mark.parametrize("sim,mode", [
     pytest.param("verilator", "stream", marks=[pytest.mark.verilator, pytest.mark.full]),
     pytest.param("icarus", "beat", marks=[pytest.mark.icarus, pytest.mark.full]),
