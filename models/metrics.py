@@ -30,6 +30,17 @@ def bad_pixel_rate(disp16: np.ndarray, gt: np.ndarray, threshold: float, mask: n
     return float((bad & ev).sum()) / n
 
 
+def bad_among_valid(disp16: np.ndarray, gt: np.ndarray, threshold: float, mask: np.ndarray | None = None) -> float | None:
+    """Share of the evaluated pixels with a valid disparity that are off by more than the threshold (holes
+    not counted: what a filter that invalidates wrong matches improves)."""
+    sel = evaluated(gt, mask) & (disp16 >= 0)
+    n = int(sel.sum())
+    if n == 0:
+        return None
+    d = disp16.astype(np.float64) / 16.0
+    return float((~(np.abs(d - np.nan_to_num(gt)) <= threshold) & sel).sum()) / n
+
+
 def density(disp16: np.ndarray) -> float:
     return float((disp16 >= 0).sum()) / disp16.size
 

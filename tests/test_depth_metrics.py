@@ -59,3 +59,12 @@ def test_metrics_hand_built():
     s = score(disp, None)
     assert s["bad_1px"] is None and s["density"] == pytest.approx(0.75)
     assert score(disp, gt)["bad_1px"] == pytest.approx(1 / 3)
+
+
+def test_bad_among_valid_ignores_holes():
+    from models.metrics import bad_among_valid
+
+    gt = np.array([[1.0, 2.0, 3.0, np.nan]])
+    disp = np.array([[16, 64, -16, 48]], np.int16)      # right, off by 2 px, a hole, no ground truth
+    assert bad_among_valid(disp, gt, 1.0) == 0.5
+    assert bad_among_valid(np.full((1, 4), -16, np.int16), gt, 1.0) is None
