@@ -17,9 +17,22 @@ module sbm_fifo #(
     output reg              empty,
     output reg              full,
     output reg  [AW:0]      count
+`ifdef SBM_FORMAL_PORTS
+    // formal only: the pointers and the entry after the head, for the invariants of a module that contains
+    // this one (sbm_output)
+    , output wire [AW-1:0]    f_wp
+    , output wire [AW-1:0]    f_rp
+    , output wire [WIDTH-1:0] f_next
+`endif
 );
     reg [WIDTH-1:0] mem [0:DEPTH-1];
     reg [AW-1:0] wp, rp;
+`ifdef SBM_FORMAL_PORTS
+    assign f_wp = wp;
+    assign f_rp = rp;
+    wire [AW-1:0] f_rp1 = rp + 1'b1;
+    assign f_next = mem[f_rp1];
+`endif
     wire do_wr = wr_en && !full;
     wire do_rd = rd_en && !empty;
     // count == 1 and count == DEPTH - 1 from the register alone, beside the push and pop decisions.

@@ -53,11 +53,22 @@ module sbm_output #(
     wire               desc_take = !active && !desc_empty;
     // registered for the input side, so that `active` and the FIFO's flags drive no route to it
     always @(posedge clk) desc_pop <= !rst && desc_take;
+`ifdef SBM_FORMAL_PORTS
+    wire [DAW-1:0]     f_desc_wp, f_desc_rp;
+    wire [2*DIM_W-1:0] f_desc_next;
+    wire               f_rs_skid_valid, f_pt_skid_valid;
+    wire [DW-1:0]      f_rs_skid_data;
+    wire [DW+2:0]      f_pt_skid_data;
+`endif
     sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
         .clk(clk), .rst(rst),
         .wr_en(desc_push), .wr_data({desc_h, desc_w}),
         .rd_en(desc_take), .rd_data(desc_q),
-        .empty(desc_empty), .full(desc_full), .count(desc_count));
+        .empty(desc_empty), .full(desc_full), .count(desc_count)
+`ifdef SBM_FORMAL_PORTS
+        , .f_wp(f_desc_wp), .f_rp(f_desc_rp), .f_next(f_desc_next)
+`endif
+    );
 
     // Whether (xo, yo) is inside the valid region, kept as two registered flags (column, row) that are
     // computed for the next position from per-frame bounds, so the FIFO pop waits for no adder. With
@@ -99,7 +110,11 @@ module sbm_output #(
     sbm_skid #(.W(DW)) u_res_slice (
         .clk(clk), .rst(rst),
         .s_data(res_data), .s_valid(!res_empty), .s_ready(rs_ready),
-        .m_data(rs_data), .m_valid(rs_valid), .m_ready(rs_pop));
+        .m_data(rs_data), .m_valid(rs_valid), .m_ready(rs_pop)
+`ifdef SBM_FORMAL_PORTS
+        , .f_skid_valid(f_rs_skid_valid), .f_skid_data(f_rs_skid_data)
+`endif
+    );
 
     wire          sk_ready;
     wire          emit = active && sk_ready && (!in_e || rs_valid);
@@ -150,7 +165,11 @@ module sbm_output #(
         .clk(clk), .rst(rst),
         .s_data({in_m ? rs_data : INVALID, first, last_x, last_x && last_y}), .s_valid(emit),
         .s_ready(sk_ready),
-        .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready));
+        .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready)
+`ifdef SBM_FORMAL_PORTS
+        , .f_skid_valid(f_pt_skid_valid), .f_skid_data(f_pt_skid_data)
+`endif
+    );
 
 `ifdef VERILATOR
     // Functional cover points for make coverage (Verilator --coverage-user): the port stalled on the
@@ -229,6 +248,64 @@ module sbm_output #(
             else                     assert(m_tdata == INVALID);
         end
     end
+
+`ifdef SBM_FORMAL_PORTS
+    // Invariants for k-induction (tb/formal/sbm_output.sby, task prove): they tie the raster's registers,
+    // the descriptor FIFO and the two register slices (seen through their formal-only ports) to the
+    // reader's position, so that no unreachable state is left to the induction. Beat positions count in
+    // raster order, p = y * f_w + x, in a frame of f_n = f_w * f_h beats.
+    localparam integer PW = 2 * DIM_W + 2;
+    wire [PW-1:0] f_n    = f_w * f_h;
+    wire [PW-1:0] f_head = f_y * f_w + f_x;                       // the port's head beat (the reader's next)
+    wire [1:0]    f_np   = {1'b0, m_tvalid} + {1'b0, f_pt_skid_valid};   // beats in the port
+    wire [PW-1:0] f_nxt  = (f_head + 1 == f_n) ? 0 : f_head + 1;  // the beat after the head
+    wire [PW-1:0] f_tail = f_head + f_np;                          // where the raster stands, unwrapped
+    wire [PW-1:0] f_rast = yo * f_w + xo;
+    wire [DIM_W-1:0] f_nx = (f_nxt % f_w), f_ny = (f_nxt / f_w);
+    wire f_head_in = in_region(f_x, f_y), f_nxt_in = in_region(f_nx, f_ny);
+    wire [1:0] f_teofs = {1'b0, m_tvalid && m_teof} + {1'b0, f_pt_skid_valid && f_pt_skid_data[0]};
+    wire [1:0] f_nr = {1'b0, rs_valid} + {1'b0, f_rs_skid_valid};      // results in the result slice
+    wire [1:0] f_nin = {1'b0, m_tvalid && f_head_in} + {1'b0, f_pt_skid_valid && f_nxt_in};
+    wire [DIM_W:0] f_wm2 = {1'b0, f_w} - TWO_E, f_hm2 = {1'b0, f_h} - TWO_E;     // as the raster computes them
+    wire [DIM_W:0] f_wlim = {1'b0, f_w} - R_E - 1'b1, f_hlim = {1'b0, f_h} - R_E - 1'b1;
+    reg f_rst_last = 1'b1;                                         // the clock after a reset
+    always @(posedge clk) f_rst_last <= rst;
+    always @(*) if (f_past_valid && !rst) begin
+        // the descriptor FIFO: pointers, flags, and every entry it holds is the frame size
+        assert(desc_count <= DESC_DEPTH);
+        assert(f_desc_wp == f_desc_rp + desc_count[DAW-1:0]);
+        assert(desc_empty == (desc_count == 0));
+        assert(desc_full == (desc_count == DESC_DEPTH));
+        if (desc_count >= 1) assert(desc_q == {f_h, f_w});
+        if (desc_count >= 2) assert(f_desc_next == {f_h, f_w});
+        assert(f_desc == desc_count + desc_pop);
+        assert(f_frames == desc_count + active + f_teofs);
+        // the slices: the skid register is used only behind a full output register, and ready follows it
+        if (f_pt_skid_valid) assert(m_tvalid && !sk_ready);
+        if (f_rs_skid_valid) assert(rs_valid && !rs_ready);
+        if (!f_rst_last) assert(sk_ready == !f_pt_skid_valid && rs_ready == !f_rs_skid_valid);
+        // the port's beats are the reader's next ones, in order; the raster stands right after them
+        assert(f_x < f_w && f_y < f_h);
+        if (f_pt_skid_valid)
+            assert(f_pt_skid_data == {f_nxt_in ? f_res_out + {{(DW-1){1'b0}}, f_head_in} : INVALID,
+                                      f_nxt == 0, f_nx == f_w - 1, f_nxt == f_n - 1});
+        if (active) begin
+            assert(xo < f_w && yo < f_h);
+            assert(f_rast == f_tail % f_n);
+            assert(last_x == (xo == f_w - 1) && last_y == (yo == f_h - 1) && first == (xo == 0 && yo == 0));
+            assert(in_e == in_region(xo, yo) && in_m == in_e);
+            assert(yin == (({1'b0, yo} >= R) && ({1'b0, yo} + R < {1'b0, f_h})));
+            assert(ow_lm1 == f_wm2 && oh_lm1 == f_hm2 && ow_lim == f_wlim && oh_lim == f_hlim);
+        end else begin
+            assert(f_tail == 0 || f_tail == f_n || (f_tail == 2 * f_n && f_n == 1));
+            assert(!in_e && !in_m);
+        end
+        // the results: the slice holds the next ones after those in the port, in order
+        if (rs_valid) assert(rs_data == f_res_in - f_nr);
+        if (f_rs_skid_valid) assert(f_rs_skid_data == f_res_in - 1'b1);
+        assert(f_res_out + f_nin == f_res_in - f_nr);
+    end
+`endif
 
     // Not vacuous: a frame with a valid pixel delivered, a stalled beat, two frames back to back.
     reg [1:0] f_eofs;

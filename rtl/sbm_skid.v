@@ -13,9 +13,18 @@ module sbm_skid #(
     output reg  [W-1:0] m_data,
     output reg          m_valid,
     input  wire         m_ready
+`ifdef SBM_FORMAL_PORTS
+    // formal only: the skid register, for the invariants of a module that contains this one (sbm_output)
+    , output wire         f_skid_valid
+    , output wire [W-1:0] f_skid_data
+`endif
 );
     reg [W-1:0] skid_data;
     reg         skid_valid;
+`ifdef SBM_FORMAL_PORTS
+    assign f_skid_valid = skid_valid;
+    assign f_skid_data  = skid_data;
+`endif
     // Accepted beats go to the output register when it is free this clock, to the skid register otherwise;
     // s_ready stays high while the skid register is empty.
     wire out_free = !m_valid || m_ready;

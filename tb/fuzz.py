@@ -218,11 +218,17 @@ class EpisodeDrawer:
             same = r.random() < 0.5     # the same width merges with the frame before
             steps.append(self.clean_send(self.settings(width=first.width if same else None)))
 
+    def row(self, height: int, last: bool = True) -> int:
+        """A fault's row: the first, one in the middle or (when last) the last, a third of the time each."""
+        r = self.rng
+        top = height - 1 if last else height - 2
+        return r.choice([0, r.randrange(1, max(2, top)) if top > 1 else 0, top])
+
     def short_send(self, keep: int | None = None) -> Send:
         s = self.settings()
         left, right = self.image(s)
         lines = lines_of(frame_beats(left, right), s.width)
-        row = self.rng.randrange(s.height)
+        row = self.row(s.height)
         keep = keep or self.rng.randrange(1, s.width)
         lines[row] = lines[row][:keep]
         b = lines[row][-1]
@@ -237,7 +243,7 @@ class EpisodeDrawer:
         s = self.settings()
         left, right = self.image(s)
         lines = lines_of(frame_beats(left, right), s.width)
-        row = self.rng.randrange(s.height - 1)
+        row = self.row(s.height, last=False)       # the last line's case is _ep_long_last
         extra = self.rng.randrange(1, 7)
         b = lines[row][-1]
         lines[row][-1] = InBeat(b.left, b.right, b.user, False)
@@ -273,7 +279,8 @@ class EpisodeDrawer:
     def cut_send(self) -> Send:
         s = self.settings()
         left, right = self.image(s)
-        cut = self.rng.randrange(1, s.width * s.height)
+        row = self.row(s.height)
+        cut = max(1, row * s.width + self.rng.randrange(s.width))
         return Send(s, frame_beats(left, right)[:cut], f"frame cut after {cut} beats")
 
     def _ep_sof(self, steps: list[Step]) -> None:

@@ -36,8 +36,8 @@ def planted(tmp_path: Path, module: str, old: str, new: str) -> Path:
 @pytest.mark.parametrize("name,tasks", [
     ("sbm_skid", {"prove", "cover"}),
     ("sbm_fifo", {"prove", "cover"}),
-    # bounded checks of a minute to several: full tier
-    pytest.param("sbm_output", {"bmc", "cover"}, marks=pytest.mark.full),
+    ("sbm_output", {"prove", "cover"}),
+    # a bounded check of several minutes: full tier
     pytest.param("sbm_input_ctrl", {"bmc", "cover"}, marks=pytest.mark.full),
 ])
 def test_proof_passes(name, tasks, tmp_path):
@@ -54,9 +54,12 @@ PLANTED = [
                  "if (out_free) m_data <= s_data;", id="sbm_skid"),
     # a write into a full FIFO overwrites the oldest entry
     pytest.param("sbm_fifo", "prove", "wire do_wr = wr_en && !full;", "wire do_wr = wr_en;", id="sbm_fifo"),
-    # teof on every line's last beat (a bounded check of a minute or two: full tier)
-    pytest.param("sbm_output", "bmc", "first, last_x, last_x && last_y}", "first, last_x, last_x}",
-                 id="sbm_output", marks=pytest.mark.full),
+    # teof on every line's last beat
+    pytest.param("sbm_output", "prove", "first, last_x, last_x && last_y}", "first, last_x, last_x}",
+                 id="sbm_output"),
+    # a frame of one row never ends: the raster stays active after its last beat
+    pytest.param("sbm_output", "prove", "if (last_y) active <= 1'b0;", "if (last_y && yo != 0) active <= 1'b0;",
+                 id="sbm_output-one-row"),
     # the fault flags not sticky: each clock's new faults replace the old ones
     pytest.param("sbm_input_ctrl", "bmc", "else err <= err | {", "else err <= {", id="sbm_input_ctrl"),
 ]
@@ -81,4 +84,5 @@ def test_cli_names_an_unknown_proof(capsys):
 
 def test_tasks_are_read_from_the_sby_file():
     tasks = formal.tasks_of(PROJECT_ROOT / "tb" / "formal" / "sbm_output.sby")
-    assert [t for t in tasks] == [("bmc", "bmc", 16), ("cover", "cover", 20)]
+    assert [t for t in tasks] == [("prove", "prove", 16), ("cover", "cover", 24)]
+    assert formal.tasks_of(PROJECT_ROOT / "tb" / "formal" / "sbm_input_ctrl.sby")[0][:2] == ("bmc", "bmc")
