@@ -135,10 +135,13 @@ class EpisodeDrawer:
     KINDS = {"clean": 20, "short": 10, "long": 10, "long_last": 10, "sof": 10, "orphan": 10, "cfg": 10,
              "reset": 14, "err_clear": 8, "tallest": 1}      # relative weights
 
+    RESET_TARGETS = ("RUN", "PADL", "PADF", "DROP", "END", "FLUSH", "IDLE")   # sbm_input_ctrl's states
+
     def __init__(self, target: FuzzTarget, seed: int):
         self.t = target
         self.seed = seed
         self.rng = random.Random(seed)
+        self.drawn = 0
 
     # settings
     def width(self) -> int:
@@ -194,9 +197,16 @@ class EpisodeDrawer:
 
     # episodes
     def draw(self) -> Episode:
-        kind = self.rng.choices(list(self.KINDS), weights=list(self.KINDS.values()))[0]
+        """The next episode. A seed's first is a reset aimed at one state of the input controller, in turn
+        by seed (any seven consecutive seeds reach all seven); the others are drawn by KINDS' weights."""
+        first = self.drawn == 0
+        self.drawn += 1
+        kind = "reset" if first else self.rng.choices(list(self.KINDS), weights=list(self.KINDS.values()))[0]
         ep = Episode(kind, [self.stalls()])
-        getattr(self, f"_ep_{kind}")(ep.steps)
+        if first:
+            self._ep_reset(ep.steps, self.RESET_TARGETS[self.seed % len(self.RESET_TARGETS)])
+        else:
+            getattr(self, f"_ep_{kind}")(ep.steps)
         ep.steps.append(Drain())
         return ep
 
@@ -326,14 +336,14 @@ class EpisodeDrawer:
         s = self.settings(width=self.t.min_dim, height=(1 << self.t.dim_w) - 1)
         steps.append(self.clean_send(s, label="the tallest frame"))
 
-    def _ep_reset(self, steps: list[Step]) -> None:
+    def _ep_reset(self, steps: list[Step], target: str | None = None) -> None:
         """A reset aimed at one state of the input controller: while a frame is taken in (RUN), a short line
         is padded (PADL), a frame cut by a start is padded (PADF), a bad frame is dropped (DROP), in the
         wait for a next frame (END), in the flush (FLUSH), or idle after it (IDLE)."""
         r, fw = self.rng, self.t.flush_wait
         if r.random() < 0.4:
             steps.append(self.clean_send())
-        target = r.choice(["RUN", "PADL", "PADF", "DROP", "END", "FLUSH", "IDLE"])
+        target = target or r.choice(self.RESET_TARGETS)
         hold = r.choice([1, 1, 2, r.randrange(3, 10)])
         if target == "PADL":        # a frame up to a short line of one pixel; reset while it is padded
             st = self.settings()

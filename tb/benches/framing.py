@@ -18,7 +18,7 @@ from models.synthetic import random_dot_pair
 from .. import fcov
 from ..axis_video import AxisVideoSink, Beat
 from ..bench import StereoCoreTB, pack_pair
-from ..job import DEFAULT_FB, pack
+from ..job import DEFAULT_FB, FrameSpec, pack
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 64, "PREFILTER": 1}'))
 CFG = BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter="xsobel" if PARAMS["PREFILTER"] else "none")
@@ -44,10 +44,12 @@ def flat(lines: list[list[Beat]]) -> list[Beat]:
     return [b for line in lines for b in line]
 
 
-async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycles=0):
-    """segments: list of (width, height, beats) sent back to back with cfg set to (width, height)."""
+async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycles=0, inputs=None):
+    """segments: list of (width, height, beats) sent back to back with cfg set to (width, height); inputs: the
+    frames' FrameSpecs, for the functional coverage's samples."""
     tb = StereoCoreTB(dut, expected, seed=1)
     tb.checker.size_only = set(size_only)
+    tb.checker.inputs = inputs
     tb.set_config(segments[0][0], segments[0][1], CFG.cap, CFG.texture, CFG.uniqueness)
     await tb.reset()
     for w, h, bs in segments:
@@ -172,6 +174,19 @@ async def busy_low_after_a_dropped_frame(dut):
     assert int(dut.status_err.value) == ERR_CFG
     assert int(dut.busy.value) == 0, "busy high after a dropped frame, with nothing in flight"
     assert tb.sink.beats == 0
+
+
+@cocotb.test()
+async def tallest_frame(dut):
+    """The tallest frame the size inputs allow (2^DIM_W - 1 rows) at the smallest width: the row counters'
+    top bits, the last rows and the flush at that height."""
+    h = (1 << PARAMS.get("DIM_W", 12)) - 1
+    w = CFG.block + 1
+    rng = np.random.default_rng(24)
+    left, right = (rng.integers(0, 256, (h, w), dtype=np.uint8) for _ in range(2))
+    disp = block_match(left, right, CFG)
+    spec = FrameSpec(left, right, disp, CFG.cap, CFG.texture, CFG.uniqueness, DEFAULT_FB)
+    await run_case(dut, [(w, h, flat(beats(left, right)))], [spec.expected_beats()], inputs=[spec])
 
 
 @cocotb.test()
