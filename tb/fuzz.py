@@ -353,10 +353,12 @@ class EpisodeDrawer:
             send = Send(st, flat(lines[:row]) + [InBeat(b.left, b.right, b.user, True)],
                         f"frame up to its short line {row} of 1 pixel")
             step = ResetDuring(send, r.randrange(0, max(1, st.width // 2)), hold, at_end=True)
-        elif target == "PADF":
-            cut, nxt = self.cut_send(), self.clean_send()
-            send = Send(cut.settings, cut.beats + nxt.beats, f"{cut.label}, then a frame start")
-            step = ResetDuring(send, len(cut.beats) + r.randrange(1, 4), hold)
+        elif target == "PADF":      # the start of the next frame pads this one out: reset meanwhile
+            cut = self.cut_send()
+            steps.append(cut)
+            steps.append(Stalls(0.0, "none", r.randrange(1 << 30)))   # the start is offered at once
+            step = ResetDuring(self.clean_send(label="a frame start inside the frame before"), r.randrange(2, 5),
+                               hold)
         elif target == "DROP":
             send = self.bad_send()
             step = ResetDuring(send, r.randrange(1, len(send.beats) + 1), hold)

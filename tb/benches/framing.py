@@ -177,6 +177,38 @@ async def busy_low_after_a_dropped_frame(dut):
 
 
 @cocotb.test()
+async def descriptor_fifo_full(dut):
+    """A reader that stalls while small frames keep coming: the output side's descriptor FIFO fills, the input
+    side waits for it (no descriptor is lost), and every frame comes out exact once the reader reads."""
+    w, h = CFG.block + 1, CFG.block + 1          # no valid pixel: the result FIFO stays empty, the descriptors queue
+    rng = np.random.default_rng(25)
+    frames = [tuple(rng.integers(0, 256, (h, w), dtype=np.uint8) for _ in range(2)) for _ in range(5)]
+    specs = [FrameSpec(lf, rf, block_match(lf, rf, CFG), CFG.cap, CFG.texture, CFG.uniqueness, DEFAULT_FB)
+             for lf, rf in frames]
+    tb = StereoCoreTB(dut, [s.expected_beats() for s in specs], seed=1)
+    hold = {"on": True}
+
+    def gate():
+        while True:
+            yield hold["on"]
+
+    tb._sink_pause = gate()
+    tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness)
+    await tb.reset()
+    sending = cocotb.start_soon(tb.source.send([b for lf, rf in frames for b in flat(beats(lf, rf))]))
+    await ClockCycles(dut.clk, 40 * w * h + 400)
+    assert tb.sink.beats == 0
+    assert not sending.done(), "all five frames were taken in with the reader stalled: no descriptor FIFO filled"
+    hold["on"] = False
+    await sending
+    assert await tb.wait_output(5 * w * h, 20000), f"{tb.sink.beats} of {5 * w * h} output beats"
+    await ClockCycles(dut.clk, 4 * W + 200)
+    tb.sink.flush()
+    assert not tb.checker.errors, "\n".join(tb.checker.errors)
+    assert tb.checker.missing() == 0 and int(dut.status_err.value) == 0
+
+
+@cocotb.test()
 async def tallest_frame(dut):
     """The tallest frame the size inputs allow (2^DIM_W - 1 rows) at the smallest width: the row counters'
     top bits, the last rows and the flush at that height."""
