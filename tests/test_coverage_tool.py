@@ -7,6 +7,9 @@ from cli import coverage
 from models.pairs import PROJECT_ROOT
 
 SKID = PROJECT_ROOT / "rtl" / "sbm_skid.v"
+# the sample's lines: a branch on the line that loads m_valid (the waiver text below), a block five lines up
+BR = next(i for i, t in enumerate(SKID.read_text().splitlines(), 1) if "m_valid    <= skid_valid" in t)
+BL, TG = BR - 5, BR - 10
 
 
 def record(file: Path, line: int, kind: str, comment: str, count: int, hier: str = "top", span: str = "") -> str:
@@ -25,15 +28,15 @@ def sample(tmp_path: Path) -> Path:
     dat = tmp_path / "out" / "dat"
     dat.mkdir(parents=True)
     write_dat(dat / "a.dat", [
-        record(SKID, 22, "line", "block", 5, span="22-24"),
-        record(SKID, 27, "branch", "if", 3),
-        record(SKID, 27, "branch", "else", 0),                       # never taken
-        record(SKID, 17, "toggle", "g_l[0].skid_data[3]:0->1", 0, hier="top.a"),
+        record(SKID, BL, "line", "block", 5, span=f"{BL}-{BL + 2}"),
+        record(SKID, BR, "branch", "if", 3),
+        record(SKID, BR, "branch", "else", 0),                       # never taken
+        record(SKID, TG, "toggle", "g_l[0].skid_data[3]:0->1", 0, hier="top.a"),
         record(PROJECT_ROOT / "tb" / "hdl" / "core_probe.v", 10, "line", "block", 0),   # not rtl/
     ])
     write_dat(dat / "b.dat", [
-        record(SKID, 17, "toggle", "g_l[1].skid_data[3]:0->1", 2, hier="top.b"),     # another lane: hit
-        record(SKID, 17, "toggle", "skid_data[4]:1->0", 0),
+        record(SKID, TG, "toggle", "g_l[1].skid_data[3]:0->1", 2, hier="top.b"),     # another lane: hit
+        record(SKID, TG, "toggle", "skid_data[4]:1->0", 0),
     ])
     fcov = tmp_path / "out" / "fcov"        # a functional coverage database with its one bin hit
     fcov.mkdir()
@@ -48,7 +51,7 @@ def test_runs_merge_over_lanes_and_files_outside_rtl_are_left_out(tmp_path):
     toggles = {p.name: n for p, n in counts.items() if p.kind == "toggle"}
     assert toggles == {"g_l[*].skid_data[3]:0->1": 2, "skid_data[4]:1->0": 0}
     lines = sorted((p.line, p.name.split()[-1], n) for p, n in counts.items() if p.kind == "line")
-    assert lines == [(22, "block", 5), (27, "else", 0), (27, "if", 3)]
+    assert lines == [(BL, "block", 5), (BR, "else", 0), (BR, "if", 3)]
 
 
 def test_unwaived_points_fail_and_waivers_pass(tmp_path, capsys):
@@ -57,15 +60,13 @@ def test_unwaived_points_fail_and_waivers_pass(tmp_path, capsys):
     none.write_text("")
     assert coverage.main(["--out", str(out), "--report-only", "--waivers", str(none)]) == 1
     text = capsys.readouterr().out
-    assert "not waived: sbm_skid.v:27 line" in text and "skid_data[4]:1->0" in text
+    assert f"not waived: sbm_skid.v:{BR} line" in text and "skid_data[4]:1->0" in text
     good = tmp_path / "good.toml"
     good.write_text('[[waiver]]\nkind = "toggle"\nfile = "sbm_skid.v"\nsignals = ["skid_data[4]:*"]\nreason = "r"\n'
                     '[[waiver]]\nkind = "line"\nfile = "sbm_skid.v"\ntexts = ["m_valid    <= skid_valid"]\nreason = "r"\n')
-    line27 = SKID.read_text().splitlines()[26]
-    assert "m_valid    <= skid_valid" in line27, "the sample's line 27 moved: update the waiver text"
     assert coverage.main(["--out", str(out), "--report-only", "--waivers", str(good)]) == 0
     info = (out / "coverage.info").read_text()
-    assert f"SF:{SKID}" in info and "DA:27,0" in info and "DA:22,5" in info
+    assert f"SF:{SKID}" in info and f"DA:{BR},0" in info and f"DA:{BL},5" in info
 
 
 def test_a_waiver_that_matches_nothing_uncovered_is_stale(tmp_path, capsys):
