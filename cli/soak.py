@@ -98,6 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     a = ap.parse_args(argv)
     if a.keep and not all(p.strip().isdigit() for p in a.keep.split(",")):
         ap.error(f"--keep takes step indices such as 3,7,12, got {a.keep!r}")
+    a.out = a.out.resolve()        # the simulator runs in its own folder: the report's path must be absolute
     sims = ["verilator", "icarus"] if a.sim == "both" else [a.sim]
     params = fuzz_params(a.prefilter, a.incremental)
     ok = True

@@ -92,3 +92,22 @@ def test_make_soak_refuses_bad_settings(capsys):
             soak.main(args)
         assert e.value.code == 2
         assert word in capsys.readouterr().err
+
+
+def test_make_soak_writes_its_report_under_a_relative_out(tmp_path, monkeypatch):
+    """OUT relative to the current folder: the report lands there (the simulator runs elsewhere)."""
+    from cli import soak
+
+    seen = {}
+
+    def fake_run_soak(sim, seeds, episodes, b2b, keep, shrink, params, out):
+        seen["out"] = out
+        return {"passed": True, "stats": {k: 0 for k in ("episodes", "frames", "faulted_frames", "cut_frames",
+                "resets", "err_clears", "output_beats", "clocks", "flags_seen")}, "seeds": [1], "failures": [],
+                "wall_s": 0.0, "total_s": 0.0}
+
+    monkeypatch.setattr(soak, "run_soak", fake_run_soak)
+    monkeypatch.setattr(soak.runner, "check_simulator", lambda sim: None)
+    monkeypatch.chdir(tmp_path)
+    assert soak.main(["--out", "rel"]) == 0
+    assert seen["out"] == tmp_path / "rel" / "verilator" and seen["out"].is_absolute()
