@@ -72,8 +72,7 @@ class FrameChecker:
         self.received.append(got)
         if fcov.ENABLED and self.inputs is not None and k < len(self.inputs):
             f = self.inputs[k]
-            fcov.sample_model_frame(f.left, f.right, f.cap, f.texture, f.uniqueness, f.fb,
-                                    (exp & 0xFFFF).astype(np.uint16).view(np.int16), (exp >> 16) & 0xFFFF)
+            fcov.sample_model_frame(f.left, f.right, f.cap, f.texture, f.uniqueness, f.fb, exp)
         if k in self.size_only:
             self.reports.append(FrameReport(k, (h, w), True, 0))
             return

@@ -196,9 +196,14 @@ def sample_reset_state(state: int) -> None:
 
 
 def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: int, uniqueness: int, fb: int,
-                       disp: np.ndarray, depth: np.ndarray) -> None:
-    """A frame the scoreboard scored: its size, the build, its settings and its output classes."""
+                       expected: np.ndarray) -> None:
+    """A frame the scoreboard scored (expected: its model output beats, H x W): its size, the build, its
+    settings and its output classes."""
     from models.stereobm import BMConfig
+
+    from .job import unpack
+
+    disp, depth = unpack(expected)
 
     p = PARAMS
     cfg = BMConfig(ndisp=p["NDISP"], block=p["BLOCK"], prefilter="xsobel" if p.get("PREFILTER", 1) else "none",

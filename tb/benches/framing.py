@@ -44,6 +44,18 @@ def flat(lines: list[list[Beat]]) -> list[Beat]:
     return [b for line in lines for b in line]
 
 
+def hold_sink(tb: StereoCoreTB, on: bool) -> dict:
+    """The sink's tready held low while the returned dict's "on" is True (set before tb.reset())."""
+    hold = {"on": on}
+
+    def gate():
+        while True:
+            yield hold["on"]
+
+    tb._sink_pause = gate()
+    return hold
+
+
 async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycles=0, inputs=None):
     """segments: list of (width, height, beats) sent back to back with cfg set to (width, height); inputs: the
     frames' FrameSpecs, for the functional coverage's samples."""
@@ -128,13 +140,7 @@ async def busy_until_the_output_port_is_empty(dut):
     after they have left, so a reset on busy low loses nothing."""
     a = make_frame(22)
     tb = StereoCoreTB(dut, [a[2]], seed=1)
-    hold = {"on": False}
-
-    def gate():
-        while True:
-            yield hold["on"]
-
-    tb._sink_pause = gate()
+    hold = hold_sink(tb, False)
     tb.set_config(W, H, CFG.cap, CFG.texture, CFG.uniqueness)
     await tb.reset()
     await tb.source.send(flat(beats(*a[:2])))
@@ -186,13 +192,7 @@ async def descriptor_fifo_full(dut):
     specs = [FrameSpec(lf, rf, block_match(lf, rf, CFG), CFG.cap, CFG.texture, CFG.uniqueness, DEFAULT_FB)
              for lf, rf in frames]
     tb = StereoCoreTB(dut, [s.expected_beats() for s in specs], seed=1)
-    hold = {"on": True}
-
-    def gate():
-        while True:
-            yield hold["on"]
-
-    tb._sink_pause = gate()
+    hold = hold_sink(tb, True)
     tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness)
     await tb.reset()
     sending = cocotb.start_soon(tb.source.send([b for lf, rf in frames for b in flat(beats(lf, rf))]))

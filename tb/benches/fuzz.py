@@ -91,6 +91,11 @@ def sink_pattern(kind: str, seed: int):
     return pause.make(kind, seed)
 
 
+def source_beats(s: Send) -> list[Beat]:
+    """A send's beats as the AXI4-Stream source takes them."""
+    return [Beat(b.data, b.user, b.last) for b in s.beats]
+
+
 @dataclass
 class Stats:
     episodes: int = 0
@@ -201,9 +206,9 @@ class FuzzBench:
                 return f"output frame {k}: teof at beats {got.eofs}, expected {want_eofs}"
             exp = self.expected_beats(e)[:n]
             if fcov.ENABLED and n == e.pixels:
-                s, full = e.settings, exp.reshape(e.settings.height, w)
+                s = e.settings
                 fcov.sample_model_frame(e.left, e.right, s.cap, s.texture, s.uniqueness, s.fb,
-                                        (full & 0xFFFF).astype(np.uint16).view(np.int16), (full >> 16) & 0xFFFF)
+                                        exp.reshape(s.height, w))
             bad = np.flatnonzero(np.array(got.data, dtype=np.int64) != exp)
             if len(bad):
                 i = int(bad[0])
@@ -276,7 +281,7 @@ class FuzzBench:
 
     async def send(self, s: Send) -> None:
         self.set_config(s.settings)
-        await self.source.send([Beat(b.data, b.user, b.last) for b in s.beats])
+        await self.source.send(source_beats(s))
         for b in s.beats:
             self.model.feed(b, s.settings)
 
@@ -285,7 +290,7 @@ class FuzzBench:
         d, s, model = self.dut, step.send, self.model
         self.set_config(s.settings)
         base = len(self.source.accepted)
-        sending = cocotb.start_soon(self.source.send([Beat(b.data, b.user, b.last) for b in s.beats]))
+        sending = cocotb.start_soon(self.source.send(source_beats(s)))
         if step.at_end:
             await sending
         await ClockCycles(d.clk, step.after + 1)
