@@ -46,6 +46,11 @@ CX ?=
 CY ?=
 VERBOSE ?= 0
 SPECKLE ?=
+NEAR ?=
+MIN_PIXELS ?=
+BANDS ?=
+QUERY ?=
+ROI ?=
 
 # Each value is passed quoted, as --option='value' (a folder with spaces, a value that starts with '-');
 # SBM_CLI=make makes the commands name a setting as its make variable (NDISP=) in their messages.
@@ -56,7 +61,8 @@ SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOS
   $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
   $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS) \
   $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO)) $(call opt,wave-scope,$(WAVE_SCOPE)) \
-  $(call opt,speckle,$(SPECKLE))
+  $(call opt,speckle,$(SPECKLE)) $(call opt,near,$(NEAR)) $(call opt,min-pixels,$(MIN_PIXELS)) \
+  $(call opt,bands,$(BANDS)) $(call opt,query,$(QUERY)) $(call opt,roi,$(ROI))
 CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt,baseline,$(BASELINE)) \
   $(call opt,cx,$(CX)) $(call opt,cy,$(CY))
 
@@ -70,6 +76,7 @@ help:
 	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
 	@echo "  WAVE_SCOPE=core|all (what a Verilator waveform holds; default core)"
 	@echo "  SPECKLE=<window>,<range> (OpenCV's speckle filter as a software step after the RTL, range in 1/16 px)"
+	@echo "  NEAR=<depth> MIN_PIXELS=<n> BANDS=<1|2|4|8|16> QUERY=<x>,<y> ROI=<x0>,<y0>,<x1>,<y1> (obstacles.png)"
 
 venv: $(STAMP)
 

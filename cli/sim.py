@@ -14,6 +14,7 @@ can call one job at a time.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import re
@@ -32,12 +33,14 @@ from models.pairs import resolve_pair
 from models.speckle import Speckle, filter_speckles, opencv_with_speckles
 from models.stereobm import BMConfig, block_match, opencv_block_match
 from tb import ports, runner
-from tb.job import FrameSpec, JobSettings, read_result, write_job
+from tb.job import FrameSpec, JobSettings, read_flags, read_result, write_job
 from tb.job import read_record as read_times
 
 from . import record
 from .camera_args import add_camera_args, camera_from_args
 from .images_out import depth_colour, difference_image, disparity_colour, write_png
+from .obstacles_out import ObstacleArgs, auto_near, parse_point, parse_roi
+from .obstacles_out import picture as obstacle_picture
 from .run_folder import OPTIONAL_RUN_FILES, RUN_FILES, clear_outputs, digest, write_failure
 from .tool_output import ToolOutput
 
@@ -48,7 +51,8 @@ MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOC
                   "frames": "FRAMES", "crop": "CROP", "waves": "WAVES", "cost": "COST", "mode": "MODE",
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
                   "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO", "wave_scope": "WAVE_SCOPE",
-                  "speckle": "SPECKLE"}
+                  "speckle": "SPECKLE", "near": "NEAR", "min_pixels": "MIN_PIXELS", "bands": "BANDS",
+                  "query": "QUERY", "roi": "ROI"}
 
 
 def via_make() -> bool:
@@ -119,6 +123,15 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--speckle", default=None, help="window,range: OpenCV's speckle filter (filterSpeckles, "
                    "StereoBM's speckleWindowSize and speckleRange in 1/16 px) as a software step after the RTL and "
                    "the model; the report gives the quality with and without it")
+    p.add_argument("--near", type=int, default=None, help="obstacles: the too-close depth, in the depth unit "
+                   "(default: the model's nearest tenth of valid depths)")
+    p.add_argument("--min-pixels", type=int, default=100, help="obstacles: too-close pixels that make a band blocked")
+    p.add_argument("--bands", type=int, default=8, help="obstacles: column bands (the core's NBANDS, a power of "
+                   "two 1..16; a build parameter)")
+    p.add_argument("--query", default=None, help="x,y: the pixel whose disparity and depth the core reports in "
+                   "each frame record (default: the frame's centre)")
+    p.add_argument("--roi", default=None, help="x0,y0,x1,y1: the region of interest whose pixels the obstacles "
+                   "count (x1, y1 exclusive; default: the frame)")
     p.add_argument("--out", default="out/sim")
     p.add_argument("--verbose", type=int, default=0, choices=(0, 1), help="1 = show the compiler's and "
                    "simulator's output as it comes (else it goes to sim.log in --out)")
@@ -169,6 +182,7 @@ class SimJob:
     argv: list[str] = field(default_factory=list)
     wave_scope: str = "core"
     speckle: Speckle | None = None     # the software post-step (models/speckle.py)
+    obstacles: ObstacleArgs = field(default_factory=lambda: ObstacleArgs(None, 100, 8, None, None))
 
     @property
     def probe(self) -> bool:
@@ -179,7 +193,7 @@ class SimJob:
     def params(self) -> dict:
         return {"MAX_WIDTH": self.max_width, "NDISP": self.cfg.ndisp, "BLOCK": self.cfg.block,
                 "PREFILTER": 1 if self.cfg.prefilter == "xsobel" else 0,
-                "INCREMENTAL": int(self.cost == "incremental")}
+                "INCREMENTAL": int(self.cost == "incremental"), "NBANDS": self.obstacles.nbands}
 
 
 @dataclass
@@ -189,6 +203,7 @@ class Prepared:
     job: Path
     result: Path
     model_s: float
+    spec: FrameSpec | None = None      # the first frame (its obstacle settings)
 
 
 @dataclass
@@ -379,10 +394,38 @@ def validate(a: argparse.Namespace) -> SimJob:
             speckle = Speckle.parse(a.speckle)
         except ValueError as e:
             raise UserError(f"{setting('speckle')}{a.speckle}: {e}") from e
+    obstacles = validate_obstacles(a, w, h)
     return SimJob(pair, cfg, cam, a.sim, a.mode, a.cost, a.frames, max_width, bool(a.waves) or window is not None,
                   Path(a.out).resolve(), bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output),
                   parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])), a.wave_scope,
-                  speckle)
+                  speckle, obstacles)
+
+
+def validate_obstacles(a: argparse.Namespace, w: int, h: int) -> ObstacleArgs:
+    """NEAR, MIN_PIXELS, BANDS, QUERY and ROI against the core's ports and the frame."""
+    near = getattr(a, "near", None)
+    if near is not None:
+        check_range("near", near, 0, (1 << 16) - 1, "the cfg_near port: a depth in the depth unit")
+    min_pixels = getattr(a, "min_pixels", 100)
+    check_range("min_pixels", min_pixels, 0, (1 << 24) - 1, "the cfg_min_pixels port's width")
+    bands = getattr(a, "bands", 8)
+    if bands < 1 or bands > 16 or bands & (bands - 1):
+        raise UserError(f"{setting('bands')}{bands}: the core's NBANDS must be a power of two, 1..16")
+    query = roi = None
+    try:
+        if getattr(a, "query", None):
+            query = parse_point(a.query)
+        if getattr(a, "roi", None):
+            roi = parse_roi(a.roi)
+    except ValueError as e:
+        raise UserError(f"{setting('query' if query is None and getattr(a, 'query', None) else 'roi')}"
+                        f"{a.query if query is None and getattr(a, 'query', None) else a.roi}: {e}") from e
+    if query is not None and not (query[0] < w and query[1] < h):
+        raise UserError(f"{setting('query')}{a.query}: the point lies outside the {w} x {h} frame")
+    if roi is not None and (roi[2] > (1 << ports.dim_bits()) - 1 or roi[3] > (1 << ports.dim_bits()) - 1):
+        raise UserError(f"{setting('roi')}{a.roi}: the region's ends must be at most {(1 << ports.dim_bits()) - 1} "
+                        f"(the cfg_roi_* ports)")
+    return ObstacleArgs(near, min_pixels, bands, query, roi)
 
 
 def prepare(job: SimJob) -> Prepared:
@@ -391,14 +434,21 @@ def prepare(job: SimJob) -> Prepared:
     clear_outputs(job.out)
     t0 = time.time()
     expected = block_match(job.pair.left, job.pair.right, job.cfg)
-    frames = [FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
-                        job.cam.fb)] * job.frames
+    o = job.obstacles
+    h, w = job.pair.left.shape
+    spec = FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
+                     job.cam.fb)
+    near = o.near if o.near is not None else auto_near(spec.expected_depth())
+    spec = dataclasses.replace(spec, near=near, min_pixels=o.min_pixels, roi=o.roi,
+                               query=o.query if o.query is not None else (w // 2, h // 2))
+    frames = [spec] * job.frames
     jobfile, result = job.out / "job.npz", job.out / "result.npz"
     extra = {"corrupt_output": job.corrupt_output} if job.corrupt_output else {}
+    extra["nbands"] = o.nbands
     write_job(jobfile, frames, JobSettings(progress=True, name=job.pair.name, extra=extra))
     if job.probe:   # the probe's expected beats, for its exp_* and mismatch signals
         np.savetxt(job.out / EXPECTED_HEX, np.concatenate([f.expected_beats().ravel() for f in frames]), fmt="%08x")
-    return Prepared(expected, frames[0].expected_depth(), jobfile, result, time.time() - t0)
+    return Prepared(expected, frames[0].expected_depth(), jobfile, result, time.time() - t0, spec)
 
 
 EXPECTED_HEX = "expected.hex"
@@ -494,7 +544,24 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
     extra = {}
     if job.speckle is not None:
         report["speckle"], extra["speckle"] = speckle_report(job, prep, rtl)
+    report["obstacles"] = obstacle_report(job, prep, stats)
+    flags = read_flags(prep.result)
+    if flags:
+        extra["near_flags"] = flags[0]
     return Scored(report, rtl, received_depth[0], extra)
+
+
+def obstacle_report(job: SimJob, prep: Prepared, stats: dict) -> dict:
+    """The obstacle settings, the RTL's records of the first frame, and whether every record and flag of
+    every frame equals the model's (the testbench scores them; its errors name the first difference)."""
+    s = prep.spec
+    packets = stats.get("obstacles") or []
+    first = packets[0] if packets else {"bands": [], "frame": None}
+    errors = [e for e in stats["errors"] if e.startswith("obstacles")]
+    return {"near": s.near, "near_auto": job.obstacles.near is None, "min_pixels": s.min_pixels,
+            "nbands": job.obstacles.nbands, "roi": list(s.roi) if s.roi else None, "query": list(s.query),
+            "bands": first["bands"], "frame": first["frame"], "frames_with_records": len(packets),
+            "exact_vs_model": not errors and len(packets) == job.frames, "errors": errors[:3]}
 
 
 def speckle_report(job: SimJob, prep: Prepared, rtl: np.ndarray) -> tuple[dict, np.ndarray]:
@@ -519,6 +586,12 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
     if "speckle" in sc.extra:
         np.save(out / "disparity_speckle.npy", sc.extra["speckle"])
         write_png(out / "disparity_speckle.png", disparity_colour(sc.extra["speckle"], job.cfg.ndisp))
+    obs = sc.report.get("obstacles")
+    if "near_flags" in sc.extra and obs is not None:
+        left = pair.left_rgb if pair.left_rgb is not None else pair.left
+        write_png(out / "obstacles.png", obstacle_picture(left, sc.extra["near_flags"], obs["bands"], obs["frame"],
+                                                          obs["nbands"], prep.spec.roi, prep.spec.query,
+                                                          "the baseline's unit"))
     if sc.rtl is not None:
         np.save(out / "disparity.npy", sc.rtl.astype(np.int16))
         write_png(out / "disparity.png", disparity_colour(sc.rtl, job.cfg.ndisp))
@@ -556,6 +629,17 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
         print(f"speckle {sp['window']},{sp['range']} (software): bad > 1 px {pct(sp.get('bad_1px'))}, density "
               f"{pct(sp.get('density'))}, {sp['removed']} pixels removed; vs model: {sp['mismatches_vs_model']}, "
               f"vs OpenCV StereoBM with speckles: {sp['mismatches_vs_opencv']}")
+    ob = rep.get("obstacles")
+    if ob and ob.get("frame"):
+        fr = ob["frame"]
+        near_band = next((b for b in ob["bands"] if b["band"] == fr["nearest_band"]), None)
+        nearest = (f"band {fr['nearest_band']} at {near_band['min_depth']} (x={near_band['x']}, y={near_band['y']})"
+                   if near_band else "none")
+        blocked = [b["band"] for b in ob["bands"] if b["blocked"]]
+        print(f"obstacles            : nearest {nearest}; blocked bands {blocked or 'none'} (near < {ob['near']}"
+              f"{' auto' if ob['near_auto'] else ''}, {ob['min_pixels']} px); query {tuple(ob['query'])}: depth "
+              f"{fr['query_depth']}{'' if fr['query_valid'] else ' (invalid)'}; records vs model: "
+              f"{'exact' if ob['exact_vs_model'] else 'DIFFER'}")
     print(f"pixels per clock     : {rep['pixels_per_clock']:.4f} ({rep['pixels']} px in {rep['cycles']} cycles)")
     print(f"build {rep['build_s']} s, simulation {rep['sim_s']} s ({rep['sim_pixels_per_s']} px/s)")
     if rep["waves"]:

@@ -4,7 +4,7 @@
 //   - the latency of every datapath stage, in enabled clocks (docs/architecture.md has the table)
 //   - the layout of the packed vectors of enable copies: the core's leaves (en_v), the cost's and the
 //     decision's
-//   - the fields of the configuration word that travels with a frame
+//   - the fields of the configuration word that travels with a frame, and of the obstacle records
 //   - SBM_REQUIRE, the parameter checks at elaboration
 /* verilator lint_off UNUSEDPARAM */
 
@@ -123,6 +123,27 @@ localparam integer SBM_CFG_UNIQ_LO = 24, SBM_CFG_UNIQ_W = 8;
 localparam integer SBM_CFG_TEX_LO  = 32, SBM_CFG_TEX_W  = 16;
 localparam integer SBM_CFG_CAP_LO  = 48, SBM_CFG_CAP_W  = 6;
 localparam integer SBM_CFG_W       = 54;
+
+// ---- the obstacle records (sbm_obstacles, one 128-bit beat each; tb/records.py reads these): a band record
+// per band, then the frame record (tlast). SBM_REC_KIND says which. Counts are zero-extended to 32 bits.
+localparam integer SBM_REC_W = 128;
+localparam integer SBM_REC_KIND_LO = 124, SBM_REC_KIND_W = 4;       // 0 = band, 1 = frame
+localparam integer SBM_REC_KIND_BAND = 0, SBM_REC_KIND_FRAME = 1;
+// band record
+localparam integer SBM_REC_MIN_LO = 0,      SBM_REC_MIN_W = 16;      // the band's smallest counted depth
+localparam integer SBM_REC_X_LO = 16,       SBM_REC_X_W = 16;        // the pixel that has it (FFFF: none)
+localparam integer SBM_REC_Y_LO = 32,       SBM_REC_Y_W = 16;
+localparam integer SBM_REC_NEAR_LO = 48,    SBM_REC_NEAR_W = 32;     // counted pixels with depth < near
+localparam integer SBM_REC_BLOCKED_LO = 80, SBM_REC_BLOCKED_W = 1;   // NEAR >= max(min_pixels, 1)
+localparam integer SBM_REC_HAS_LO = 81,     SBM_REC_HAS_W = 1;       // a pixel of the band counted
+localparam integer SBM_REC_BAND_LO = 96,    SBM_REC_BAND_W = 16;
+// frame record
+localparam integer SBM_REC_FRAME_LO = 0,    SBM_REC_FRAME_W = 32;    // output frames since reset, from 0
+localparam integer SBM_REC_COUNTED_LO = 32, SBM_REC_COUNTED_W = 32;  // pixels counted
+localparam integer SBM_REC_NEAREST_LO = 64, SBM_REC_NEAREST_W = 16;  // the nearest band (FFFF: none)
+localparam integer SBM_REC_QDISP_LO = 80,   SBM_REC_QDISP_W = 16;    // the query pixel's disparity (int16)
+localparam integer SBM_REC_QDEPTH_LO = 96,  SBM_REC_QDEPTH_W = 16;   // its depth
+localparam integer SBM_REC_QVALID_LO = 112, SBM_REC_QVALID_W = 1;    // inside the frame, depth > 0
 /* verilator lint_on UNUSEDPARAM */
 
 // ---- parameter checks: `SBM_REQUIRE(label, condition, "message") inside a generate region stops the

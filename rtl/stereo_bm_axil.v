@@ -6,7 +6,13 @@
 // write, with WSTRB per byte; they drive the core's cfg_* ports directly, so, as with the ports, a frame
 // uses the values of the clock before its first beat is accepted: a setting written during a frame takes
 // effect at the next one), STATUS.BUSY, the sticky FAULTS (write 1 to clear a bit), IRQ_ENABLE and
-// IRQ_STATUS (write 1 to clear), the count of completed output frames and the last one's size and beats.
+// IRQ_STATUS (write 1 to clear), the count of completed output frames and the last one's size and beats,
+// the obstacle settings (NEAR, MIN_PIXELS, ROI_X, ROI_Y, QUERY: the core's cfg_near .. cfg_query_y) and the
+// last frame's obstacle records (OBS_*: the frame record's fields, and the band that OBS_BAND_SEL selects).
+// Obstacle records: the record stream m_rec_* passes through; this module watches its transfers and keeps
+// the band records of the frame in progress, then, at the frame record, latches them and the frame record
+// into the OBS_* registers at once (so that a read never mixes two frames) and sets IRQ_STATUS.RECORDS.
+// A CPU without a stream reader ties m_rec_tready high and reads the registers.
 // An address no register has reads 0 and ignores writes; a write to a read-only register is ignored; both
 // answer OKAY.
 // Faults: FAULTS gathers the core's sticky status_err in every clock. Writing 1 to a FAULTS bit clears it
@@ -28,7 +34,8 @@ module stereo_bm_axil #(
     parameter integer SUBPIXEL   = 1,
     parameter integer FIFO_DEPTH = 32,
     parameter integer FLUSH_WAIT = 16,
-    parameter integer INCREMENTAL = 1
+    parameter integer INCREMENTAL = 1,
+    parameter integer NBANDS     = 8
 ) (
     input  wire        clk,
     input  wire        rst,
@@ -64,14 +71,22 @@ module stereo_bm_axil #(
     output wire        m_axis_tuser,
     output wire        m_axis_tlast,
     output wire        m_axis_teof,
+    output wire        m_axis_tnear,
+    output wire [127:0] m_rec_tdata,
+    output wire        m_rec_tvalid,
+    input  wire        m_rec_tready,
+    output wire        m_rec_tlast,
     output reg         irq
 );
 `include "stereo_bm_regs.vh"
+`include "sbm_pipeline.vh"
     localparam integer DIM_W = 12;
     localparam [15:0] MAGIC = 16'h5342;
 
     // ---- the settings
     reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_irq_en;
+    reg [31:0] r_near, r_minpix, r_roi_x, r_roi_y, r_query, r_band_sel;
+    wire       rec_drop;
     wire [4:0] status_err;
     wire       busy;
     reg        err_clear;
@@ -80,12 +95,21 @@ module stereo_bm_axil #(
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL)) u_core (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS)) u_core (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
         .m_axis_tdata(m_axis_tdata), .m_axis_tvalid(m_axis_tvalid), .m_axis_tready(m_axis_tready),
         .m_axis_tuser(m_axis_tuser), .m_axis_tlast(m_axis_tlast), .m_axis_teof(m_axis_teof),
+        .m_axis_tnear(m_axis_tnear),
+        .m_rec_tdata(m_rec_tdata), .m_rec_tvalid(m_rec_tvalid), .m_rec_tready(m_rec_tready),
+        .m_rec_tlast(m_rec_tlast),
+        .cfg_near(r_near[SBM_REG_NEAR_VALUE_LSB +: SBM_REG_NEAR_VALUE_W]),
+        .cfg_min_pixels(r_minpix[SBM_REG_MIN_PIXELS_VALUE_LSB +: SBM_REG_MIN_PIXELS_VALUE_W]),
+        .cfg_roi_x0(r_roi_x[SBM_REG_ROI_X_X0_LSB +: DIM_W]), .cfg_roi_x1(r_roi_x[SBM_REG_ROI_X_X1_LSB +: DIM_W]),
+        .cfg_roi_y0(r_roi_y[SBM_REG_ROI_Y_Y0_LSB +: DIM_W]), .cfg_roi_y1(r_roi_y[SBM_REG_ROI_Y_Y1_LSB +: DIM_W]),
+        .cfg_query_x(r_query[SBM_REG_QUERY_X_LSB +: DIM_W]), .cfg_query_y(r_query[SBM_REG_QUERY_Y_LSB +: DIM_W]),
+        .rec_drop(rec_drop),
         .cfg_width(r_width[SBM_REG_WIDTH_VALUE_LSB +: DIM_W]), .cfg_height(r_height[SBM_REG_HEIGHT_VALUE_LSB +: DIM_W]),
         .cfg_cap(r_cap[SBM_REG_CAP_VALUE_LSB +: SBM_REG_CAP_VALUE_W]),
         .cfg_texture(r_texture[SBM_REG_TEXTURE_VALUE_LSB +: SBM_REG_TEXTURE_VALUE_W]),
@@ -116,6 +140,51 @@ module stereo_bm_axil #(
         end
     end
 
+    // ---- the obstacle records: the frame in progress (p_*), then the latched frame (o_*)
+    localparam integer BSW = SBM_REG_OBS_BAND_SEL_BAND_W;
+    wire        rec_beat = m_rec_tvalid && m_rec_tready;
+    wire        rec_band = m_rec_tdata[SBM_REC_KIND_LO +: SBM_REC_KIND_W] == SBM_REC_KIND_BAND[SBM_REC_KIND_W-1:0];
+    wire [BSW-1:0] rec_idx = m_rec_tdata[SBM_REC_BAND_LO +: BSW];
+    localparam integer BREC = 82;        // a band's fields: NEAR (32), Y, X, MIN (16 each), BLOCKED, HAS
+    wire [BREC-1:0] rec_fields = m_rec_tdata[BREC-1:0];
+    reg  [NBANDS*BREC-1:0] p_band, o_band;
+    reg  [31:0] o_frame, o_counted, dropped;
+    reg  [15:0] o_nearest, o_qdisp, o_qdepth;
+    reg         o_qvalid, rec_done;
+    genvar bi;
+    generate
+        for (bi = 0; bi < NBANDS; bi = bi + 1) begin : g_rec
+            always @(posedge clk)
+                if (rec_beat && rec_band && rec_idx == bi[BSW-1:0]) p_band[bi * BREC +: BREC] <= rec_fields;
+        end
+    endgenerate
+    always @(posedge clk) begin
+        if (rst) begin
+            o_band <= 0; o_frame <= 0; o_counted <= 0; o_nearest <= 16'hFFFF; o_qdisp <= 0; o_qdepth <= 0;
+            o_qvalid <= 1'b0; rec_done <= 1'b0; dropped <= 0;
+        end else begin
+            rec_done <= rec_beat && !rec_band;
+            if (rec_beat && !rec_band) begin
+                o_band    <= p_band;
+                o_frame   <= m_rec_tdata[SBM_REC_FRAME_LO +: SBM_REC_FRAME_W];
+                o_counted <= m_rec_tdata[SBM_REC_COUNTED_LO +: SBM_REC_COUNTED_W];
+                o_nearest <= m_rec_tdata[SBM_REC_NEAREST_LO +: SBM_REC_NEAREST_W];
+                o_qdisp   <= m_rec_tdata[SBM_REC_QDISP_LO +: SBM_REC_QDISP_W];
+                o_qdepth  <= m_rec_tdata[SBM_REC_QDEPTH_LO +: SBM_REC_QDEPTH_W];
+                o_qvalid  <= m_rec_tdata[SBM_REC_QVALID_LO];
+            end
+            if (rec_drop) dropped <= dropped + 1'b1;
+        end
+    end
+    // the selected band of the latched frame
+    reg [BREC-1:0] o_sel;
+    integer si;
+    always @(*) begin
+        o_sel = {BREC{1'b0}};
+        for (si = 0; si < NBANDS; si = si + 1)
+            if (r_band_sel[BSW-1:0] == si[BSW-1:0]) o_sel = o_band[si * BREC +: BREC];
+    end
+
     // ---- AXI4-Lite writes: wr accepts (AWREADY, WREADY in the next clock), we is the handshake clock, in
     // which the register is written (address and data are held while valid), BVALID follows it
     wire        wr = s_axil_awvalid && s_axil_wvalid && !s_axil_bvalid && !s_axil_awready;
@@ -135,16 +204,27 @@ module stereo_bm_axil #(
     localparam [31:0] M_TEXTURE = ((1 << SBM_REG_TEXTURE_VALUE_W) - 1) << SBM_REG_TEXTURE_VALUE_LSB;
     localparam [31:0] M_UNIQ = ((1 << SBM_REG_UNIQUENESS_VALUE_W) - 1) << SBM_REG_UNIQUENESS_VALUE_LSB;
     localparam [31:0] M_FB = ((1 << SBM_REG_FB_VALUE_W) - 1) << SBM_REG_FB_VALUE_LSB;
-    localparam [31:0] M_IRQ = (1 << SBM_REG_IRQ_ENABLE_FRAME_LSB) | (1 << SBM_REG_IRQ_ENABLE_FAULT_LSB);
+    localparam [31:0] M_IRQ = (1 << SBM_REG_IRQ_ENABLE_FRAME_LSB) | (1 << SBM_REG_IRQ_ENABLE_FAULT_LSB)
+                            | (1 << SBM_REG_IRQ_ENABLE_RECORDS_LSB);
+    localparam [31:0] M_NEAR = ((1 << SBM_REG_NEAR_VALUE_W) - 1) << SBM_REG_NEAR_VALUE_LSB;
+    localparam [31:0] M_MINPIX = ((1 << SBM_REG_MIN_PIXELS_VALUE_W) - 1) << SBM_REG_MIN_PIXELS_VALUE_LSB;
+    localparam [31:0] M_ROI_X = (((1 << SBM_REG_ROI_X_X0_W) - 1) << SBM_REG_ROI_X_X0_LSB)
+                              | (((1 << SBM_REG_ROI_X_X1_W) - 1) << SBM_REG_ROI_X_X1_LSB);
+    localparam [31:0] M_ROI_Y = (((1 << SBM_REG_ROI_Y_Y0_W) - 1) << SBM_REG_ROI_Y_Y0_LSB)
+                              | (((1 << SBM_REG_ROI_Y_Y1_W) - 1) << SBM_REG_ROI_Y_Y1_LSB);
+    localparam [31:0] M_QUERY = (((1 << SBM_REG_QUERY_X_W) - 1) << SBM_REG_QUERY_X_LSB)
+                              | (((1 << SBM_REG_QUERY_Y_W) - 1) << SBM_REG_QUERY_Y_LSB);
+    localparam [31:0] M_BAND_SEL = ((1 << SBM_REG_OBS_BAND_SEL_BAND_W) - 1) << SBM_REG_OBS_BAND_SEL_BAND_LSB;
 
     // ---- faults and interrupt causes (w1c)
     reg  [4:0] faults;
-    reg  [1:0] irq_status;
+    reg  [2:0] irq_status;
     wire [31:0] wmask = {{8{s_axil_wstrb[3]}}, {8{s_axil_wstrb[2]}}, {8{s_axil_wstrb[1]}}, {8{s_axil_wstrb[0]}}};
     wire [31:0] w1c = s_axil_wdata & wmask;
     wire [4:0] fault_clear = (we && waddr == SBM_REG_FAULTS) ? w1c[SBM_REG_FAULTS_CFG_LSB +: 5] : 5'd0;
-    wire [1:0] irq_clear = (we && waddr == SBM_REG_IRQ_STATUS) ?
-                           {w1c[SBM_REG_IRQ_STATUS_FAULT_LSB], w1c[SBM_REG_IRQ_STATUS_FRAME_LSB]} : 2'd0;
+    wire [2:0] irq_clear = (we && waddr == SBM_REG_IRQ_STATUS) ?
+                           {w1c[SBM_REG_IRQ_STATUS_RECORDS_LSB], w1c[SBM_REG_IRQ_STATUS_FAULT_LSB],
+                            w1c[SBM_REG_IRQ_STATUS_FRAME_LSB]} : 3'd0;
     reg        frame_done;
     always @(posedge clk) begin
         if (rst) begin
@@ -155,8 +235,10 @@ module stereo_bm_axil #(
             faults <= (faults | status_err) & ~(fault_clear | clear_r);
             clear_r <= fault_clear;
             err_clear <= |fault_clear;
-            irq_status <= (irq_status & ~irq_clear) | {|(status_err & ~faults & ~(fault_clear | clear_r)), frame_done};
-            irq <= |(irq_status & {r_irq_en[SBM_REG_IRQ_ENABLE_FAULT_LSB], r_irq_en[SBM_REG_IRQ_ENABLE_FRAME_LSB]});
+            irq_status <= (irq_status & ~irq_clear)
+                        | {rec_done, |(status_err & ~faults & ~(fault_clear | clear_r)), frame_done};
+            irq <= |(irq_status & {r_irq_en[SBM_REG_IRQ_ENABLE_RECORDS_LSB], r_irq_en[SBM_REG_IRQ_ENABLE_FAULT_LSB],
+                                   r_irq_en[SBM_REG_IRQ_ENABLE_FRAME_LSB]});
         end
     end
 
@@ -166,6 +248,8 @@ module stereo_bm_axil #(
             r_width <= SBM_REG_WIDTH_RESET; r_height <= SBM_REG_HEIGHT_RESET; r_cap <= SBM_REG_CAP_RESET;
             r_texture <= SBM_REG_TEXTURE_RESET; r_uniq <= SBM_REG_UNIQUENESS_RESET; r_fb <= SBM_REG_FB_RESET;
             r_irq_en <= SBM_REG_IRQ_ENABLE_RESET;
+            r_near <= SBM_REG_NEAR_RESET; r_minpix <= SBM_REG_MIN_PIXELS_RESET; r_roi_x <= SBM_REG_ROI_X_RESET;
+            r_roi_y <= SBM_REG_ROI_Y_RESET; r_query <= SBM_REG_QUERY_RESET; r_band_sel <= SBM_REG_OBS_BAND_SEL_RESET;
         end else begin
             s_axil_awready <= wr;
             s_axil_wready  <= wr;
@@ -180,6 +264,12 @@ module stereo_bm_axil #(
                     SBM_REG_UNIQUENESS: r_uniq    <= merge(r_uniq, s_axil_wdata, s_axil_wstrb, M_UNIQ);
                     SBM_REG_FB:         r_fb      <= merge(r_fb, s_axil_wdata, s_axil_wstrb, M_FB);
                     SBM_REG_IRQ_ENABLE: r_irq_en  <= merge(r_irq_en, s_axil_wdata, s_axil_wstrb, M_IRQ);
+                    SBM_REG_NEAR:       r_near    <= merge(r_near, s_axil_wdata, s_axil_wstrb, M_NEAR);
+                    SBM_REG_MIN_PIXELS: r_minpix  <= merge(r_minpix, s_axil_wdata, s_axil_wstrb, M_MINPIX);
+                    SBM_REG_ROI_X:      r_roi_x   <= merge(r_roi_x, s_axil_wdata, s_axil_wstrb, M_ROI_X);
+                    SBM_REG_ROI_Y:      r_roi_y   <= merge(r_roi_y, s_axil_wdata, s_axil_wstrb, M_ROI_Y);
+                    SBM_REG_QUERY:      r_query   <= merge(r_query, s_axil_wdata, s_axil_wstrb, M_QUERY);
+                    SBM_REG_OBS_BAND_SEL: r_band_sel <= merge(r_band_sel, s_axil_wdata, s_axil_wstrb, M_BAND_SEL);
                     default: ;
                 endcase
             end
@@ -201,6 +291,7 @@ module stereo_bm_axil #(
                 rvalue[SBM_REG_BUILD_PREFILTER_LSB] = PREFILTER != 0;
                 rvalue[SBM_REG_BUILD_SUBPIXEL_LSB] = SUBPIXEL != 0;
                 rvalue[SBM_REG_BUILD_INCREMENTAL_LSB] = INCREMENTAL != 0;
+                rvalue[SBM_REG_BUILD_NBANDS_LSB +: SBM_REG_BUILD_NBANDS_W] = NBANDS[SBM_REG_BUILD_NBANDS_W-1:0];
             end
             SBM_REG_BUILD_WIDTH: rvalue[SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB +: SBM_REG_BUILD_WIDTH_MAX_WIDTH_W] =
                                  MAX_WIDTH[SBM_REG_BUILD_WIDTH_MAX_WIDTH_W-1:0];
@@ -216,7 +307,35 @@ module stereo_bm_axil #(
             SBM_REG_IRQ_STATUS: begin
                 rvalue[SBM_REG_IRQ_STATUS_FRAME_LSB] = irq_status[0];
                 rvalue[SBM_REG_IRQ_STATUS_FAULT_LSB] = irq_status[1];
+                rvalue[SBM_REG_IRQ_STATUS_RECORDS_LSB] = irq_status[2];
             end
+            SBM_REG_NEAR:       rvalue = r_near;
+            SBM_REG_MIN_PIXELS: rvalue = r_minpix;
+            SBM_REG_ROI_X:      rvalue = r_roi_x;
+            SBM_REG_ROI_Y:      rvalue = r_roi_y;
+            SBM_REG_QUERY:      rvalue = r_query;
+            SBM_REG_OBS_BAND_SEL: rvalue = r_band_sel;
+            SBM_REG_OBS_FRAME:  rvalue = o_frame;
+            SBM_REG_OBS_COUNTED: rvalue = o_counted;
+            SBM_REG_OBS_DROPPED: rvalue = dropped;
+            SBM_REG_OBS_SUMMARY: begin
+                rvalue[SBM_REG_OBS_SUMMARY_NEAREST_LSB +: SBM_REG_OBS_SUMMARY_NEAREST_W] = o_nearest;
+                rvalue[SBM_REG_OBS_SUMMARY_QUERY_VALID_LSB] = o_qvalid;
+            end
+            SBM_REG_OBS_QUERY: begin
+                rvalue[SBM_REG_OBS_QUERY_DISPARITY_LSB +: SBM_REG_OBS_QUERY_DISPARITY_W] = o_qdisp;
+                rvalue[SBM_REG_OBS_QUERY_DEPTH_LSB +: SBM_REG_OBS_QUERY_DEPTH_W] = o_qdepth;
+            end
+            SBM_REG_OBS_BAND: begin
+                rvalue[SBM_REG_OBS_BAND_MIN_DEPTH_LSB +: SBM_REG_OBS_BAND_MIN_DEPTH_W] = o_sel[SBM_REC_MIN_LO +: SBM_REC_MIN_W];
+                rvalue[SBM_REG_OBS_BAND_HAS_LSB] = o_sel[SBM_REC_HAS_LO];
+                rvalue[SBM_REG_OBS_BAND_BLOCKED_LSB] = o_sel[SBM_REC_BLOCKED_LO];
+            end
+            SBM_REG_OBS_BAND_POS: begin
+                rvalue[SBM_REG_OBS_BAND_POS_X_LSB +: SBM_REG_OBS_BAND_POS_X_W] = o_sel[SBM_REC_X_LO +: SBM_REC_X_W];
+                rvalue[SBM_REG_OBS_BAND_POS_Y_LSB +: SBM_REG_OBS_BAND_POS_Y_W] = o_sel[SBM_REC_Y_LO +: SBM_REC_Y_W];
+            end
+            SBM_REG_OBS_BAND_NEAR: rvalue = o_sel[SBM_REC_NEAR_LO +: SBM_REC_NEAR_W];
             SBM_REG_FRAME_COUNT: rvalue = frames;
             SBM_REG_LAST_SIZE: begin
                 rvalue[SBM_REG_LAST_SIZE_WIDTH_LSB +: SBM_REG_LAST_SIZE_WIDTH_W] = last_w;
@@ -240,7 +359,8 @@ module stereo_bm_axil #(
     assign s_axil_rresp = 2'b00;
 
     /* verilator lint_off UNUSEDSIGNAL */
-    wire unused = &{1'b0, s_axil_awprot, s_axil_arprot, s_axil_awaddr[1:0], s_axil_araddr[1:0]};
+    wire unused = &{1'b0, s_axil_awprot, s_axil_arprot, s_axil_awaddr[1:0], s_axil_araddr[1:0],
+                    m_rec_tdata[127:BREC], m_rec_tlast};
     /* verilator lint_on UNUSEDSIGNAL */
 endmodule
 `default_nettype wire

@@ -10,6 +10,14 @@
 //      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid;
 //      tdata[31:16] = depth Z = round(16 * cfg_fb / disparity), unsigned 16 bits, saturating at 65535,
 //                     0 = no depth (invalid or zero disparity), from a pipelined divider (sbm_depth).
+//      m_axis_tnear (a side-band beside tdata): the pixel is "too close" (sbm_obstacles: its depth is valid,
+//      below cfg_near, and it lies in the region of interest).
+// Records: m_rec_* (AXI4-Stream, 128-bit beats, sbm_pipeline.vh SBM_REC_*): per output frame, NBANDS band
+//      records (the nearest counted pixel of each column band, the pixels nearer than cfg_near, blocked)
+//      and a frame record (tlast) with the frame number, the pixels counted, the nearest band and the query
+//      point's disparity and depth, a few clocks after the frame's last pixel (sbm_obstacles). The pixel
+//      stream never waits for the record reader; a frame that ends while the record reader has not taken
+//      the records of the frame before loses its records (rec_drop pulses).
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
 //      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width, and for one
@@ -36,7 +44,8 @@ module stereo_bm_core #(
     parameter integer DIM_W      = 12,    // width of cfg_width / cfg_height
     parameter integer FIFO_DEPTH = 32,    // result FIFO (power of two)
     parameter integer FLUSH_WAIT = 16,    // cycles to wait for a next frame to overlap the flush with
-    parameter integer INCREMENTAL = 1     // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
+    parameter integer INCREMENTAL = 1,    // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
+    parameter integer NBANDS     = 8      // obstacle column bands (sbm_obstacles), a power of two 1 .. 16
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -51,14 +60,28 @@ module stereo_bm_core #(
     output wire             m_axis_tuser,
     output wire             m_axis_tlast,
     output wire             m_axis_teof,    // with the last beat of a frame (a side-band beside tlast)
+    output wire             m_axis_tnear,   // the beat's pixel is too close (a side-band beside tdata)
+    output wire [127:0]     m_rec_tdata,    // obstacle records
+    output wire             m_rec_tvalid,
+    input  wire             m_rec_tready,
+    output wire             m_rec_tlast,    // with each frame's frame record
     input  wire [DIM_W-1:0] cfg_width,
     input  wire [DIM_W-1:0] cfg_height,
     input  wire [5:0]       cfg_cap,        // 1 .. 63 (xsobel clamp)
     input  wire [15:0]      cfg_texture,    // texture threshold (xsobel only)
     input  wire [7:0]       cfg_uniqueness, // uniqueness ratio in percent, 0 = off
     input  wire [23:0]      cfg_fb,         // focal length (px) x baseline (depth unit), for depth
+    input  wire [15:0]      cfg_near,       // obstacles: the "too close" depth (depth unit)
+    input  wire [23:0]      cfg_min_pixels, // obstacles: pixels nearer than cfg_near that block a band
+    input  wire [DIM_W-1:0] cfg_roi_x0,     // obstacles: the region of interest [x0, x1) x [y0, y1)
+    input  wire [DIM_W-1:0] cfg_roi_y0,
+    input  wire [DIM_W-1:0] cfg_roi_x1,
+    input  wire [DIM_W-1:0] cfg_roi_y1,
+    input  wire [DIM_W-1:0] cfg_query_x,    // obstacles: the query point (its disparity and depth per frame)
+    input  wire [DIM_W-1:0] cfg_query_y,
     input  wire             err_clear,
     output wire [4:0]       status_err,     // sticky: {orphan, sof, long, short, cfg}
+    output wire             rec_drop,       // a frame's obstacle records were dropped (a pulse)
     output wire             busy
 );
 `include "sbm_pipeline.vh"
@@ -86,8 +109,10 @@ module stereo_bm_core #(
         `SBM_REQUIRE(g_bad_ndisp, NDISP >= 2, "stereo_bm_core: NDISP must be at least 2")
         `SBM_REQUIRE(g_bad_max_width, NDISP + BLOCK <= MAX_WIDTH,
                      "stereo_bm_core: MAX_WIDTH must be at least NDISP + BLOCK (a frame needs a valid column)")
-        `SBM_REQUIRE(g_bad_dim_w, DIM_W <= 30 && MAX_WIDTH < (1 << DIM_W),
-                     "stereo_bm_core: DIM_W must hold MAX_WIDTH (MAX_WIDTH < 2**DIM_W) and be at most 30")
+        `SBM_REQUIRE(g_bad_dim_w, DIM_W <= 16 && MAX_WIDTH < (1 << DIM_W),
+                     "stereo_bm_core: DIM_W must hold MAX_WIDTH (MAX_WIDTH < 2**DIM_W) and be at most 16")
+        `SBM_REQUIRE(g_bad_nbands, NBANDS >= 1 && NBANDS <= 16 && (NBANDS & (NBANDS - 1)) == 0,
+                     "stereo_bm_core: NBANDS must be a power of two, 1 .. 16")
         `SBM_REQUIRE(g_bad_prefilter, PREFILTER == 0 || PREFILTER == 1,
                      "stereo_bm_core: PREFILTER must be 0 (none) or 1 (xsobel)")
         `SBM_REQUIRE(g_bad_subpixel, SUBPIXEL == 0 || SUBPIXEL == 1, "stereo_bm_core: SUBPIXEL must be 0 or 1")
@@ -116,7 +141,7 @@ module stereo_bm_core #(
     wire [SBM_CFG_W-1:0] st_cfg_new;
     wire             st_start, st_first, st_old;
     wire [DIM_W-1:0] desc_w, desc_h;
-    wire             in_busy, out_busy;
+    wire             in_busy, out_busy, obs_busy;
 
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
@@ -363,18 +388,34 @@ module stereo_bm_core #(
     always @(posedge clk) space_r <= !rst_out && (res_count < SPACE_LIMIT);
     assign space = space_r;
 
+    wire [31:0] o_tdata;
+    wire        o_tvalid, o_tready, o_tuser, o_tlast, o_teof;
     sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH),
                  .INVALID(32'h0000FFF0)) u_out (
         .clk(clk), .rst(rst_out),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
-        .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready),
-        .m_tuser(m_axis_tuser), .m_tlast(m_axis_tlast), .m_teof(m_axis_teof), .busy(out_busy));
+        .m_tdata(o_tdata), .m_tvalid(o_tvalid), .m_tready(o_tready),
+        .m_tuser(o_tuser), .m_tlast(o_tlast), .m_teof(o_teof), .busy(out_busy));
+
+    // ---- obstacles: the too-close flag on the pixels, the band and frame records (their settings are
+    // sampled with the frame's own, at desc_push)
+    sbm_obstacles #(.DIM_W(DIM_W), .NBANDS(NBANDS), .DW(32)) u_obs (
+        .clk(clk), .rst(rst_out),
+        .cfg_width(cfg_width), .cfg_near(cfg_near), .cfg_min_pixels(cfg_min_pixels),
+        .cfg_roi_x0(cfg_roi_x0), .cfg_roi_y0(cfg_roi_y0), .cfg_roi_x1(cfg_roi_x1), .cfg_roi_y1(cfg_roi_y1),
+        .cfg_query_x(cfg_query_x), .cfg_query_y(cfg_query_y), .frame_push(desc_push),
+        .s_tdata(o_tdata), .s_tvalid(o_tvalid), .s_tready(o_tready), .s_tuser(o_tuser), .s_tlast(o_tlast),
+        .s_teof(o_teof),
+        .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready), .m_tuser(m_axis_tuser),
+        .m_tlast(m_axis_tlast), .m_teof(m_axis_teof), .m_tnear(m_axis_tnear),
+        .r_tdata(m_rec_tdata), .r_tvalid(m_rec_tvalid), .r_tready(m_rec_tready), .r_tlast(m_rec_tlast),
+        .rec_drop(rec_drop), .busy(obs_busy));
 
     // busy is registered (one clock after the state it reports), so that whatever the status output drives
     // pulls on no register of the step decision (`drained`, the input state)
     reg busy_r;
-    always @(posedge clk) busy_r <= !rst_dp && (in_busy || out_busy);
+    always @(posedge clk) busy_r <= !rst_dp && (in_busy || out_busy || obs_busy);
     assign busy = busy_r;
 endmodule
 `default_nettype wire

@@ -28,6 +28,8 @@
 #define STEREO_BM_BUILD_SUBPIXEL_MASK 0x00040000u
 #define STEREO_BM_BUILD_INCREMENTAL_SHIFT 19u
 #define STEREO_BM_BUILD_INCREMENTAL_MASK 0x00080000u
+#define STEREO_BM_BUILD_NBANDS_SHIFT 20u
+#define STEREO_BM_BUILD_NBANDS_MASK 0x01f00000u
 
 /* BUILD_WIDTH (ro): the compiled line width */
 #define STEREO_BM_BUILD_WIDTH_OFFSET 0x08u
@@ -98,6 +100,8 @@
 #define STEREO_BM_IRQ_ENABLE_FRAME_MASK 0x00000001u
 #define STEREO_BM_IRQ_ENABLE_FAULT_SHIFT 1u
 #define STEREO_BM_IRQ_ENABLE_FAULT_MASK 0x00000002u
+#define STEREO_BM_IRQ_ENABLE_RECORDS_SHIFT 2u
+#define STEREO_BM_IRQ_ENABLE_RECORDS_MASK 0x00000004u
 
 /* IRQ_STATUS (w1c): interrupt causes (set whether enabled or not; irq = any enabled cause); write 1 to clear */
 #define STEREO_BM_IRQ_STATUS_OFFSET 0x3cu
@@ -106,6 +110,8 @@
 #define STEREO_BM_IRQ_STATUS_FRAME_MASK 0x00000001u
 #define STEREO_BM_IRQ_STATUS_FAULT_SHIFT 1u
 #define STEREO_BM_IRQ_STATUS_FAULT_MASK 0x00000002u
+#define STEREO_BM_IRQ_STATUS_RECORDS_SHIFT 2u
+#define STEREO_BM_IRQ_STATUS_RECORDS_MASK 0x00000004u
 
 /* FRAME_COUNT (ro): output frames completed since reset (wraps) */
 #define STEREO_BM_FRAME_COUNT_OFFSET 0x40u
@@ -126,5 +132,105 @@
 #define STEREO_BM_LAST_PIXELS_RESET 0x00000000u
 #define STEREO_BM_LAST_PIXELS_VALUE_SHIFT 0u
 #define STEREO_BM_LAST_PIXELS_VALUE_MASK 0xffffffffu
+
+/* NEAR (rw): obstacles: the too-close depth (cfg_near) */
+#define STEREO_BM_NEAR_OFFSET 0x50u
+#define STEREO_BM_NEAR_RESET 0x000003e8u
+#define STEREO_BM_NEAR_VALUE_SHIFT 0u
+#define STEREO_BM_NEAR_VALUE_MASK 0x0000ffffu
+
+/* MIN_PIXELS (rw): obstacles: too-close pixels that make a band blocked (cfg_min_pixels) */
+#define STEREO_BM_MIN_PIXELS_OFFSET 0x54u
+#define STEREO_BM_MIN_PIXELS_RESET 0x00000001u
+#define STEREO_BM_MIN_PIXELS_VALUE_SHIFT 0u
+#define STEREO_BM_MIN_PIXELS_VALUE_MASK 0x00ffffffu
+
+/* ROI_X (rw): obstacles: the region of interest's columns [X0, X1) (cfg_roi_x0, cfg_roi_x1) */
+#define STEREO_BM_ROI_X_OFFSET 0x58u
+#define STEREO_BM_ROI_X_RESET 0x0fff0000u
+#define STEREO_BM_ROI_X_X0_SHIFT 0u
+#define STEREO_BM_ROI_X_X0_MASK 0x00000fffu
+#define STEREO_BM_ROI_X_X1_SHIFT 16u
+#define STEREO_BM_ROI_X_X1_MASK 0x0fff0000u
+
+/* ROI_Y (rw): obstacles: the region of interest's rows [Y0, Y1) (cfg_roi_y0, cfg_roi_y1) */
+#define STEREO_BM_ROI_Y_OFFSET 0x5cu
+#define STEREO_BM_ROI_Y_RESET 0x0fff0000u
+#define STEREO_BM_ROI_Y_Y0_SHIFT 0u
+#define STEREO_BM_ROI_Y_Y0_MASK 0x00000fffu
+#define STEREO_BM_ROI_Y_Y1_SHIFT 16u
+#define STEREO_BM_ROI_Y_Y1_MASK 0x0fff0000u
+
+/* QUERY (rw): obstacles: the query point (cfg_query_x, cfg_query_y) */
+#define STEREO_BM_QUERY_OFFSET 0x60u
+#define STEREO_BM_QUERY_RESET 0x00000000u
+#define STEREO_BM_QUERY_X_SHIFT 0u
+#define STEREO_BM_QUERY_X_MASK 0x00000fffu
+#define STEREO_BM_QUERY_Y_SHIFT 16u
+#define STEREO_BM_QUERY_Y_MASK 0x0fff0000u
+
+/* OBS_FRAME (ro): the frame number of the latched obstacle records (its frame record) */
+#define STEREO_BM_OBS_FRAME_OFFSET 0x64u
+#define STEREO_BM_OBS_FRAME_RESET 0x00000000u
+#define STEREO_BM_OBS_FRAME_VALUE_SHIFT 0u
+#define STEREO_BM_OBS_FRAME_VALUE_MASK 0xffffffffu
+
+/* OBS_SUMMARY (ro): the latched frame record: the nearest band and the query's validity */
+#define STEREO_BM_OBS_SUMMARY_OFFSET 0x68u
+#define STEREO_BM_OBS_SUMMARY_RESET 0x00000000u
+#define STEREO_BM_OBS_SUMMARY_NEAREST_SHIFT 0u
+#define STEREO_BM_OBS_SUMMARY_NEAREST_MASK 0x0000ffffu
+#define STEREO_BM_OBS_SUMMARY_QUERY_VALID_SHIFT 16u
+#define STEREO_BM_OBS_SUMMARY_QUERY_VALID_MASK 0x00010000u
+
+/* OBS_COUNTED (ro): the latched frame record: pixels counted (valid depth, inside the region) */
+#define STEREO_BM_OBS_COUNTED_OFFSET 0x6cu
+#define STEREO_BM_OBS_COUNTED_RESET 0x00000000u
+#define STEREO_BM_OBS_COUNTED_VALUE_SHIFT 0u
+#define STEREO_BM_OBS_COUNTED_VALUE_MASK 0xffffffffu
+
+/* OBS_QUERY (ro): the latched frame record: the query pixel's output */
+#define STEREO_BM_OBS_QUERY_OFFSET 0x70u
+#define STEREO_BM_OBS_QUERY_RESET 0x00000000u
+#define STEREO_BM_OBS_QUERY_DISPARITY_SHIFT 0u
+#define STEREO_BM_OBS_QUERY_DISPARITY_MASK 0x0000ffffu
+#define STEREO_BM_OBS_QUERY_DEPTH_SHIFT 16u
+#define STEREO_BM_OBS_QUERY_DEPTH_MASK 0xffff0000u
+
+/* OBS_BAND_SEL (rw): which latched band record OBS_BAND, OBS_BAND_POS and OBS_BAND_NEAR show */
+#define STEREO_BM_OBS_BAND_SEL_OFFSET 0x74u
+#define STEREO_BM_OBS_BAND_SEL_RESET 0x00000000u
+#define STEREO_BM_OBS_BAND_SEL_BAND_SHIFT 0u
+#define STEREO_BM_OBS_BAND_SEL_BAND_MASK 0x0000000fu
+
+/* OBS_BAND (ro): the selected band's nearest depth and flags */
+#define STEREO_BM_OBS_BAND_OFFSET 0x78u
+#define STEREO_BM_OBS_BAND_RESET 0x00000000u
+#define STEREO_BM_OBS_BAND_MIN_DEPTH_SHIFT 0u
+#define STEREO_BM_OBS_BAND_MIN_DEPTH_MASK 0x0000ffffu
+#define STEREO_BM_OBS_BAND_HAS_SHIFT 16u
+#define STEREO_BM_OBS_BAND_HAS_MASK 0x00010000u
+#define STEREO_BM_OBS_BAND_BLOCKED_SHIFT 17u
+#define STEREO_BM_OBS_BAND_BLOCKED_MASK 0x00020000u
+
+/* OBS_BAND_POS (ro): the selected band's nearest pixel (the first in raster order) */
+#define STEREO_BM_OBS_BAND_POS_OFFSET 0x7cu
+#define STEREO_BM_OBS_BAND_POS_RESET 0x00000000u
+#define STEREO_BM_OBS_BAND_POS_X_SHIFT 0u
+#define STEREO_BM_OBS_BAND_POS_X_MASK 0x0000ffffu
+#define STEREO_BM_OBS_BAND_POS_Y_SHIFT 16u
+#define STEREO_BM_OBS_BAND_POS_Y_MASK 0xffff0000u
+
+/* OBS_BAND_NEAR (ro): the selected band's too-close pixels */
+#define STEREO_BM_OBS_BAND_NEAR_OFFSET 0x80u
+#define STEREO_BM_OBS_BAND_NEAR_RESET 0x00000000u
+#define STEREO_BM_OBS_BAND_NEAR_VALUE_SHIFT 0u
+#define STEREO_BM_OBS_BAND_NEAR_VALUE_MASK 0xffffffffu
+
+/* OBS_DROPPED (ro): frames whose obstacle records the core dropped (the record stream was not read in time; wraps) */
+#define STEREO_BM_OBS_DROPPED_OFFSET 0x84u
+#define STEREO_BM_OBS_DROPPED_RESET 0x00000000u
+#define STEREO_BM_OBS_DROPPED_VALUE_SHIFT 0u
+#define STEREO_BM_OBS_DROPPED_VALUE_MASK 0xffffffffu
 
 #endif /* STEREO_BM_REGS_H */

@@ -17,6 +17,7 @@ localparam integer SBM_REG_BUILD_BLOCK_LSB = 12, SBM_REG_BUILD_BLOCK_W = 5;   //
 localparam integer SBM_REG_BUILD_PREFILTER_LSB = 17, SBM_REG_BUILD_PREFILTER_W = 1;   // 1 = xsobel, 0 = none
 localparam integer SBM_REG_BUILD_SUBPIXEL_LSB = 18, SBM_REG_BUILD_SUBPIXEL_W = 1;   // 1 = OpenCV's sub-pixel refinement
 localparam integer SBM_REG_BUILD_INCREMENTAL_LSB = 19, SBM_REG_BUILD_INCREMENTAL_W = 1;   // cost architecture: 1 = column sums, 0 = adder trees
+localparam integer SBM_REG_BUILD_NBANDS_LSB = 20, SBM_REG_BUILD_NBANDS_W = 5;   // obstacle column bands
 // BUILD_WIDTH (ro): the compiled line width
 localparam [11:0] SBM_REG_BUILD_WIDTH = 12'h008;
 localparam [31:0] SBM_REG_BUILD_WIDTH_RESET = 32'h00000000;
@@ -62,11 +63,13 @@ localparam [11:0] SBM_REG_IRQ_ENABLE = 12'h038;
 localparam [31:0] SBM_REG_IRQ_ENABLE_RESET = 32'h00000000;
 localparam integer SBM_REG_IRQ_ENABLE_FRAME_LSB = 0, SBM_REG_IRQ_ENABLE_FRAME_W = 1;   // the last beat of an output frame left
 localparam integer SBM_REG_IRQ_ENABLE_FAULT_LSB = 1, SBM_REG_IRQ_ENABLE_FAULT_W = 1;   // a fault bit was set
+localparam integer SBM_REG_IRQ_ENABLE_RECORDS_LSB = 2, SBM_REG_IRQ_ENABLE_RECORDS_W = 1;   // a frame's obstacle records were latched (OBS_*)
 // IRQ_STATUS (w1c): interrupt causes (set whether enabled or not; irq = any enabled cause); write 1 to clear
 localparam [11:0] SBM_REG_IRQ_STATUS = 12'h03c;
 localparam [31:0] SBM_REG_IRQ_STATUS_RESET = 32'h00000000;
 localparam integer SBM_REG_IRQ_STATUS_FRAME_LSB = 0, SBM_REG_IRQ_STATUS_FRAME_W = 1;   // an output frame completed
 localparam integer SBM_REG_IRQ_STATUS_FAULT_LSB = 1, SBM_REG_IRQ_STATUS_FAULT_W = 1;   // a fault bit was set
+localparam integer SBM_REG_IRQ_STATUS_RECORDS_LSB = 2, SBM_REG_IRQ_STATUS_RECORDS_W = 1;   // a frame's obstacle records were latched into OBS_*
 // FRAME_COUNT (ro): output frames completed since reset (wraps)
 localparam [11:0] SBM_REG_FRAME_COUNT = 12'h040;
 localparam [31:0] SBM_REG_FRAME_COUNT_RESET = 32'h00000000;
@@ -80,4 +83,68 @@ localparam integer SBM_REG_LAST_SIZE_HEIGHT_LSB = 16, SBM_REG_LAST_SIZE_HEIGHT_W
 localparam [11:0] SBM_REG_LAST_PIXELS = 12'h048;
 localparam [31:0] SBM_REG_LAST_PIXELS_RESET = 32'h00000000;
 localparam integer SBM_REG_LAST_PIXELS_VALUE_LSB = 0, SBM_REG_LAST_PIXELS_VALUE_W = 32;   // beats
+// NEAR (rw): obstacles: the too-close depth (cfg_near)
+localparam [11:0] SBM_REG_NEAR = 12'h050;
+localparam [31:0] SBM_REG_NEAR_RESET = 32'h000003e8;
+localparam integer SBM_REG_NEAR_VALUE_LSB = 0, SBM_REG_NEAR_VALUE_W = 16;   // the depth unit; a counted pixel nearer than this is too close
+// MIN_PIXELS (rw): obstacles: too-close pixels that make a band blocked (cfg_min_pixels)
+localparam [11:0] SBM_REG_MIN_PIXELS = 12'h054;
+localparam [31:0] SBM_REG_MIN_PIXELS_RESET = 32'h00000001;
+localparam integer SBM_REG_MIN_PIXELS_VALUE_LSB = 0, SBM_REG_MIN_PIXELS_VALUE_W = 24;   // pixels (0 acts as 1)
+// ROI_X (rw): obstacles: the region of interest's columns [X0, X1) (cfg_roi_x0, cfg_roi_x1)
+localparam [11:0] SBM_REG_ROI_X = 12'h058;
+localparam [31:0] SBM_REG_ROI_X_RESET = 32'h0fff0000;
+localparam integer SBM_REG_ROI_X_X0_LSB = 0, SBM_REG_ROI_X_X0_W = 12;   // first column
+localparam integer SBM_REG_ROI_X_X1_LSB = 16, SBM_REG_ROI_X_X1_W = 12;   // the column after the last
+// ROI_Y (rw): obstacles: the region of interest's rows [Y0, Y1) (cfg_roi_y0, cfg_roi_y1)
+localparam [11:0] SBM_REG_ROI_Y = 12'h05c;
+localparam [31:0] SBM_REG_ROI_Y_RESET = 32'h0fff0000;
+localparam integer SBM_REG_ROI_Y_Y0_LSB = 0, SBM_REG_ROI_Y_Y0_W = 12;   // first row
+localparam integer SBM_REG_ROI_Y_Y1_LSB = 16, SBM_REG_ROI_Y_Y1_W = 12;   // the row after the last
+// QUERY (rw): obstacles: the query point (cfg_query_x, cfg_query_y)
+localparam [11:0] SBM_REG_QUERY = 12'h060;
+localparam [31:0] SBM_REG_QUERY_RESET = 32'h00000000;
+localparam integer SBM_REG_QUERY_X_LSB = 0, SBM_REG_QUERY_X_W = 12;   // column
+localparam integer SBM_REG_QUERY_Y_LSB = 16, SBM_REG_QUERY_Y_W = 12;   // row
+// OBS_FRAME (ro): the frame number of the latched obstacle records (its frame record)
+localparam [11:0] SBM_REG_OBS_FRAME = 12'h064;
+localparam [31:0] SBM_REG_OBS_FRAME_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_FRAME_VALUE_LSB = 0, SBM_REG_OBS_FRAME_VALUE_W = 32;   // output frames since reset, from 0
+// OBS_SUMMARY (ro): the latched frame record: the nearest band and the query's validity
+localparam [11:0] SBM_REG_OBS_SUMMARY = 12'h068;
+localparam [31:0] SBM_REG_OBS_SUMMARY_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_SUMMARY_NEAREST_LSB = 0, SBM_REG_OBS_SUMMARY_NEAREST_W = 16;   // the nearest band, 0xFFFF = no pixel counted
+localparam integer SBM_REG_OBS_SUMMARY_QUERY_VALID_LSB = 16, SBM_REG_OBS_SUMMARY_QUERY_VALID_W = 1;   // the query point has a depth
+// OBS_COUNTED (ro): the latched frame record: pixels counted (valid depth, inside the region)
+localparam [11:0] SBM_REG_OBS_COUNTED = 12'h06c;
+localparam [31:0] SBM_REG_OBS_COUNTED_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_COUNTED_VALUE_LSB = 0, SBM_REG_OBS_COUNTED_VALUE_W = 32;   // pixels
+// OBS_QUERY (ro): the latched frame record: the query pixel's output
+localparam [11:0] SBM_REG_OBS_QUERY = 12'h070;
+localparam [31:0] SBM_REG_OBS_QUERY_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_QUERY_DISPARITY_LSB = 0, SBM_REG_OBS_QUERY_DISPARITY_W = 16;   // int16, 1/16 pixel (0 outside the frame)
+localparam integer SBM_REG_OBS_QUERY_DEPTH_LSB = 16, SBM_REG_OBS_QUERY_DEPTH_W = 16;   // the depth unit, 0 = none
+// OBS_BAND_SEL (rw): which latched band record OBS_BAND, OBS_BAND_POS and OBS_BAND_NEAR show
+localparam [11:0] SBM_REG_OBS_BAND_SEL = 12'h074;
+localparam [31:0] SBM_REG_OBS_BAND_SEL_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_BAND_SEL_BAND_LSB = 0, SBM_REG_OBS_BAND_SEL_BAND_W = 4;   // 0 .. NBANDS-1
+// OBS_BAND (ro): the selected band's nearest depth and flags
+localparam [11:0] SBM_REG_OBS_BAND = 12'h078;
+localparam [31:0] SBM_REG_OBS_BAND_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_BAND_MIN_DEPTH_LSB = 0, SBM_REG_OBS_BAND_MIN_DEPTH_W = 16;   // the smallest counted depth, 0 = none
+localparam integer SBM_REG_OBS_BAND_HAS_LSB = 16, SBM_REG_OBS_BAND_HAS_W = 1;   // a pixel of the band counted
+localparam integer SBM_REG_OBS_BAND_BLOCKED_LSB = 17, SBM_REG_OBS_BAND_BLOCKED_W = 1;   // NEAR >= max(MIN_PIXELS, 1)
+// OBS_BAND_POS (ro): the selected band's nearest pixel (the first in raster order)
+localparam [11:0] SBM_REG_OBS_BAND_POS = 12'h07c;
+localparam [31:0] SBM_REG_OBS_BAND_POS_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_BAND_POS_X_LSB = 0, SBM_REG_OBS_BAND_POS_X_W = 16;   // column, 0xFFFF = none
+localparam integer SBM_REG_OBS_BAND_POS_Y_LSB = 16, SBM_REG_OBS_BAND_POS_Y_W = 16;   // row, 0xFFFF = none
+// OBS_BAND_NEAR (ro): the selected band's too-close pixels
+localparam [11:0] SBM_REG_OBS_BAND_NEAR = 12'h080;
+localparam [31:0] SBM_REG_OBS_BAND_NEAR_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_BAND_NEAR_VALUE_LSB = 0, SBM_REG_OBS_BAND_NEAR_VALUE_W = 32;   // pixels
+// OBS_DROPPED (ro): frames whose obstacle records the core dropped (the record stream was not read in time; wraps)
+localparam [11:0] SBM_REG_OBS_DROPPED = 12'h084;
+localparam [31:0] SBM_REG_OBS_DROPPED_RESET = 32'h00000000;
+localparam integer SBM_REG_OBS_DROPPED_VALUE_LSB = 0, SBM_REG_OBS_DROPPED_VALUE_W = 32;   // frames
 /* verilator lint_on UNUSEDPARAM */

@@ -119,6 +119,7 @@ class ReceivedFrame:
     cycles: list[int] = field(default_factory=list)   # clock count at each beat
     lasts: list[int] = field(default_factory=list)     # indices of beats with tlast
     eofs: list[int] | None = None                      # indices of beats with teof (None: the port has none)
+    nears: list[int] | None = None                     # tnear of every beat (None: the port has none)
 
 
 class AxisVideoSink(BusMonitor):
@@ -129,7 +130,8 @@ class AxisVideoSink(BusMonitor):
     """
 
     _signals = ["tdata", "tvalid", "tready", "tuser", "tlast"]
-    _optional_signals = ["teof"]           # stereo_bm_core's end-of-frame side-band, read on tlast beats
+    _optional_signals = ["teof", "tnear"]  # stereo_bm_core's end-of-frame (read on tlast beats) and too-close
+                                           # side-bands
 
     def __init__(self, entity, name: str, clock, pause: PauseGen | None = None,
                  callback: Callable[[ReceivedFrame], None] | None = None, signed: bool = True):
@@ -151,6 +153,7 @@ class AxisVideoSink(BusMonitor):
         tdata, tvalid, tready = self.bus.tdata, self.bus.tvalid, self.bus.tready
         tuser, tlast = self.bus.tuser, self.bus.tlast
         teof = getattr(self.bus, "teof", None)
+        tnear = getattr(self.bus, "tnear", None)
         edge = RisingEdge(self.clock)
         pause = self.pause
         ready = 0
@@ -169,7 +172,8 @@ class AxisVideoSink(BusMonitor):
                 if tuser.value:
                     if self.current is not None:
                         self._recv(self.current)
-                    self.current = ReceivedFrame(eofs=[] if teof is not None else None)
+                    self.current = ReceivedFrame(eofs=[] if teof is not None else None,
+                                                 nears=[] if tnear is not None else None)
                 cur = self.current
                 self.beats += 1
                 self.last_cycle = cycle
@@ -180,6 +184,8 @@ class AxisVideoSink(BusMonitor):
                     continue
                 cur.data.append(v)
                 cur.cycles.append(cycle)
+                if tnear is not None:
+                    cur.nears.append(int(tnear.value))
                 if tlast.value:
                     cur.lasts.append(len(cur.data) - 1)
                     if teof is not None and teof.value:

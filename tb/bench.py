@@ -9,7 +9,7 @@ import numpy as np
 from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, RisingEdge, Timer
 
-from . import pause
+from . import pause, records
 from .axis_video import AxisVideoSink, AxisVideoSource
 from .checker import FrameChecker
 
@@ -35,6 +35,9 @@ class StereoCoreTB:
         self.source = AxisVideoSource(dut, "s_axis", dut.clk, pause.make(source_pause, seed))
         self._sink_pause = pause.make(sink_pause, seed + 1)
         self.sink: AxisVideoSink | None = None
+        # the obstacle records, read with the pixel sink's kind of backpressure (its own seed)
+        self.records = records.RecordSink(dut, dut.clk, pause.make(sink_pause, seed + 2))
+        self.set_obstacles()
         self.expected_pixels = sum(e.size for e in expected)
 
     async def reset(self) -> None:
@@ -45,6 +48,7 @@ class StereoCoreTB:
         if self.sink is None:   # the sink samples only once the outputs are out of reset (no X)
             self.sink = AxisVideoSink(self.dut, "m_axis", self.dut.clk, self._sink_pause,
                                       callback=self.checker.on_frame, signed=False)
+            cocotb.start_soon(self.records.run())
 
     def set_config(self, width: int, height: int, cap: int, texture: int, uniqueness: int,
                    fb: int = 160_000) -> None:
@@ -55,6 +59,17 @@ class StereoCoreTB:
         d.cfg_cap.value = cap
         d.cfg_texture.value = texture
         d.cfg_uniqueness.value = uniqueness
+
+    def set_obstacles(self, near: int = 1000, min_pixels: int = 1, roi=None, query=(0, 0)) -> None:
+        """The obstacle settings (models/obstacles.py; tb.job.FrameSpec carries them per frame)."""
+        records.drive_settings(self.dut, near, min_pixels, roi, query)
+
+    def check_obstacles(self, frames: list, nbands: int) -> None:
+        """Score every frame's too-close flags and record packet; the errors join the pixel checker's."""
+        errs = records.check_job(frames, nbands, self.checker.flags, self.records.packets)
+        for e in errs[:10]:
+            self.log.error(e)
+        self.checker.errors += errs
 
     async def wait_output(self, pixels: int, timeout_cycles: int, progress: bool = False) -> bool:
         """Wait until ``pixels`` output beats arrived; False on timeout (never hangs)."""
@@ -74,6 +89,13 @@ class StereoCoreTB:
                 self.log.info("progress: %d / %d output pixels (%.0f px/s), about %.0f s left",
                               self.sink.beats, pixels, rate, left)
         return True
+
+    async def wait_records(self, packets: int, timeout_cycles: int = 20000) -> None:
+        """Wait until ``packets`` record packets arrived, or the timeout (the check then reports them missing)."""
+        waited = 0
+        while len(self.records.packets) < packets and waited < timeout_cycles:
+            await ClockCycles(self.dut.clk, 64)
+            waited += 64
 
     def sink_time_ns(self, cycle):
         """The simulation time (ns) of a sink cycle count (an int or an array of them)."""

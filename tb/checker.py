@@ -44,6 +44,9 @@ class FrameChecker:
     time_ns: Callable[[int], float] | None = None
     # the frames' inputs (tb.job.FrameSpec: left, right, settings), for the functional coverage's samples
     inputs: list | None = None
+    # the too-close flags (tnear) of each received frame, H x W, None where the sink has no tnear or the
+    # framing is wrong
+    flags: list = field(default_factory=list)
 
     def on_frame(self, frame: ReceivedFrame) -> None:
         k = len(self.reports)
@@ -67,9 +70,11 @@ class FrameChecker:
             )
             self.reports.append(FrameReport(k, (h, w), False, h * w))
             self.received.append(np.array(frame.data))
+            self.flags.append(None)
             return
         got = np.array(frame.data, dtype=np.int64).reshape(h, w)
         self.received.append(got)
+        self.flags.append(np.array(frame.nears, dtype=np.int64).reshape(h, w) if frame.nears is not None else None)
         if fcov.ENABLED and self.inputs is not None and k < len(self.inputs):
             f = self.inputs[k]
             fcov.sample_model_frame(f.left, f.right, f.cap, f.texture, f.uniqueness, f.fb, exp)

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from models.depth import depth_from_disparity
+from models.obstacles import ObstacleConfig
 
 DEFAULT_FB = 160_000   # focal length 1000 px x baseline 160 mm: depth in mm
 
@@ -22,6 +23,16 @@ class FrameSpec:
     texture: int = 10
     uniqueness: int = 15
     fb: int = DEFAULT_FB            # focal length x baseline, for the depth output
+    # the obstacle settings (models/obstacles.py): too-close depth, pixels that block a band, the region of
+    # interest (x0, y0, x1, y1; None = the frame) and the query point
+    near: int = 1000
+    min_pixels: int = 1
+    roi: tuple[int, int, int, int] | None = None
+    query: tuple[int, int] = (0, 0)
+
+    def obstacle_config(self, nbands: int) -> ObstacleConfig:
+        return ObstacleConfig(nbands, self.near, self.min_pixels,
+                              tuple(self.roi) if self.roi is not None else None, tuple(self.query))
 
     def expected_depth(self) -> np.ndarray:
         return depth_from_disparity(self.expected, self.fb)
@@ -59,7 +70,8 @@ def write_job(path: Path, frames: list[FrameSpec], settings: JobSettings) -> Non
         arrays[f"left_{i}"] = f.left
         arrays[f"right_{i}"] = f.right
         arrays[f"expected_{i}"] = f.expected
-        meta.append({"cap": f.cap, "texture": f.texture, "uniqueness": f.uniqueness, "fb": f.fb})
+        meta.append({"cap": f.cap, "texture": f.texture, "uniqueness": f.uniqueness, "fb": f.fb,
+                     "near": f.near, "min_pixels": f.min_pixels, "roi": f.roi, "query": f.query})
     arrays["meta"] = np.array(json.dumps({"frames": meta, "settings": asdict(settings)}))
     np.savez(path, **arrays)
 
@@ -68,19 +80,27 @@ def read_job(path: Path) -> tuple[list[FrameSpec], JobSettings]:
     z = np.load(path)
     meta = json.loads(str(z["meta"]))
     frames = [
-        FrameSpec(z[f"left_{i}"], z[f"right_{i}"], z[f"expected_{i}"], **m) for i, m in enumerate(meta["frames"])
+        FrameSpec(z[f"left_{i}"], z[f"right_{i}"], z[f"expected_{i}"],
+                  **{**m, "roi": tuple(m["roi"]) if m.get("roi") is not None else None,
+                     "query": tuple(m.get("query", (0, 0)))})
+        for i, m in enumerate(meta["frames"])
     ]
     return frames, JobSettings(**meta["settings"])
 
 
 def write_result(path: Path, received: list[np.ndarray], stats: dict,
-                 record: list[tuple[np.ndarray, np.ndarray]] | None = None) -> None:
+                 record: list[tuple[np.ndarray, np.ndarray]] | None = None,
+                 flags: list[np.ndarray | None] | None = None) -> None:
     """Received frames are packed output beats; stored as disparity_i (int16) and depth_i (uint16).
     record: per job frame, the simulation times (ns, int64, H x W, -1 = never) at which each pixel's input
-    beat was accepted and its output beat left (in_ns_i, out_ns_i)."""
+    beat was accepted and its output beat left (in_ns_i, out_ns_i). flags: each frame's too-close flags
+    (near_i, uint8)."""
     arrays = {}
     for i, r in enumerate(received):
         arrays[f"disparity_{i}"], arrays[f"depth_{i}"] = unpack(r)
+    for i, f in enumerate(flags or []):
+        if f is not None:
+            arrays[f"near_{i}"] = f.astype(np.uint8)
     for i, (t_in, t_out) in enumerate(record or []):
         arrays[f"in_ns_{i}"], arrays[f"out_ns_{i}"] = t_in, t_out
     arrays["stats"] = np.array(json.dumps(stats))
@@ -93,6 +113,13 @@ def read_result(path: Path) -> tuple[list[np.ndarray], list[np.ndarray], dict]:
     stats = json.loads(str(z["stats"]))
     n = sum(1 for k in z.files if k.startswith("disparity_"))
     return [z[f"disparity_{i}"] for i in range(n)], [z[f"depth_{i}"] for i in range(n)], stats
+
+
+def read_flags(path: Path) -> list[np.ndarray]:
+    """Per received frame, its too-close flags (H x W, bool); [] when not recorded."""
+    z = np.load(path)
+    n = sum(1 for k in z.files if k.startswith("near_"))
+    return [z[f"near_{i}"].astype(bool) for i in range(n)]
 
 
 def read_record(path: Path) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -81,7 +81,7 @@ def finish(log, counts: RunCounts, frames: list[FrameSpec], checker: FrameChecke
     stats = job_stats(counts, frames, checker, **extra)
     fcov.export()
     if os.environ.get("SBM_RESULT"):
-        write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats, record)
+        write_result(Path(os.environ["SBM_RESULT"]), checker.received, stats, record, checker.flags)
     log.info("%s; %.3f px/clk; %.0f simulated px/s", checker.summary(), stats["pixels_per_clock"],
              stats["sim_pixels_per_s"])
     assert not counts.timed_out, timeout_msg

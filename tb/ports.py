@@ -33,3 +33,10 @@ def dim_bits() -> int:
 def port_max(setting: str) -> int:
     """The largest value a setting's port holds."""
     return (1 << cfg_bits()[setting]) - 1
+
+
+@functools.cache
+def nbands_default() -> int:
+    """stereo_bm_core's default NBANDS (the obstacle column bands)."""
+    text = (RTL_DIR / "stereo_bm_core.v").read_text()
+    return int(re.search(r"parameter\s+integer\s+NBANDS\s*=\s*(\d+)", text).group(1))

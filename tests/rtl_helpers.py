@@ -11,6 +11,7 @@ from models.images import StereoPair
 from models.stereobm import BMConfig, block_match
 from tb import runner
 from tb.job import DEFAULT_FB, FrameSpec, JobSettings, read_result, write_job
+from tb.ports import nbands_default
 
 # jobs smaller than this are simulated on a quick (unoptimised) Verilator build: its build costs more than
 # its simulation; so is every beat-mode job, whose pace Python sets (it drives and samples every clock)
@@ -83,7 +84,8 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
     need_sim(sim)
     print(f"seed={seed} source_pause={source_pause} sink_pause={sink_pause} mode={mode} params={params}")
     job, result = tmp_path / "job.npz", tmp_path / "result.npz"
-    write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed))
+    write_job(job, frames, JobSettings(source_pause=source_pause, sink_pause=sink_pause, seed=seed,
+                                       extra={"nbands": params.get("NBANDS", nbands_default())}))
     beats = sum(f.left.size for f in frames)
     waves = os.environ.get("SBM_TEST_WAVES") == "1"       # pytest --waves (tests/conftest.py)
     run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode, beats=beats,

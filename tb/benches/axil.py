@@ -19,11 +19,12 @@ from cocotb.clock import Clock
 from cocotb.triggers import ClockCycles, Event, RisingEdge
 from cocotbext.axi import AxiLiteBus, AxiLiteMaster
 
+from models import obstacles
 from models.depth import depth_from_disparity
 from models.stereobm import BMConfig, block_match
 from models.synthetic import random_dot_pair
 
-from .. import pause
+from .. import pause, records
 from ..axis_video import AxisVideoSink, AxisVideoSource, Beat
 from ..bench import pack_pair
 from ..checker import FrameChecker
@@ -58,6 +59,7 @@ class AxilTB:
         self._sink_pause = pause.make("random" if stalls else "none", SEED + 1)
         self.sink: AxisVideoSink | None = None
         dut.m_axis_tready.value = 0
+        self.records = records.RecordSink(dut, dut.clk, pause.make("random" if stalls else "none", SEED + 2))
 
     async def reset(self) -> None:
         self.dut.rst.value = 1
@@ -67,6 +69,7 @@ class AxilTB:
         if self.sink is None:
             self.sink = AxisVideoSink(self.dut, "m_axis", self.dut.clk, self._sink_pause,
                                       callback=self.checker.on_frame, signed=False)
+            cocotb.start_soon(self.records.run())
 
     async def read(self, name: str) -> int:
         return int.from_bytes((await self.axil.read(reg(name), 4)).data, "little")
@@ -102,7 +105,8 @@ async def registers_reset_access_and_strobes(dut):
     assert (field("ID", "MAJOR", ident), field("ID", "MINOR", ident)) == VERSION, hex(ident)
     build = await tb.read("BUILD")
     want = {"NDISP": PARAMS["NDISP"], "BLOCK": PARAMS["BLOCK"], "PREFILTER": PARAMS["PREFILTER"],
-            "SUBPIXEL": PARAMS.get("SUBPIXEL", 1), "INCREMENTAL": PARAMS.get("INCREMENTAL", 1)}
+            "SUBPIXEL": PARAMS.get("SUBPIXEL", 1), "INCREMENTAL": PARAMS.get("INCREMENTAL", 1),
+            "NBANDS": PARAMS.get("NBANDS", 8)}
     assert {k: field("BUILD", k, build) for k in want} == want, hex(build)
     assert field("BUILD_WIDTH", "MAX_WIDTH", await tb.read("BUILD_WIDTH")) == PARAMS["MAX_WIDTH"]
     for name, r in REGISTERS.items():
@@ -207,9 +211,13 @@ async def frames_with_register_traffic_and_the_interrupt(dut):
     # the third
     assert irq_edges[0] == teof_edges[0] + 3, (irq_edges, teof_edges)
     assert field("IRQ_STATUS", "FRAME", await tb.read("IRQ_STATUS")) == 1 and int(dut.irq.value) == 1
+    # the records of every frame were latched too (that cause is not enabled: irq ignores it)
+    assert field("IRQ_STATUS", "RECORDS", await tb.read("IRQ_STATUS")) == 1
     await tb.write("IRQ_STATUS", 1 << REGISTERS["IRQ_STATUS"].fields["FRAME"].lsb)
     await ClockCycles(dut.clk, 2)
-    assert int(dut.irq.value) == 0 and await tb.read("IRQ_STATUS") == 0
+    assert int(dut.irq.value) == 0 and field("IRQ_STATUS", "FRAME", await tb.read("IRQ_STATUS")) == 0
+    await tb.write("IRQ_STATUS", 1 << REGISTERS["IRQ_STATUS"].fields["RECORDS"].lsb)
+    assert await tb.read("IRQ_STATUS") == 0
     assert await tb.read("FAULTS") == 0
 
 
@@ -259,3 +267,81 @@ async def faults_clear_bit_by_bit(dut):
     assert not tb.checker.errors, tb.checker.errors
     assert [rep.mismatches for rep in tb.checker.reports] == [0, 0]
     assert await tb.read("FRAME_COUNT") == 2 and await tb.read("FAULTS") == 0
+
+
+async def read_obstacles(tb: AxilTB, nbands: int) -> tuple[list[obstacles.BandRecord], obstacles.FrameRecord]:
+    """The latched records as the OBS_* registers show them (each band through OBS_BAND_SEL)."""
+    bands = []
+    for b in range(nbands):
+        await tb.write("OBS_BAND_SEL", b)
+        v, pos, near = await tb.read("OBS_BAND"), await tb.read("OBS_BAND_POS"), await tb.read("OBS_BAND_NEAR")
+        has = field("OBS_BAND", "HAS", v)
+        bands.append(obstacles.BandRecord(
+            b, field("OBS_BAND", "MIN_DEPTH", v), field("OBS_BAND_POS", "X", pos) if has else obstacles.NONE,
+            field("OBS_BAND_POS", "Y", pos) if has else obstacles.NONE, near, bool(field("OBS_BAND", "BLOCKED", v))))
+    summary, q = await tb.read("OBS_SUMMARY"), await tb.read("OBS_QUERY")
+    nearest = field("OBS_SUMMARY", "NEAREST", summary)
+    qd = field("OBS_QUERY", "DISPARITY", q)
+    fr = obstacles.FrameRecord(await tb.read("OBS_FRAME"), await tb.read("OBS_COUNTED"),
+                               obstacles.NONE if nearest == 0xFFFF else nearest, qd - ((qd & 0x8000) << 1),
+                               field("OBS_QUERY", "DEPTH", q), bool(field("OBS_SUMMARY", "QUERY_VALID", summary)))
+    return bands, fr
+
+
+@cocotb.test()
+async def obstacle_settings_and_latched_records(dut):
+    """Frames with different obstacle settings (written while the frame before streams): after each frame's
+    RECORDS interrupt the OBS_* registers hold exactly the model's records of that frame, and the record
+    stream carried the same; IRQ_STATUS.RECORDS clears by writing 1."""
+    nbands = PARAMS.get("NBANDS", 8)
+    r = PARAMS["BLOCK"] // 2
+    w0 = PARAMS["NDISP"] + 2 * r + 10
+    h0 = PARAMS["BLOCK"] + 6
+    fb = 3000
+    plan = [dict(near=400, min_pixels=3, roi=None, query=(w0 - 3, h0 // 2)),
+            dict(near=250, min_pixels=1, roi=(PARAMS["NDISP"], 1, w0 - 2, h0 - 1), query=(w0 + 5, 0)),
+            dict(near=0, min_pixels=0, roi=(0, 0, 3, h0), query=(0, 0))]
+    cfg = base_cfg()
+    frames = [frame(SEED + 10 + i, w0, h0, cfg, fb) for i in range(len(plan))]
+    tb = AxilTB(dut, [f[2] for f in frames])
+    await tb.reset()
+    rec_bit = REGISTERS["IRQ_STATUS"].fields["RECORDS"].lsb
+    await tb.write("IRQ_ENABLE", 1 << REGISTERS["IRQ_ENABLE"].fields["RECORDS"].lsb)
+    await tb.settings(w0, h0, cfg, fb)
+
+    async def write_obstacles(o: dict) -> None:
+        x0, y0, x1, y1 = records.port_values(o["roi"])
+        await tb.write("NEAR", o["near"])
+        await tb.write("MIN_PIXELS", o["min_pixels"])
+        await tb.write("ROI_X", x0 | (x1 << 16))
+        await tb.write("ROI_Y", y0 | (y1 << 16))
+        await tb.write("QUERY", o["query"][0] | (o["query"][1] << 16))
+
+    await write_obstacles(plan[0])
+    for i, (left, right, beats) in enumerate(frames):
+        sending = cocotb.start_soon(tb.source.send(pack_pair(left, right)))
+        await ClockCycles(dut.clk, 8)
+        if i + 1 < len(plan):            # the next frame's settings, while this one streams
+            await write_obstacles(plan[i + 1])
+        await sending
+        for _ in range(20000):
+            if int(dut.irq.value):
+                break
+            await RisingEdge(dut.clk)
+        assert int(dut.irq.value), f"frame {i}: no RECORDS interrupt"
+        o = plan[i]
+        ocfg = obstacles.ObstacleConfig(nbands, o["near"], o["min_pixels"], o["roi"], o["query"])
+        disp = (beats & 0xFFFF).astype(np.uint16).view(np.int16)
+        depth = ((beats >> 16) & 0xFFFF).astype(np.uint16)
+        want = obstacles.records(disp, depth, ocfg, frame=i)
+        got = await read_obstacles(tb, nbands)
+        assert got == want, f"frame {i}: the registers hold {got}, the model says {want}"
+        assert records.decode_packet(tb.records.packets[i]) == want, f"frame {i}: the record stream differs"
+        tb.log.info("frame %d: nearest band %d, %d pixels counted, query depth %d: registers = model = stream",
+                    i, want[1].nearest_band, want[1].counted, want[1].query_depth)
+        await tb.write("IRQ_STATUS", 1 << rec_bit)
+        await ClockCycles(dut.clk, 3)
+        assert not field("IRQ_STATUS", "RECORDS", await tb.read("IRQ_STATUS"))
+    assert await tb.read("OBS_DROPPED") == 0
+    tb.sink.flush()
+    assert not tb.checker.errors, tb.checker.errors

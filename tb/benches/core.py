@@ -12,6 +12,8 @@ import numpy as np
 from ..bench import StereoCoreTB, pack_pair
 from ..job import read_job
 from ..outcome import RunCounts, beat_record, finish
+from ..ports import nbands_default
+from ..records import as_dict
 
 
 @cocotb.test()
@@ -24,6 +26,7 @@ async def stream_job(dut):
     tb.checker.inputs = frames
     f0 = frames[0]
     tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb)
+    tb.set_obstacles(f0.near, f0.min_pixels, f0.roi, f0.query)
     await tb.reset()
     t0 = time.time()
 
@@ -31,6 +34,7 @@ async def stream_job(dut):
         for f in frames:
             h, w = f.left.shape
             tb.set_config(w, h, f.cap, f.texture, f.uniqueness, f.fb)
+            tb.set_obstacles(f.near, f.min_pixels, f.roi, f.query)
             await tb.source.send(pack_pair(f.left, f.right))
 
     cocotb.start_soon(feed())
@@ -39,9 +43,12 @@ async def stream_job(dut):
         slow *= {"none": 1, "random": 2, "heavy": 5, "bursts": 2}.get(kind, 5)
     timeout = int(tb.expected_pixels * slow * 2 + 20000 + 50 * max(f.left.shape[1] for f in frames))
     done = await tb.wait_output(tb.expected_pixels, timeout, settings.progress)
+    await tb.wait_records(len(frames))
     await tb.settle()
     tb.sink.flush()
     wall = time.time() - t0
+    nbands = int(settings.extra.get("nbands", nbands_default()))
+    tb.check_obstacles(frames, nbands)
 
     src, snk = tb.source, tb.sink
     cycles_in = (src.last_cycle - src.first_cycle + 1) if src.first_cycle is not None else 0
@@ -55,4 +62,5 @@ async def stream_job(dut):
                           [np.rint(tb.sink_time_ns(c)).astype(np.int64) for c in tb.checker.cycles])
     finish(tb.log, counts, frames, tb.checker,
            f"timeout: {snk.beats} of {tb.expected_pixels} output pixels after {timeout} cycles "
-           f"(status_err={status:#x})", record=record)
+           f"(status_err={status:#x})", record=record,
+           obstacles=[as_dict(p) for p in tb.records.packets])

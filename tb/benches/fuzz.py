@@ -24,9 +24,10 @@ from cocotb.triggers import ClockCycles, ReadOnly, RisingEdge, Timer
 
 from models.depth import depth_from_disparity
 from models.framing import ERR_NAMES, FramingModel, OutFrame, err_text
+from models.obstacles import ObstacleConfig
 from models.stereobm import BMConfig, block_match
 
-from .. import fcov, pause
+from .. import fcov, pause, records
 from ..axis_video import AxisVideoSink, AxisVideoSource, Beat, ReceivedFrame
 from ..fuzz import (
     Drain,
@@ -41,9 +42,12 @@ from ..fuzz import (
     back_to_back,
     shrink,
 )
-from ..job import pack
+from ..job import pack, unpack
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 128, "PREFILTER": 1}'))
+# the obstacle settings of every frame: a too-close depth inside the range the episodes' f.B values give, a
+# band blocked from two pixels, the query point inside the smallest frame
+OBSTACLES = dict(near=4000, min_pixels=2, roi=None, query=(3, 2))
 TARGET = FuzzTarget(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], max_width=PARAMS["MAX_WIDTH"],
                     dim_w=PARAMS.get("DIM_W", 12), flush_wait=PARAMS.get("FLUSH_WAIT", 16),
                     fifo_depth=PARAMS.get("FIFO_DEPTH", 32))
@@ -137,7 +141,13 @@ class FuzzBench:
         d.err_clear.value = 0
         d.m_axis_tready.value = 0
         cocotb.start_soon(Clock(d.clk, PERIOD_NS, unit="ns").start())
-        self.src_pause, self.snk_pause = Switch(), Switch()
+        self.src_pause, self.snk_pause, self.rec_pause = Switch(), Switch(), Switch()
+        records.drive_settings(d, **OBSTACLES)
+        self.obstacles = ObstacleConfig(int(PARAMS.get("NBANDS", 8)), OBSTACLES["near"], OBSTACLES["min_pixels"],
+                                        OBSTACLES["roi"], OBSTACLES["query"])
+        self.records = records.RecordSink(d, d.clk, self.rec_pause)
+        self.rec_base = 0            # complete output frames since the core's last reset (the record frame number)
+        self.rec_drops = 0           # rec_drop pulses in the window
         self.source = AxisVideoSource(d, "s_axis", d.clk, self.src_pause)
         self.sink: AxisVideoSink | None = None
         self.received: list[ReceivedFrame] = []
@@ -149,9 +159,11 @@ class FuzzBench:
         """busy low must mean that a reset loses nothing: no beat may wait at the output port then."""
         d = self.dut
         edge = RisingEdge(d.clk)
-        busy, tvalid, rst = d.busy, d.m_axis_tvalid, d.rst
+        busy, tvalid, rst, drop = d.busy, d.m_axis_tvalid, d.rst, d.rec_drop
         while True:
             await edge
+            if drop.value == 1:
+                self.rec_drops += 1
             if tvalid.value == 1 and busy.value == 0 and rst.value == 0 and not self.busy_errors:
                 self.busy_errors.append(f"busy low at {cocotb.utils.get_sim_time('ns'):.0f} ns while an output "
                                         "beat waits at the port")
@@ -167,9 +179,13 @@ class FuzzBench:
         if self.sink is None:     # sample only once the outputs are out of reset (no X under Icarus)
             self.sink = AxisVideoSink(d, "m_axis", d.clk, self.snk_pause, callback=self.received.append,
                                       signed=False)
+            cocotb.start_soon(self.records.run())
         self.sink.flush()
         self.received.clear()
         self.sink.orphans = 0
+        self.records.packets.clear()
+        self.records.current = []
+        self.rec_base = self.rec_drops = 0
 
     def set_config(self, s) -> None:
         d = self.dut
@@ -217,8 +233,42 @@ class FuzzBench:
                         f"{int(exp[i]):#010x}, received {int(got.data[i]):#010x}")
         if not cut and len(rec) < len(expected):
             return f"{len(rec)} output frame(s), the model predicts {len(expected)}"
+        msg = self.compare_records(expected, cut)
+        if msg:
+            return msg
         if self.sink.orphans:
             return f"{self.sink.orphans} output beat(s) before any output start of frame"
+        return None
+
+    def complete_frames(self, expected: list[OutFrame]) -> list[int]:
+        """The indices of the window's frames that were received whole."""
+        return [k for k, got in enumerate(self.received) if k < len(expected) and len(got.data) == expected[k].pixels]
+
+    def compare_records(self, expected: list[OutFrame], cut: bool) -> str | None:
+        """Each record packet against the model's records of the frame its frame number names; a complete
+        frame without a packet must be one whose records the core dropped (rec_drop), or, in a window a reset
+        cut, one whose records the reset caught on their way."""
+        whole = self.complete_frames(expected)
+        seen = set()
+        for packet in self.records.packets:
+            _, fr = records.decode_packet(packet)
+            k = (fr.frame - self.rec_base) if fr is not None else -1
+            if k not in whole or k in seen:
+                return (f"a record packet names output frame {fr.frame if fr else '?'} (window frame {k}); "
+                        f"the window's whole frames are {[self.rec_base + i for i in whole]}")
+            seen.add(k)
+            e, got = expected[k], self.received[k]
+            exp = self.expected_beats(e)
+            disp, depth = unpack(exp)
+            h, w = e.settings.height, e.settings.width
+            flags = np.array(got.nears, dtype=np.int64).reshape(h, w) if got.nears is not None else None
+            errs = records.check_frame(fr.frame, disp.reshape(h, w), depth.reshape(h, w), self.obstacles, flags,
+                                       packet)
+            if errs:
+                return errs[0]
+        missing = len(whole) - len(seen)
+        if missing > self.rec_drops and not cut:
+            return f"{missing} whole output frame(s) without records, and rec_drop pulsed {self.rec_drops} time(s)"
         return None
 
     def input_state(self) -> int:
@@ -246,8 +296,11 @@ class FuzzBench:
         self.stats.cut_frames += sum(not f.complete for f in frames)
         self.win_frame = len(self.model.frames)
         self.win_beats = self.sink.beats
+        self.rec_base += len(self.complete_frames(frames))
         self.received.clear()
         self.sink.orphans = 0
+        self.records.packets.clear()
+        self.rec_drops = 0
 
     async def drain(self, final: bool) -> str | None:
         """Wait for every output beat the model predicts, then check frames, status_err and busy."""
@@ -259,6 +312,11 @@ class FuzzBench:
         timeout = 80 * need + 40 * (t.flush_wait + t.max_width) + 20_000
         ok = await self.wait_beats(self.win_beats + need, timeout)
         await ClockCycles(d.clk, t.flush_wait + 3 * t.max_width + 100)   # an extra beat would come by now
+        waited = 0                   # the last frame's records (a stalled reader may hold them longer)
+        whole = sum(f.complete for f in frames)
+        while len(self.records.packets) + self.rec_drops < whole and waited < 20_000:
+            await ClockCycles(d.clk, 64)
+            waited += 64
         await ReadOnly()
         self.sink.flush()
         got = self.sink.beats - self.win_beats
@@ -305,11 +363,13 @@ class FuzzBench:
         for b in s.beats[:taken]:
             model.feed(b, s.settings)
         model.reset()
+        self.records.current = []    # a packet the reset cut (no frame record) is not a frame's
         self.stats.resets += 1
         self.sink.flush()
         self.stats.output_beats += self.sink.beats - self.win_beats
         msg = self.compare(model.frames[self.win_frame:], cut=True)
         self.close_window()
+        self.rec_base = 0            # the reset restarted the core's frame numbers
         if msg:
             return f"at the reset: {msg}"
         await RisingEdge(d.clk)
@@ -323,7 +383,7 @@ class FuzzBench:
         d = self.dut
         self.stats = stats if stats is not None else Stats()
         await self.hard_reset()
-        self.src_pause.gen, self.snk_pause.gen = pause.never(), pause.never()
+        self.src_pause.gen, self.snk_pause.gen, self.rec_pause.gen = pause.never(), pause.never(), pause.never()
         self.model = FramingModel(self.target.limits)
         if fcov.ENABLED:
             self.model.on_fault = lambda bit, where: fcov.sample_fault(ERR_NAMES[bit], where)
@@ -338,6 +398,7 @@ class FuzzBench:
                     self.src_pause.gen = (pause.random_pauses(step.source_p, step.seed) if step.source_p
                                           else pause.never())
                     self.snk_pause.gen = sink_pattern(step.sink, step.seed + 1)
+                    self.rec_pause.gen = sink_pattern(step.sink, step.seed + 2)
                 elif isinstance(step, Idle):
                     await ClockCycles(d.clk, step.cycles)
                 elif isinstance(step, ErrClear):

@@ -16,15 +16,17 @@ import cocotb
 import numpy as np
 from cocotb.triggers import ClockCycles, First, RisingEdge, Timer
 
+from .. import records
 from ..axis_video import ReceivedFrame
 from ..bench import pack_pair
 from ..checker import FrameChecker
 from ..job import FrameSpec, read_job
 from ..outcome import RunCounts, beat_record, finish
+from ..ports import nbands_default
 from ..runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
-IN_FILE, OUT_FILE, IN_AT_FILE = "sbm_in.hex", "sbm_out.hex", "sbm_in_at.hex"
+IN_FILE, OUT_FILE, IN_AT_FILE, REC_FILE = "sbm_in.hex", "sbm_out.hex", "sbm_in_at.hex", "sbm_rec.hex"
 
 
 def input_words(frames: list[FrameSpec]) -> np.ndarray:
@@ -39,14 +41,31 @@ def input_words(frames: list[FrameSpec]) -> np.ndarray:
     return np.concatenate(words)
 
 
-def read_output(path: Path) -> np.ndarray:
-    """The $writememh file as rows of (cycle, tlast, tuser, data)."""
+def read_words(path: Path) -> list[int]:
+    """The words of a $writememh file."""
     lines = [ln.split("//")[0].strip() for ln in path.read_text().splitlines()]
-    vals = [int(v, 16) for v in lines if v]
-    out = np.zeros((len(vals), 4), dtype=np.int64)
+    return [int(v, 16) for v in lines if v and not v.startswith("@")]
+
+
+def read_output(path: Path) -> np.ndarray:
+    """The $writememh file as rows of (cycle, tlast, tuser, data, tnear)."""
+    vals = read_words(path)
+    out = np.zeros((len(vals), 5), dtype=np.int64)
     for i, v in enumerate(vals):
-        out[i] = (v >> 34, (v >> 33) & 1, (v >> 32) & 1, v & 0xFFFF_FFFF)
+        out[i] = ((v >> 34) & 0xFFFF_FFFF, (v >> 33) & 1, (v >> 32) & 1, v & 0xFFFF_FFFF, v >> 66)
     return out
+
+
+def read_records(path: Path) -> list[list[int]]:
+    """The record beats ({tlast, tdata[127:0]} words) split into packets on tlast; a last packet without
+    tlast is kept (the check reports it)."""
+    packets, cur = [], []
+    for v in read_words(path):
+        cur.append(v & ((1 << 128) - 1))
+        if v >> 128:
+            packets.append(cur)
+            cur = []
+    return packets + ([cur] if cur else [])
 
 
 def read_cycles(path: Path) -> np.ndarray:
@@ -70,15 +89,16 @@ def split_frames(rows: np.ndarray) -> tuple[list[ReceivedFrame], int]:
     frames = []
     for a, b in zip(starts, [*starts[1:], len(rows)], strict=True):
         seg = rows[a:b]
-        frames.append(ReceivedFrame(seg[:, 3].tolist(), seg[:, 0].tolist(), np.flatnonzero(seg[:, 1]).tolist()))
+        frames.append(ReceivedFrame(seg[:, 3].tolist(), seg[:, 0].tolist(), np.flatnonzero(seg[:, 1]).tolist(),
+                                    nears=seg[:, 4].tolist()))
     return frames, orphans
 
 
 def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str, period_ns: float) -> None:
     f0 = frames[0]
     for i, f in enumerate(frames):
-        same = (f.left.shape, f.cap, f.texture, f.uniqueness, f.fb) == (f0.left.shape, f0.cap, f0.texture,
-                                                                       f0.uniqueness, f0.fb)
+        same = (f.left.shape, f.cap, f.texture, f.uniqueness, f.fb, f.near, f.min_pixels, f.roi, f.query) == \
+            (f0.left.shape, f0.cap, f0.texture, f0.uniqueness, f0.fb, f0.near, f0.min_pixels, f0.roi, f0.query)
         if not same:
             raise ValueError(f"stream mode: frame {i} differs from frame 0 in size or configuration; "
                              "use the beat-level test (tb.benches.core) for mixed jobs")
@@ -103,7 +123,11 @@ async def stream_job(dut):
     np.savetxt(IN_FILE, words, fmt="%05x")
     f0 = frames[0]
     h, w = f0.left.shape
-    for name, value in (("cfg_width", w), ("cfg_height", h), ("cfg_cap", f0.cap), ("cfg_texture", f0.texture),
+    x0, y0, x1, y1 = records.port_values(f0.roi)
+    for name, value in (("cfg_near", f0.near), ("cfg_min_pixels", f0.min_pixels), ("cfg_roi_x0", x0),
+                        ("cfg_roi_y0", y0), ("cfg_roi_x1", x1), ("cfg_roi_y1", y1), ("cfg_query_x", f0.query[0]),
+                        ("cfg_query_y", f0.query[1]),
+                        ("cfg_width", w), ("cfg_height", h), ("cfg_cap", f0.cap), ("cfg_texture", f0.texture),
                         ("cfg_uniqueness", f0.uniqueness), ("cfg_fb", f0.fb), ("n_in", len(words)),
                         ("n_out", len(words)), ("seed", settings.seed & 0xFFFF_FFFF),
                         ("src_hold", HOLD[settings.source_pause]), ("snk_hold", HOLD[settings.sink_pause]),
@@ -139,9 +163,10 @@ async def stream_job(dut):
     wall = time.time() - t0
     await Timer(1, "ns")
 
-    rows = read_output(Path(OUT_FILE)) if int(dut.got.value) else np.zeros((0, 4), dtype=np.int64)
+    rows = read_output(Path(OUT_FILE)) if int(dut.got.value) else np.zeros((0, 5), dtype=np.int64)
+    packets = read_records(Path(REC_FILE)) if int(dut.recs.value) else []
     in_at = read_cycles(Path(IN_AT_FILE)) if int(dut.sent.value) else np.zeros(0, dtype=np.int64)
-    for scratch in (IN_FILE, OUT_FILE, IN_AT_FILE):        # the memory images; the result file holds what they held
+    for scratch in (IN_FILE, OUT_FILE, IN_AT_FILE, REC_FILE):        # the memory images; the result file holds what they held
         Path(scratch).unlink(missing_ok=True)
     received, orphans = split_frames(rows)
     t0_ns = int(dut.t0_ns.value)
@@ -154,6 +179,11 @@ async def stream_job(dut):
                            corrupt=settings.extra.get("corrupt_output"), time_ns=time_ns, inputs=frames)
     for rf in received:
         checker.on_frame(rf)
+    obstacle_errors = records.check_job(frames, int(settings.extra.get("nbands", nbands_default())),
+                                        checker.flags, packets)
+    for e in obstacle_errors[:10]:
+        log.error(e)
+    checker.errors += obstacle_errors
     span = int(rows[-1, 0]) + 1 if len(rows) else 0     # clocks from the first input beat to the last output
     in_cycles = int(dut.in_cycles.value)
     status = int(dut.status_err.value)
@@ -163,5 +193,6 @@ async def stream_job(dut):
     finish(log, counts, frames, checker,
            f"timeout: {len(rows)} of {len(words)} output pixels after {waited} cycles "
            f"(sent {int(dut.sent.value)}, status_err={status:#x})", mode="stream",
+           obstacles=[records.as_dict(p) for p in packets],
            record=beat_record(frames, time_ns(in_at).astype(np.int64),
                               [time_ns(c).astype(np.int64) for c in checker.cycles]))

@@ -16,7 +16,8 @@ module axil_smoke_tb;
     wire [31:0] rdata;
     wire [1:0]  bresp, rresp;
     wire [31:0] m_data;
-    wire        s_ready, m_valid, m_user, m_last, m_eof;
+    wire        s_ready, m_valid, m_user, m_last, m_eof, m_near, rec_valid, rec_last;
+    wire [127:0] rec_data;
     integer     errors = 0;
 
     stereo_bm_axil #(.MAX_WIDTH(64), .NDISP(NDISP), .BLOCK(BLOCK)) dut (
@@ -28,7 +29,8 @@ module axil_smoke_tb;
         .s_axil_rdata(rdata), .s_axil_rresp(rresp), .s_axil_rvalid(rvalid), .s_axil_rready(1'b1),
         .s_axis_tdata(16'd0), .s_axis_tvalid(1'b0), .s_axis_tready(s_ready), .s_axis_tuser(1'b0),
         .s_axis_tlast(1'b0), .m_axis_tdata(m_data), .m_axis_tvalid(m_valid), .m_axis_tready(1'b1),
-        .m_axis_tuser(m_user), .m_axis_tlast(m_last), .m_axis_teof(m_eof), .irq(irq));
+        .m_axis_tuser(m_user), .m_axis_tlast(m_last), .m_axis_teof(m_eof), .m_axis_tnear(m_near),
+        .m_rec_tdata(rec_data), .m_rec_tvalid(rec_valid), .m_rec_tready(1'b1), .m_rec_tlast(rec_last), .irq(irq));
 
     task automatic read_reg(input [11:0] addr, output [31:0] value);
         begin

@@ -15,6 +15,7 @@ module core_probe #(
     parameter integer FIFO_DEPTH = 32,
     parameter integer FLUSH_WAIT = 16,
     parameter integer INCREMENTAL = 1,
+    parameter integer NBANDS     = 8,
     parameter integer EXP_AW     = 21
 ) (
     input  wire             clk,
@@ -30,25 +31,44 @@ module core_probe #(
     output wire             m_axis_tuser,
     output wire             m_axis_tlast,
     output wire             m_axis_teof,
+    output wire             m_axis_tnear,
+    output wire [127:0]     m_rec_tdata,
+    output wire             m_rec_tvalid,
+    input  wire             m_rec_tready,
+    output wire             m_rec_tlast,
     input  wire [DIM_W-1:0] cfg_width,
     input  wire [DIM_W-1:0] cfg_height,
     input  wire [5:0]       cfg_cap,
     input  wire [15:0]      cfg_texture,
     input  wire [7:0]       cfg_uniqueness,
     input  wire [23:0]      cfg_fb,
+    input  wire [15:0]      cfg_near,
+    input  wire [23:0]      cfg_min_pixels,
+    input  wire [DIM_W-1:0] cfg_roi_x0,
+    input  wire [DIM_W-1:0] cfg_roi_y0,
+    input  wire [DIM_W-1:0] cfg_roi_x1,
+    input  wire [DIM_W-1:0] cfg_roi_y1,
+    input  wire [DIM_W-1:0] cfg_query_x,
+    input  wire [DIM_W-1:0] cfg_query_y,
     input  wire             err_clear,
     output wire [4:0]       status_err,
+    output wire             rec_drop,
     output wire             busy
 );
     wire [31:0] core_data;
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL)) dut (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
         .m_axis_tdata(core_data), .m_axis_tvalid(m_axis_tvalid), .m_axis_tready(m_axis_tready),
         .m_axis_tuser(m_axis_tuser), .m_axis_tlast(m_axis_tlast), .m_axis_teof(m_axis_teof),
+        .m_axis_tnear(m_axis_tnear), .m_rec_tdata(m_rec_tdata), .m_rec_tvalid(m_rec_tvalid),
+        .m_rec_tready(m_rec_tready), .m_rec_tlast(m_rec_tlast),
+        .cfg_near(cfg_near), .cfg_min_pixels(cfg_min_pixels), .cfg_roi_x0(cfg_roi_x0), .cfg_roi_y0(cfg_roi_y0),
+        .cfg_roi_x1(cfg_roi_x1), .cfg_roi_y1(cfg_roi_y1), .cfg_query_x(cfg_query_x), .cfg_query_y(cfg_query_y),
+        .rec_drop(rec_drop),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
         .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(err_clear), .status_err(status_err),
         .busy(busy));

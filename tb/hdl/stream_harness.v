@@ -4,11 +4,13 @@
 // On a `load` pulse the input beats are read with $readmemh from the file named by +SBM_IN=<file>
 // (default sbm_in.hex): one {tlast, tuser, right, left} word of 18 bits per beat. After `start` the
 // harness streams n_in beats into the core and stores every output beat as
-// {cycle[31:0], tlast, tuser, depth, disparity} (66 bits). Once all n_in beats are in, at least n_out
+// {tnear, cycle[31:0], tlast, tuser, depth, disparity} (67 bits), and every obstacle record beat as
+// {tlast, tdata[127:0]} (129 bits; the record stream is read with the pixel stream's backpressure). Once all n_in beats are in, at least n_out
 // beats are out and the core has been idle for 8 clocks (so extra beats are caught too), or on a `dump`
 // pulse (the cocotb test's timeout), it writes the `got` beats received with $writememh to
 // +SBM_OUT=<file> (default sbm_out.hex), and the cycle at which each input beat was accepted to
-// +SBM_IN_AT=<file> (default sbm_in_at.hex), and raises `done`. The cocotb test waits on `done` and scores
+// +SBM_IN_AT=<file> (default sbm_in_at.hex), the `recs` record beats to +SBM_REC=<file> (default
+// sbm_rec.hex), and raises `done`. The cocotb test waits on `done` and scores
 // the file. Cycle c is the clock edge at t0_ns + (c + 1) x the period.
 // PROBE = 1 puts tb/hdl/sbm_probe.v between the core's output and the memory (waveform annotations and
 // the test-only fault of debugging runs).
@@ -26,7 +28,9 @@ module stream_harness #(
     parameter integer INCREMENTAL = 1,
     parameter integer AW        = 21,            // memory address bits: up to 2^AW beats in, and out
     parameter integer CLK_HALF_NS = 5,           // half the clock period (ns)
-    parameter integer PROBE     = 0              // 1 = sbm_probe's annotations and test-only fault (debug runs)
+    parameter integer PROBE     = 0,             // 1 = sbm_probe's annotations and test-only fault (debug runs)
+    parameter integer NBANDS    = 8,             // the core's obstacle column bands
+    parameter integer RW        = 14             // record memory address bits: up to 2^RW record beats
 ) (
     output reg         clk,
     input  wire        rst,
@@ -44,7 +48,16 @@ module stream_harness #(
     input  wire [15:0] cfg_texture,
     input  wire [7:0]  cfg_uniqueness,
     input  wire [23:0] cfg_fb,
+    input  wire [15:0] cfg_near,
+    input  wire [23:0] cfg_min_pixels,
+    input  wire [11:0] cfg_roi_x0,
+    input  wire [11:0] cfg_roi_y0,
+    input  wire [11:0] cfg_roi_x1,
+    input  wire [11:0] cfg_roi_y1,
+    input  wire [11:0] cfg_query_x,
+    input  wire [11:0] cfg_query_y,
     output reg         done,
+    output reg  [31:0] recs,                     // record beats received
     output reg  [31:0] cycles,
     output reg  [31:0] sent,
     output reg  [31:0] got,
@@ -57,13 +70,15 @@ module stream_harness #(
 
     localparam integer WORDS = 1 << AW;
     reg [17:0] in_mem  [0:WORDS-1];
-    reg [65:0] out_mem [0:WORDS-1];
+    reg [66:0] out_mem [0:WORDS-1];
+    reg [128:0] rec_mem [0:(1 << RW)-1];
     reg [31:0] in_at   [0:WORDS-1];             // the cycle at which each input beat was accepted
-    reg [8*256-1:0] in_file, out_file, in_at_file;
+    reg [8*256-1:0] in_file, out_file, in_at_file, rec_file;
     initial begin
         if (!$value$plusargs("SBM_IN=%s", in_file)) in_file = "sbm_in.hex";
         if (!$value$plusargs("SBM_OUT=%s", out_file)) out_file = "sbm_out.hex";
         if (!$value$plusargs("SBM_IN_AT=%s", in_at_file)) in_at_file = "sbm_in_at.hex";
+        if (!$value$plusargs("SBM_REC=%s", rec_file)) rec_file = "sbm_rec.hex";
     end
     always @(posedge clk) if (load) $readmemh(in_file, in_mem, 0, n_in - 1);
 
@@ -77,18 +92,25 @@ module stream_harness #(
     wire        s_valid = running && (sent < n_in) && !hold_s;
     wire        s_ready;
     wire [31:0] m_data, core_data;
-    wire        m_valid, m_user, m_last;
+    wire        m_valid, m_user, m_last, m_near;
+    wire [127:0] r_data;
+    wire        r_valid, r_last;
+    wire        r_ready = running && !hold_k;
     wire        m_ready = running && !hold_k;
     wire        busy;
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .INCREMENTAL(INCREMENTAL),
-                     .SUBPIXEL(SUBPIXEL)) dut (
+                     .SUBPIXEL(SUBPIXEL), .NBANDS(NBANDS)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
         .s_axis_tuser(beat[16]), .s_axis_tlast(beat[17]),
         .m_axis_tdata(core_data), .m_axis_tvalid(m_valid), .m_axis_tready(m_ready),
-        .m_axis_tuser(m_user), .m_axis_tlast(m_last), .m_axis_teof(),
+        .m_axis_tuser(m_user), .m_axis_tlast(m_last), .m_axis_teof(), .m_axis_tnear(m_near),
+        .m_rec_tdata(r_data), .m_rec_tvalid(r_valid), .m_rec_tready(r_ready), .m_rec_tlast(r_last),
+        .cfg_near(cfg_near), .cfg_min_pixels(cfg_min_pixels), .cfg_roi_x0(cfg_roi_x0), .cfg_roi_y0(cfg_roi_y0),
+        .cfg_roi_x1(cfg_roi_x1), .cfg_roi_y1(cfg_roi_y1), .cfg_query_x(cfg_query_x), .cfg_query_y(cfg_query_y),
+        .rec_drop(),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
         .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(1'b0), .status_err(status_err),
         .busy(busy));
@@ -111,6 +133,7 @@ module stream_harness #(
     always @(posedge clk) begin
         if (rst) begin
             running <= 1'b0; done <= 1'b0; sent <= 0; got <= 0; cycles <= 0; idle <= 0; in_cycles <= 0;
+            recs <= 0;
             lfsr_s <= seed | 32'd1; lfsr_k <= ~seed | 32'd1;
         end else begin
             lfsr_s <= {lfsr_s[30:0], lfsr_s[31] ^ lfsr_s[21] ^ lfsr_s[1] ^ lfsr_s[0]};
@@ -126,15 +149,20 @@ module stream_harness #(
                 in_cycles <= cycles + 1;
             end
             if (m_valid && m_ready && got < WORDS) begin
-                out_mem[got[AW-1:0]] <= {cycles, m_last, m_user, m_data};
+                out_mem[got[AW-1:0]] <= {m_near, cycles, m_last, m_user, m_data};
                 got <= got + 1;
             end
-            idle <= (running && sent >= n_in && got >= n_out && !busy && !m_valid) ? idle + 1 : 4'd0;
+            if (r_valid && r_ready && recs < (1 << RW)) begin
+                rec_mem[recs[RW-1:0]] <= {r_last, r_data};
+                recs <= recs + 1;
+            end
+            idle <= (running && sent >= n_in && got >= n_out && !busy && !m_valid && !r_valid) ? idle + 1 : 4'd0;
             if ((idle == 4'd8 || dump) && running) begin
                 done <= 1'b1;
                 running <= 1'b0;
                 if (got != 0) $writememh(out_file, out_mem, 0, got - 1);
                 if (sent != 0) $writememh(in_at_file, in_at, 0, sent - 1);
+                if (recs != 0) $writememh(rec_file, rec_mem, 0, recs - 1);
             end
         end
     end
