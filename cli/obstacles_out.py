@@ -1,6 +1,6 @@
 """The obstacle picture of a run (obstacles.png) and its settings from the command line.
 
-The picture: the left view, the pixels the RTL flagged too close tinted red, the band boundaries, the region of
+The picture: the left view, the pixels the RTL flagged too close tinted magenta, the band boundaries, the region of
 interest, and each band's nearest pixel marked with its distance (from the RTL's band records); the query
 point as a cross.
 """
@@ -55,8 +55,8 @@ def picture(left_rgb: np.ndarray, flags: np.ndarray, bands: list[dict], frame: d
     h, w = flags.shape
     img = left_rgb[..., ::-1].astype(np.float64) * 0.75 if left_rgb.ndim == 3 else \
         np.stack([left_rgb] * 3, axis=-1).astype(np.float64) * 0.75
-    red = np.array([40.0, 40.0, 255.0])
-    img[flags] = img[flags] * 0.35 + red * 0.65
+    tint = np.array([255.0, 60.0, 255.0])      # magenta: it reads on red and on gray scenes
+    img[flags] = img[flags] * 0.35 + tint * 0.65
     img = np.ascontiguousarray(np.clip(img, 0, 255).astype(np.uint8))
     scale = max(0.35, min(w, h) / 900)
     thick = max(1, round(scale * 2))
@@ -81,9 +81,10 @@ def picture(left_rgb: np.ndarray, flags: np.ndarray, bands: list[dict], frame: d
         r = max(4, round(8 * scale))
         cv2.line(img, (qx - r, qy), (qx + r, qy), (255, 0, 255), thick)
         cv2.line(img, (qx, qy - r), (qx, qy + r), (255, 0, 255), thick)
-    caption = (f"red: nearer than the threshold; circles: each band's nearest point ({unit}; '!' = blocked); "
-               f"red circle: the nearest band")
-    bar = np.full((max(18, round(28 * scale)), w, 3), 255, np.uint8)
-    cv2.putText(bar, caption, (4, bar.shape[0] - 6), cv2.FONT_HERSHEY_SIMPLEX, scale * 0.8, (0, 0, 0), 1,
-                cv2.LINE_AA)
+    caption = f"magenta: nearer than the threshold; circles: each band's nearest point ({unit}; ! = blocked)"
+    size = scale * 0.8
+    while size > 0.2 and cv2.getTextSize(caption, cv2.FONT_HERSHEY_SIMPLEX, size, 1)[0][0] > w - 8:
+        size *= 0.9                  # the caption fits the picture's width
+    bar = np.full((max(16, round(40 * size)), w, 3), 255, np.uint8)
+    cv2.putText(bar, caption, (4, bar.shape[0] - 5), cv2.FONT_HERSHEY_SIMPLEX, size, (0, 0, 0), 1, cv2.LINE_AA)
     return np.vstack([img, bar])

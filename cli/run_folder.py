@@ -20,7 +20,7 @@ OUTPUTS = ("disparity.png", "model_disparity.png", "difference.png", "disparity.
            "depth.png", "depth.npy", "model_depth.npy", "points.ply", "left_gray.png", "right_gray.png",
            "report.json", "result.npz", "job.npz", "results.xml", "sim.log", "dump.fst", "dump.vcd",
            "gt_disparity.npy", "clocks.npz", "expected.hex", "waves.gtkw", "debug.txt", "disparity_speckle.npy",
-           "disparity_speckle.png")
+           "disparity_speckle.png", "obstacles.png")
 
 
 DEBUG_FOLDER = "debug"

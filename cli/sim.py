@@ -558,10 +558,28 @@ def obstacle_report(job: SimJob, prep: Prepared, stats: dict) -> dict:
     packets = stats.get("obstacles") or []
     first = packets[0] if packets else {"bands": [], "frame": None}
     errors = [e for e in stats["errors"] if e.startswith("obstacles")]
-    return {"near": s.near, "near_auto": job.obstacles.near is None, "min_pixels": s.min_pixels,
-            "nbands": job.obstacles.nbands, "roi": list(s.roi) if s.roi else None, "query": list(s.query),
-            "bands": first["bands"], "frame": first["frame"], "frames_with_records": len(packets),
-            "exact_vs_model": not errors and len(packets) == job.frames, "errors": errors[:3]}
+    rep = {"near": s.near, "near_auto": job.obstacles.near is None, "min_pixels": s.min_pixels,
+           "nbands": job.obstacles.nbands, "roi": list(s.roi) if s.roi else None, "query": list(s.query),
+           "bands": first["bands"], "frame": first["frame"], "frames_with_records": len(packets),
+           "exact_vs_model": not errors and len(packets) == job.frames, "errors": errors[:3]}
+    if job.pair.gt is not None:
+        rep["vs_ground_truth"] = bands_vs_ground_truth(first["bands"], job.pair.gt, s.fb)
+    return rep
+
+
+def bands_vs_ground_truth(bands: list[dict], gt: np.ndarray, fb: int) -> list[dict]:
+    """Each band's nearest pixel: the RTL's depth there against the ground truth's (f.B / its disparity),
+    and the relative difference; None where the ground truth does not know the pixel."""
+    out = []
+    for b in bands:
+        if b["x"] < 0:
+            continue
+        g = float(gt[b["y"], b["x"]])
+        gz = fb / g if g > 0 else None
+        out.append({"band": b["band"], "x": b["x"], "y": b["y"], "rtl_depth": b["min_depth"],
+                    "gt_depth": round(gz, 1) if gz else None,
+                    "difference": round((b["min_depth"] - gz) / gz, 4) if gz else None})
+    return out
 
 
 def speckle_report(job: SimJob, prep: Prepared, rtl: np.ndarray) -> tuple[dict, np.ndarray]:
@@ -640,6 +658,10 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
               f"{' auto' if ob['near_auto'] else ''}, {ob['min_pixels']} px); query {tuple(ob['query'])}: depth "
               f"{fr['query_depth']}{'' if fr['query_valid'] else ' (invalid)'}; records vs model: "
               f"{'exact' if ob['exact_vs_model'] else 'DIFFER'}")
+        g = next((v for v in ob.get("vs_ground_truth", []) if v["band"] == fr["nearest_band"]), None)
+        if g is not None and g["gt_depth"] is not None:
+            print(f"nearest vs ground truth: RTL {g['rtl_depth']}, ground truth {g['gt_depth']:g} at "
+                  f"({g['x']}, {g['y']}): {100 * g['difference']:+.1f} %")
     print(f"pixels per clock     : {rep['pixels_per_clock']:.4f} ({rep['pixels']} px in {rep['cycles']} cycles)")
     print(f"build {rep['build_s']} s, simulation {rep['sim_s']} s ({rep['sim_pixels_per_s']} px/s)")
     if rep["waves"]:

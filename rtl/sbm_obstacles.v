@@ -68,7 +68,7 @@ module sbm_obstacles #(
 `include "sbm_pipeline.vh"
     localparam integer L     = (NBANDS <= 1) ? 0 : $clog2(NBANDS);
     localparam integer CNT_W = 2 * DIM_W;                // pixel counts of a frame
-    localparam integer BIW   = (NBANDS <= 2) ? 1 : $clog2(NBANDS + 1);   // record index 0 .. NBANDS
+    localparam integer BIW   = $clog2(NBANDS + 1);                  // record index 0 .. NBANDS
     generate
         `SBM_REQUIRE(g_bad_nbands, NBANDS >= 1 && NBANDS <= 16 && (NBANDS & (NBANDS - 1)) == 0,
                      "sbm_obstacles: NBANDS must be a power of two, 1 .. 16")
@@ -89,13 +89,21 @@ module sbm_obstacles #(
     localparam integer QY_LO = QX_LO + DIM_W;
     localparam integer SIDE_W = QY_LO + DIM_W;
 
+    // edge k = k * W / NBANDS: the constant multiple as shifts and adds (no multiplier block)
+    function [DIM_W+4:0] times(input [DIM_W-1:0] w, input integer kk);
+        integer bit_i;
+        begin
+            times = {(DIM_W+5){1'b0}};
+            for (bit_i = 0; bit_i < 5; bit_i = bit_i + 1)
+                if (((kk >> bit_i) & 1) != 0) times = times + ({5'd0, w} << bit_i);
+        end
+    endfunction
     wire [E_W-1:0] edges_now;
     genvar k;
     generate
         for (k = 0; k < NBANDS; k = k + 1) begin : g_edge
-            localparam [4:0] K = k;
             /* verilator lint_off UNUSEDSIGNAL */
-            wire [DIM_W+4:0] prod = cfg_width * K;          // a constant multiple: shifts and adds
+            wire [DIM_W+4:0] prod = times(cfg_width, k);
             /* verilator lint_on UNUSEDSIGNAL */
             assign edges_now[k * DIM_W +: DIM_W] = prod[L +: DIM_W];
         end
@@ -121,16 +129,22 @@ module sbm_obstacles #(
 `endif
     );
 `ifndef SYNTHESIS
+    reg head_new;        // the head changed in the clock before (head_r does not hold it yet)
+    always @(posedge clk) head_new <= rst || sof_fire || (frame_push && side_empty);
     always @(posedge clk)
-        if (!rst && ((sof_fire && side_empty) || (frame_push && side_full)))
-            $fatal(1, "sbm_obstacles: the settings FIFO %s", side_full ? "overflowed" : "was empty at a start of frame");
+        if (!rst && ((sof_fire && (side_empty || head_new)) || (frame_push && side_full)))
+            $fatal(1, "sbm_obstacles: the settings FIFO %s", side_full && frame_push ? "overflowed"
+                   : "head was not ready at a frame's first beat");
 `endif
 
-    // ---- the beat's position and settings (a frame's first beat uses the FIFO's head, later beats `cur`)
-    reg  [SIDE_W-1:0] cur;
+    // ---- the beat's position and settings (a frame's first beat uses the FIFO's head, registered: head_r,
+    // later beats `cur`). The head changes at a pop (a frame's first beat, at least BLOCK + 1 rows of
+    // beats before the next one) and at a push into the empty FIFO (an input start of frame, several
+    // clocks before that frame's first output beat can reach this stage), so head_r holds the head then.
+    reg  [SIDE_W-1:0] cur, head_r;
     reg  [DIM_W-1:0]  xc, yc;
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [SIDE_W-1:0] e  = s_tuser ? side_head : cur;      // the edges and min_pixels are read later
+    wire [SIDE_W-1:0] e  = s_tuser ? head_r : cur;         // the edges and min_pixels are read later
     /* verilator lint_on UNUSEDSIGNAL */
     wire [DIM_W-1:0]  px = s_tuser ? {DIM_W{1'b0}} : xc;
     wire [DIM_W-1:0]  py = s_tuser ? {DIM_W{1'b0}} : yc;
@@ -147,7 +161,8 @@ module sbm_obstacles #(
             xc <= s_tlast ? {DIM_W{1'b0}} : px + 1'b1;
             yc <= s_tlast ? py + 1'b1 : py;
         end
-        if (sof_fire) cur <= side_head;
+        if (sof_fire) cur <= head_r;
+        head_r <= side_head;
     end
 
     sbm_skid #(.W(DW + 4)) u_pix (
@@ -235,35 +250,52 @@ module sbm_obstacles #(
         c_eof <= !rst && b_v && b_eof;
     end
 
-    // ---- the snapshot of a finished frame, and the records read from it
+    // ---- the snapshot of a finished frame, and the records read from it. The band records shift down
+    // by one band at each record taken, so the record offered is always band 0's fields (no multiplexer);
+    // `blocked` is decided at the snapshot.
+    localparam integer BF = 1 + 1 + 16 + DIM_W + DIM_W + CNT_W;     // has, blocked, min, x, y, near count
+    wire [NBANDS*BF-1:0] bands_now;
+    generate
+        for (k = 0; k < NBANDS; k = k + 1) begin : g_snap
+            wire [CNT_W-1:0] n = cnt[k * CNT_W +: CNT_W];
+            wire blocked = n != {CNT_W{1'b0}} && {{(32-CNT_W){1'b0}}, n} >= {8'd0, c_minpix};
+            assign bands_now[k * BF +: BF] = {has[k], blocked, mind[k * 16 +: 16], mx[k * DIM_W +: DIM_W],
+                                               my[k * DIM_W +: DIM_W], n};
+        end
+    endgenerate
     reg                     snap_v;
-    reg [NBANDS-1:0]        s_has;
-    reg [NBANDS*16-1:0]     s_min;
-    reg [NBANDS*DIM_W-1:0]  s_x, s_y;
-    reg [NBANDS*CNT_W-1:0]  s_cnt;
+    reg [NBANDS*BF-1:0]     s_band;
     reg [CNT_W-1:0]         s_tot;
-    reg [23:0]              s_minpix;
     reg                     s_qv;
     reg [15:0]              s_qd, s_qz;
     reg [31:0]              fnum, s_fnum;
     reg [BIW-1:0]           ridx;
+    reg                     s_last;          // the frame record is the one offered
     reg                     nb_has;
     reg [15:0]              nb_min, nb_idx;
     wire                    rs_ready;
     wire                    rec_push = snap_v && rs_ready;
+    wire                    r_has = s_band[BF-1];
+    wire                    r_blk = s_band[BF-2];
+    wire [15:0]             r_min = s_band[BF-3 -: 16];
+    wire [DIM_W-1:0]        r_x   = s_band[CNT_W + DIM_W +: DIM_W];
+    wire [DIM_W-1:0]        r_y   = s_band[CNT_W +: DIM_W];
+    wire [CNT_W-1:0]        r_cnt = s_band[0 +: CNT_W];
+    localparam [BIW-1:0]    LAST_IDX = NBANDS[BIW-1:0];
     always @(posedge clk) begin
         if (rst) begin
-            snap_v <= 1'b0; fnum <= 32'd0; rec_drop <= 1'b0; ridx <= 0; nb_has <= 1'b0;
+            snap_v <= 1'b0; fnum <= 32'd0; rec_drop <= 1'b0; ridx <= 0; s_last <= 1'b0; nb_has <= 1'b0;
         end else begin
             rec_drop <= c_eof && snap_v;
             if (c_eof) fnum <= fnum + 1'b1;
             if (c_eof && !snap_v) begin
-                snap_v <= 1'b1; ridx <= 0; nb_has <= 1'b0;
+                snap_v <= 1'b1; ridx <= 0; s_last <= 1'b0; nb_has <= 1'b0;
             end else if (rec_push) begin
-                if (ridx == NBANDS[BIW-1:0]) begin
+                if (s_last) begin
                     snap_v <= 1'b0;
                 end else begin
                     ridx <= ridx + 1'b1;
+                    s_last <= ridx == LAST_IDX - 1'b1;
                     if (r_has && (!nb_has || r_min < nb_min)) begin
                         nb_has <= 1'b1; nb_min <= r_min; nb_idx <= {{(16-BIW){1'b0}}, ridx};
                     end
@@ -271,31 +303,17 @@ module sbm_obstacles #(
             end
         end
         if (c_eof && !snap_v) begin
-            s_has <= has; s_min <= mind; s_x <= mx; s_y <= my; s_cnt <= cnt; s_tot <= tot;
-            s_minpix <= c_minpix; s_qv <= qh && qz != 16'd0; s_qd <= qd; s_qz <= qz; s_fnum <= fnum;
+            s_band <= bands_now; s_tot <= tot; s_qv <= qh && qz != 16'd0; s_qd <= qd; s_qz <= qz;
+            s_fnum <= fnum;
+        end else if (rec_push) begin
+            s_band <= s_band >> BF;
         end
     end
 
-    // the band record at ridx
-    reg              r_has;
-    reg [15:0]       r_min;
-    reg [DIM_W-1:0]  r_x, r_y;
-    reg [CNT_W-1:0]  r_cnt;
-    integer i;
-    always @(*) begin
-        r_has = 1'b0; r_min = 16'd0; r_x = {DIM_W{1'b0}}; r_y = {DIM_W{1'b0}}; r_cnt = {CNT_W{1'b0}};
-        for (i = 0; i < NBANDS; i = i + 1)
-            if (ridx == i[BIW-1:0]) begin
-                r_has = s_has[i]; r_min = s_min[i * 16 +: 16]; r_x = s_x[i * DIM_W +: DIM_W];
-                r_y = s_y[i * DIM_W +: DIM_W]; r_cnt = s_cnt[i * CNT_W +: CNT_W];
-            end
-    end
-    wire [31:0] r_cnt32 = {{(32-CNT_W){1'b0}}, r_cnt};
-    wire [31:0] minpix32 = {8'd0, s_minpix};
-    reg  [127:0] rec;
+    reg [127:0] rec;
     always @(*) begin
         rec = 128'd0;
-        if (ridx == NBANDS[BIW-1:0]) begin
+        if (s_last) begin
             rec[SBM_REC_KIND_LO +: SBM_REC_KIND_W] = SBM_REC_KIND_FRAME[SBM_REC_KIND_W-1:0];
             rec[SBM_REC_FRAME_LO +: SBM_REC_FRAME_W] = s_fnum;
             rec[SBM_REC_COUNTED_LO +: SBM_REC_COUNTED_W] = {{(32-CNT_W){1'b0}}, s_tot};
@@ -308,8 +326,8 @@ module sbm_obstacles #(
             rec[SBM_REC_MIN_LO +: SBM_REC_MIN_W] = r_has ? r_min : 16'd0;
             rec[SBM_REC_X_LO +: SBM_REC_X_W] = r_has ? {{(16-DIM_W){1'b0}}, r_x} : 16'hFFFF;
             rec[SBM_REC_Y_LO +: SBM_REC_Y_W] = r_has ? {{(16-DIM_W){1'b0}}, r_y} : 16'hFFFF;
-            rec[SBM_REC_NEAR_LO +: SBM_REC_NEAR_W] = r_cnt32;
-            rec[SBM_REC_BLOCKED_LO] = r_cnt32 != 32'd0 && r_cnt32 >= minpix32;
+            rec[SBM_REC_NEAR_LO +: SBM_REC_NEAR_W] = {{(32-CNT_W){1'b0}}, r_cnt};
+            rec[SBM_REC_BLOCKED_LO] = r_blk;
             rec[SBM_REC_HAS_LO] = r_has;
             rec[SBM_REC_BAND_LO +: SBM_REC_BAND_W] = {{(16-BIW){1'b0}}, ridx};
         end
@@ -317,7 +335,7 @@ module sbm_obstacles #(
 
     sbm_skid #(.W(129)) u_rec (
         .clk(clk), .rst(rst),
-        .s_data({ridx == NBANDS[BIW-1:0], rec}), .s_valid(snap_v), .s_ready(rs_ready),
+        .s_data({s_last, rec}), .s_valid(snap_v), .s_ready(rs_ready),
         .m_data({r_tlast, r_tdata}), .m_valid(r_tvalid), .m_ready(r_tready)
 `ifdef SBM_FORMAL_PORTS
         , .f_skid_valid(), .f_skid_data()

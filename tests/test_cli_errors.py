@@ -101,6 +101,15 @@ SIM_CASES = {
     "frames_zero": (None, ["--frames", "0"], True, "FRAMES=0: at least one frame"),
     "stream_too_long": (None, ["--mode", "stream", "--frames", "2000"], True, "stream mode holds at most"),
     "simulator_unknown": (None, ["--sim", "xcelium"], True, "SIM=xcelium is not one of: icarus, verilator"),
+    "near_negative": (None, ["--near=-1"], True, "NEAR=-1 is out of range: 0..65535"),
+    "near_too_large": (None, ["--near", "65536"], False, "--near 65536 is out of range: 0..65535"),
+    "min_pixels_too_large": (None, ["--min-pixels", "16777216"], True, "MIN_PIXELS=16777216 is out of range"),
+    "bands_not_a_power_of_two": (None, ["--bands", "3"], True, "BANDS=3: the core's NBANDS must be a power of two"),
+    "bands_too_many": (None, ["--bands", "32"], True, "BANDS=32: the core's NBANDS must be a power of two, 1..16"),
+    "query_not_a_point": (None, ["--query", "10"], True, "QUERY=10: give the point as x,y"),
+    "query_outside": (None, ["--query", "72,3"], True, "QUERY=72,3: the point lies outside the 72 x 20 frame"),
+    "roi_empty": (None, ["--roi", "10,2,10,8"], True, "ROI=10,2,10,8: the region is empty"),
+    "roi_three_numbers": (None, ["--roi", "1,2,3"], False, "--roi 1,2,3: give the region as x0,y0,x1,y1"),
     "option_unknown": (None, ["--speed", "3"], False, "unrecognized arguments: --speed 3"),
 }
 

@@ -128,3 +128,48 @@ def check_dump(path: Path) -> None:
     assert len(changes) >= 3, changes
     unit = {"fs": 1e-15, "ps": 1e-12, "ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[str(w.timescale.unit).split(".")[-1].lower()]
     assert changes[-1][0] * w.timescale.factor * unit > 1e-6, "time did not move on under tracing"
+
+
+@pytest.mark.verilator
+def test_make_sim_obstacles(tmp_path, capfd):
+    """NEAR=, MIN_PIXELS=, BANDS=, QUERY=, ROI=: obstacles.png, and report.json's band and frame records equal
+    models/obstacles.py's on the model's own output (the testbench scored every flag and record too)."""
+    from models.obstacles import ObstacleConfig, records
+
+    need_sim("verilator")
+    folder = tmp_path / "dots"
+    write_pair_folder(folder, width=80, height=24, seed=3)
+    out = tmp_path / "out"
+    assert run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--out", str(out), "--focal", "100",
+                         "--baseline", "20", "--near", "300", "--min-pixels", "5", "--bands", "4", "--query", "60,12",
+                         "--roi", "20,2,78,22"]) == 0
+    shown = capfd.readouterr().out
+    assert "obstacles            : nearest band" in shown and "records vs model: exact" in shown
+    rep = json.loads((out / "report.json").read_text())
+    ob = rep["obstacles"]
+    assert ob["exact_vs_model"] and ob["nbands"] == 4 and ob["query"] == [60, 12] and ob["roi"] == [20, 2, 78, 22]
+    cfg = ObstacleConfig(4, 300, 5, (20, 2, 78, 22), (60, 12))
+    bands, fr = records(np.load(out / "model_disparity.npy"), np.load(out / "model_depth.npy"), cfg)
+    assert ob["bands"] == [b.__dict__ for b in bands] and ob["frame"] == fr.__dict__
+    assert sum(b.near_count for b in bands) > 0 and fr.nearest_band >= 0     # the settings flag something
+    img = cv2.imread(str(out / "obstacles.png"))
+    assert img is not None and img.shape[1] == 80 and img.shape[0] > 24
+    assert len(ob["vs_ground_truth"]) == sum(b.x >= 0 for b in bands)
+
+
+@pytest.mark.verilator
+def test_nearest_obstacle_agrees_with_the_ground_truth(tmp_path, capfd, shared):
+    """The README's demonstration: on cones (Middlebury 2003) with BLOCK 15, TEXTURE 200, UNIQUENESS 40, the
+    nearest band's distance from the RTL is within 3 % of the ground truth's depth at the same pixel."""
+    shared("cones")
+    need_sim("verilator")
+    out = tmp_path / "cones"
+    assert run_sim.main(["--pair", "cones", "--block", "15", "--texture", "200", "--uniqueness", "40", "--mode",
+                         "stream", "--out", str(out)]) == 0
+    rep = json.loads((out / "report.json").read_text())
+    ob = rep["obstacles"]
+    assert ob["exact_vs_model"] and rep["mismatches_vs_model"] == 0
+    nearest = next(v for v in ob["vs_ground_truth"] if v["band"] == ob["frame"]["nearest_band"])
+    print(f"nearest band {nearest['band']} at ({nearest['x']}, {nearest['y']}): RTL {nearest['rtl_depth']}, "
+          f"ground truth {nearest['gt_depth']}")
+    assert nearest["gt_depth"] is not None and abs(nearest["difference"]) < 0.03

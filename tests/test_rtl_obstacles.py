@@ -58,10 +58,11 @@ def test_records_and_flags_back_to_back_with_stalls(sim, pauses, tmp_path):
 @pytest.mark.parametrize("sim,nbands,size", [
     pytest.param("icarus", 16, (12, 8), marks=pytest.mark.icarus, id="16-bands-wider-than-the-frame-icarus"),
     pytest.param("icarus", 1, (30, 9), marks=pytest.mark.icarus, id="1-band-icarus"),
+    pytest.param("icarus", 2, (23, 9), marks=pytest.mark.icarus, id="2-bands-icarus"),
     pytest.param("verilator", 4, (37, 11), marks=pytest.mark.verilator, id="4-bands-verilator"),
 ])
 def test_band_count_sweep(sim, nbands, size, tmp_path):
-    """NBANDS 16 on a frame 12 wide (four bands without a column, the valid columns in three), 1 and 4."""
+    """NBANDS 16 on a frame 12 wide (four bands without a column, the valid columns in three), 1, 2 and 4."""
     cfg = BMConfig(ndisp=8, block=3)
     pair = random_dot_pair(*size, max_disp=cfg.ndisp - 1, seed=nbands, dot_levels=64)
     f = frame(pair, cfg, fb=FB)
