@@ -30,6 +30,20 @@ def camera_of(a: argparse.Namespace, report: dict) -> Camera:
     return cam
 
 
+def query_answer(report: dict, x: int, y: int, disparity: int, depth: int) -> str | None:
+    """When the run's query point (QUERY=) is this pixel: the core's own answer from its frame record, and
+    whether it agrees with the output stream's disparity and depth there."""
+    ob = report.get("obstacles") or {}
+    fr = ob.get("frame")
+    if fr is None or list(ob.get("query") or []) != [x, y]:
+        return None
+    agrees = fr["query_disparity"] == disparity and fr["query_depth"] == depth and \
+        fr["query_valid"] == (depth > 0)
+    return (f"query    : the core's frame record for this point: disparity {fr['query_disparity']}, depth "
+            f"{fr['query_depth']}{'' if fr['query_valid'] else ' (invalid)'}: "
+            f"{'agrees with' if agrees else 'DIFFERS from'} the output stream")
+
+
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(prog="make point", description=__doc__.splitlines()[0])
     p.add_argument("--out", default="out/sim", help="the folder of a make sim run")
@@ -53,6 +67,11 @@ def main(argv: list[str] | None = None) -> int:
     z_run = int(depth[a.y, a.x])
     z = depth_scalar(d16, cam.fb) if cam.fb != report["camera"]["fb"] else z_run
     print(f"pixel ({a.x}, {a.y}) of {report['pair']} ({w} x {h})")
+    answer = query_answer(report, a.x, a.y, d16, z_run)
+    if answer:
+        print(answer)
+        if "DIFFERS" in answer:
+            return 1
     if (out / record.RECORD_FILE).exists():
         t_in, t_out = record.read_record(out / record.RECORD_FILE).clocks(0, a.x, a.y)
         print(f"clocks   : input beat accepted at clock {t_in}, output beat left at clock {t_out} "

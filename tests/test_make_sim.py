@@ -155,6 +155,14 @@ def test_make_sim_obstacles(tmp_path, capfd):
     img = cv2.imread(str(out / "obstacles.png"))
     assert img is not None and img.shape[1] == 80 and img.shape[0] > 24
     assert len(ob["vs_ground_truth"]) == sum(b.x >= 0 for b in bands)
+    # make point at the query point shows the core's own answer beside the stream's, and checks them
+    capfd.readouterr()
+    assert point.main(["--out", str(out), "--x", "60", "--y", "12"]) == 0
+    assert "query    : the core's frame record for this point" in capfd.readouterr().out
+    rep["obstacles"]["frame"]["query_depth"] += 1            # a record that disagrees with the stream
+    (out / "report.json").write_text(json.dumps(rep))
+    assert point.main(["--out", str(out), "--x", "60", "--y", "12"]) == 1
+    assert "DIFFERS from the output stream" in capfd.readouterr().out
 
 
 @pytest.mark.verilator

@@ -294,3 +294,61 @@ async def reset_inside_a_frame(dut):
     assert tb.sink.beats == b[2].size, f"{tb.sink.beats} output beats, expected {b[2].size} (frame a leaked?)"
     err = int(dut.status_err.value)
     assert err == ERR_ORPHAN, f"status_err = {err:#07b}, expected {ERR_ORPHAN:#07b} (the pixel before the frame)"
+
+
+@cocotb.test()
+async def record_reader_that_does_not_read(dut):
+    """The obstacle record reader holds m_rec_tready low through four frames: every frame's pixels still leave,
+    exact, without waiting for it; the first frame's records stay held, the next three frames' are dropped
+    (rec_drop pulses three times) and busy stays high while records wait. Released, the reader gets frame 0's
+    records, then a fifth frame's records carry frame number 4."""
+    from models.obstacles import ObstacleConfig
+
+    from .. import records
+    from ..job import unpack
+
+    frames = [make_frame(30 + i) for i in range(5)]
+    tb = StereoCoreTB(dut, [f[2] for f in frames], seed=1)
+    held = {"on": True}
+
+    def gate():
+        while True:
+            yield held["on"]
+
+    tb.records.pause = gate()
+    near = 20000                     # DEFAULT_FB over 8 px: the disparities above 8 px are too close
+    tb.set_obstacles(near=near, min_pixels=3, query=(W - 5, 3))
+    tb.set_config(W, H, CFG.cap, CFG.texture, CFG.uniqueness)
+    await tb.reset()
+    drops = {"n": 0}
+
+    async def count_drops():
+        while True:
+            await RisingEdge(dut.clk)
+            drops["n"] += int(dut.rec_drop.value)
+
+    cocotb.start_soon(count_drops())
+    for f in frames[:4]:
+        await tb.source.send(pack_pair(f[0], f[1]))
+    pixels = 4 * W * H
+    assert await tb.wait_output(pixels, 20 * pixels + 5000), f"the pixels waited: {tb.sink.beats} of {pixels}"
+    await ClockCycles(dut.clk, 50)
+    assert drops["n"] == 3, f"rec_drop pulsed {drops['n']} times, expected 3 (frames 1, 2, 3)"
+    assert tb.records.packets == [] and int(dut.busy.value) == 1, "records must wait, and busy say so"
+    held["on"] = False
+    await ClockCycles(dut.clk, 40)
+    await tb.source.send(pack_pair(frames[4][0], frames[4][1]))
+    assert await tb.wait_output(pixels + W * H, 20 * W * H + 5000)
+    await tb.wait_records(2)
+    await ClockCycles(dut.clk, 20)
+    tb.sink.flush()
+    assert not tb.checker.errors, "\n".join(tb.checker.errors)
+    cfg = ObstacleConfig(PARAMS.get("NBANDS", 8), near, 3, None, (W - 5, 3))
+    got = [records.decode_packet(p)[1].frame for p in tb.records.packets]
+    assert got == [0, 4], f"record packets of frames {got}, expected [0, 4]"
+    for k, packet in zip((0, 4), tb.records.packets, strict=True):
+        disp, depth = unpack(frames[k][2])
+        errs = records.check_frame(k, disp.reshape(H, W), depth.reshape(H, W), cfg, tb.checker.flags[k], packet)
+        assert not errs, errs
+    assert sum(tb.checker.flags[0].ravel()) > 0, "the threshold flags no pixel: the test would check nothing"
+    assert int(dut.busy.value) == 0
