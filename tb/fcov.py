@@ -43,6 +43,10 @@ FAULT_POSITIONS = ["outside a frame", "first row", "middle row", "last row"]
 FAULT_BINS = [("cfg", "outside a frame"), ("orphan", "outside a frame")] + [
     (c, p) for c in ("short", "long", "sof") for p in FAULT_POSITIONS[1:]]
 INPUT_STATES = ["IDLE", "RUN", "PADL", "PADF", "END", "FLUSH", "DROP"]   # sbm_input_ctrl's S_* in order
+OBSTACLE_BINS = ["a band without a counted pixel", "every band with a counted pixel", "a blocked band",
+                 "too-close pixels, not blocked", "no pixel counted", "a region narrower than the frame",
+                 "query valid", "query inside, invalid", "query outside the frame",
+                 "records dropped (a frame number skipped)"]
 
 # Bins that no run can hit, with the reason (cli/coverage.py accepts these, and only these, unhit).
 UNREACHABLE: dict[str, str] = {}
@@ -193,6 +197,27 @@ def sample_fault(fault: str, position: str) -> None:
 def sample_reset_state(state: int) -> None:
     if 0 <= state < len(INPUT_STATES):
         _point("sbm.reset.input_state", INPUT_STATES)(INPUT_STATES[state])
+
+
+def obstacle_classes(bands: list, frame, width: int, height: int, roi, query) -> set[str]:
+    """The classes of one frame's obstacle records (models/obstacles.py's, as the scoreboard expects them)."""
+    out = set()
+    out.add("every band with a counted pixel" if all(b.x >= 0 for b in bands) else "a band without a counted pixel")
+    if any(b.blocked for b in bands):
+        out.add("a blocked band")
+    if any(b.near_count and not b.blocked for b in bands):
+        out.add("too-close pixels, not blocked")
+    if frame.counted == 0:
+        out.add("no pixel counted")
+    if roi is not None and (roi[0] > 0 or roi[2] < width):
+        out.add("a region narrower than the frame")
+    inside = 0 <= query[0] < width and 0 <= query[1] < height
+    out.add("query valid" if frame.query_valid else "query inside, invalid" if inside else "query outside the frame")
+    return out
+
+
+def sample_obstacles(classes: set[str]) -> None:
+    _point("sbm.obstacles.frame_class", OBSTACLE_BINS, multi=True)(classes)
 
 
 def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: int, uniqueness: int, fb: int,

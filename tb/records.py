@@ -15,6 +15,7 @@ from cocotb.triggers import RisingEdge
 from models import obstacles
 from models.obstacles import NONE, BandRecord, FrameRecord
 
+from . import fcov
 from .pause import PauseGen, never
 from .ports import RTL_DIR
 
@@ -82,6 +83,15 @@ def drive_settings(dut, near: int, min_pixels: int, roi, query, dim_w: int = 12)
 class RecordSink:
     """Drives m_rec_tready from a pause generator and collects the record packets (split on tlast)."""
 
+    last_frame: int | None = None
+
+    def _sample_gap(self) -> None:
+        """Functional coverage: a packet whose frame number skips one (the core dropped records)."""
+        _, fr = decode_packet(self.packets[-1])
+        if fr is not None and self.last_frame is not None and fr.frame > self.last_frame + 1:
+            fcov.sample_obstacles({"records dropped (a frame number skipped)"})
+        self.last_frame = fr.frame if fr is not None else self.last_frame
+
     def __init__(self, dut, clock, pause: PauseGen | None = None):
         self.dut, self.clock = dut, clock
         self.pause = pause if pause is not None else never()
@@ -108,6 +118,8 @@ class RecordSink:
                 if tlast.value:
                     self.packets.append(self.current)
                     self.current = []
+                    if fcov.ENABLED:
+                        self._sample_gap()
 
 
 def check_frame(k: int, expected_disp: np.ndarray, expected_depth: np.ndarray, cfg: obstacles.ObstacleConfig,
@@ -124,6 +136,9 @@ def check_frame(k: int, expected_disp: np.ndarray, expected_depth: np.ndarray, c
                           f"(x={x}, y={y}): expected {int(want[y, x])}, received {int(flags[y, x])} "
                           f"(depth {int(expected_depth[y, x])}, near {cfg.near})")
     want_bands, want_frame = obstacles.records(expected_disp, expected_depth, cfg, frame=k)
+    if fcov.ENABLED:
+        h, w = expected_depth.shape
+        fcov.sample_obstacles(fcov.obstacle_classes(want_bands, want_frame, w, h, cfg.roi, cfg.query))
     if packet is None:
         errors.append(f"obstacles frame {k}: no record packet")
         return errors

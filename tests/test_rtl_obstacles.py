@@ -32,7 +32,7 @@ def obstacle_frames(seed: int, sizes: list[tuple[int, int]]):
     for i, (w, h) in enumerate(sizes):
         pair = random_dot_pair(w, h, max_disp=CFG.ndisp - 1, seed=seed + i, dot_levels=64)
         frames.append(frame(pair, CFG, fb=FB))
-    f0, f1, f2 = frames[:3]
+    f0, f1, f2, f3 = frames
     w1, h1 = f1.left.shape[1], f1.left.shape[0]
     return [
         # the whole frame, a third of the valid pixels too close, blocked from 4, the query inside
@@ -42,16 +42,17 @@ def obstacle_frames(seed: int, sizes: list[tuple[int, int]]):
                             query=(w1 + 3, 1)),
         # nothing too close (near 0), the query on an invalid border pixel, min_pixels above any count
         dataclasses.replace(f2, near=0, min_pixels=1 << 23, query=(0, 0)),
-        *frames[3:],
+        # a region inside the invalid left border: no pixel counts, no band has a nearest pixel
+        dataclasses.replace(f3, near=60000, roi=(0, 0, 3, f3.left.shape[0]), query=(20, 4)),
     ]
 
 
 @pytest.mark.parametrize("sim", SIMS)
 @pytest.mark.parametrize("pauses", [("random", "random"), ("none", "heavy")], ids=["random", "sink-heavy"])
 def test_records_and_flags_back_to_back_with_stalls(sim, pauses, tmp_path):
-    """Three frames back to back, each with its own obstacle settings, stalls on the input and on both
+    """Four frames back to back, each with its own obstacle settings, stalls on the input and on both
     output streams (the record stream has the pixel sink's kind of stall, with its own seed)."""
-    frames = obstacle_frames(seed=40, sizes=[(48, 14), (41, 12), (48, 10)])
+    frames = obstacle_frames(seed=40, sizes=[(48, 14), (41, 12), (48, 10), (44, 9)])
     run_frames(sim, core_params(CFG), frames, tmp_path, source_pause=pauses[0], sink_pause=pauses[1], seed=7)
 
 
