@@ -11,6 +11,7 @@ from collections.abc import Iterable
 
 import numpy as np
 from cocotb.triggers import RisingEdge
+from cocotb.utils import get_sim_time
 
 from models import obstacles
 from models.obstacles import NONE, BandRecord, FrameRecord
@@ -98,6 +99,7 @@ class RecordSink:
         self.packets: list[list[int]] = []
         self.current: list[int] = []
         self.beats = 0
+        self.times_ns: list[float] = []      # the simulation time of every record beat taken
         dut.m_rec_tready.value = 0
 
     async def run(self) -> None:
@@ -115,6 +117,7 @@ class RecordSink:
             if ready and tvalid.value:
                 self.current.append(tdata.value.to_unsigned())
                 self.beats += 1
+                self.times_ns.append(get_sim_time("ns"))
                 if tlast.value:
                     self.packets.append(self.current)
                     self.current = []

@@ -352,3 +352,24 @@ async def record_reader_that_does_not_read(dut):
         assert not errs, errs
     assert sum(tb.checker.flags[0].ravel()) > 0, "the threshold flags no pixel: the test would check nothing"
     assert int(dut.busy.value) == 0
+
+
+@cocotb.test()
+async def records_follow_the_last_pixel(dut):
+    """With readers that never stall, a frame's first record is offered within 6 clocks of its last pixel
+    leaving the core, and its NBANDS + 1 records come one a clock (the README's bound)."""
+    f = make_frame(40)
+    tb = StereoCoreTB(dut, [f[2]], seed=1)
+    tb.set_config(W, H, CFG.cap, CFG.texture, CFG.uniqueness)
+    await tb.reset()
+    await tb.source.send(pack_pair(f[0], f[1]))
+    assert await tb.wait_output(W * H, 20 * W * H + 5000)
+    await tb.wait_records(1)
+    tb.sink.flush()
+    last_pixel_ns = tb.sink_time_ns(tb.checker.cycles[0][-1])
+    nbands = PARAMS.get("NBANDS", 8)
+    clocks = [round((t - last_pixel_ns) / tb.period_ns) for t in tb.records.times_ns]
+    assert len(clocks) == nbands + 1, clocks
+    assert 0 < clocks[0] <= 6, f"the first record came {clocks[0]} clocks after the last pixel"
+    assert clocks == list(range(clocks[0], clocks[0] + nbands + 1)), clocks
+    tb.log.info("records at clocks %s after the frame's last pixel", clocks)
