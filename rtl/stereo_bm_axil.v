@@ -144,7 +144,7 @@ module stereo_bm_axil #(
     localparam integer BSW = SBM_REG_OBS_BAND_SEL_BAND_W;
     wire        rec_beat = m_rec_tvalid && m_rec_tready;
     wire        rec_band = m_rec_tdata[SBM_REC_KIND_LO +: SBM_REC_KIND_W] == SBM_REC_KIND_BAND[SBM_REC_KIND_W-1:0];
-    wire [BSW-1:0] rec_idx = m_rec_tdata[SBM_REC_BAND_LO +: BSW];
+    wire [BSW-1:0] rec_idx = m_rec_tdata[SBM_REC_BAND_LO +: BSW] & {BSW{rec_band}};   // band records only
     localparam integer BREC = 82;        // a band's fields: NEAR (32), Y, X, MIN (16 each), BLOCKED, HAS
     wire [BREC-1:0] rec_fields = m_rec_tdata[BREC-1:0];
     reg  [NBANDS*BREC-1:0] p_band, o_band;

@@ -64,10 +64,12 @@ def test_records_and_flags_back_to_back_with_stalls(sim, pauses, tmp_path):
 ])
 def test_band_count_sweep(sim, nbands, size, tmp_path):
     """NBANDS 16 on a frame 12 wide (four bands without a column, the valid columns in three), 1, 2 and 4."""
-    cfg = BMConfig(ndisp=8, block=3)
+    # Icarus: a small matcher (NDISP 8, BLOCK 3) so that a 12-pixel frame has valid columns; Verilator: the
+    # other core tests' matcher, so that make coverage adds no toggle points of a matcher no other test builds
+    cfg = BMConfig(ndisp=8, block=3) if sim == "icarus" else CFG
     pair = random_dot_pair(*size, max_disp=cfg.ndisp - 1, seed=nbands, dot_levels=64)
     f = frame(pair, cfg, fb=FB)
     f = dataclasses.replace(f, near=depth_quantile(f, 0.5), min_pixels=2, query=(size[0] - 2, size[1] // 2))
-    params = {**core_params(cfg, max_width=48), "NBANDS": nbands}
+    params = {**core_params(cfg, max_width=48 if sim == "icarus" else 128), "NBANDS": nbands}
     run_frames(sim, params, [f, dataclasses.replace(f, near=depth_quantile(f, 0.9), query=(1, 1))], tmp_path,
                source_pause="random", sink_pause="random", seed=nbands)

@@ -302,7 +302,12 @@ async def obstacle_settings_and_latched_records(dut):
             dict(near=250, min_pixels=1, roi=(PARAMS["NDISP"], 1, w0 - 2, h0 - 1), query=(w0 + 5, 0)),
             dict(near=0, min_pixels=0, roi=(0, 0, 3, h0), query=(0, 0))]
     cfg = base_cfg()
-    frames = [frame(SEED + 10 + i, w0, h0, cfg, fb) for i in range(len(plan))]
+    # fixed frames (not SBM_SEED's): the latched values, and so make coverage's toggles, do not depend on the
+    # seed; the query of frame 0 is a pixel with a depth, so QUERY_VALID rises and falls in every run
+    frames = [frame(1010 + i, w0, h0, cfg, fb) for i in range(len(plan))]
+    z0 = (frames[0][2] >> 16) & 0xFFFF
+    ys, xs = np.nonzero(z0 > 0)
+    plan[0]["query"] = (int(xs[-1]), int(ys[-1]))
     tb = AxilTB(dut, [f[2] for f in frames])
     await tb.reset()
     rec_bit = REGISTERS["IRQ_STATUS"].fields["RECORDS"].lsb

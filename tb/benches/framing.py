@@ -352,6 +352,7 @@ async def record_reader_that_does_not_read(dut):
         assert not errs, errs
     assert sum(tb.checker.flags[0].ravel()) > 0, "the threshold flags no pixel: the test would check nothing"
     assert int(dut.busy.value) == 0
+    fcov.export()
 
 
 @cocotb.test()
@@ -373,3 +374,4 @@ async def records_follow_the_last_pixel(dut):
     assert 0 < clocks[0] <= 6, f"the first record came {clocks[0]} clocks after the last pixel"
     assert clocks == list(range(clocks[0], clocks[0] + nbands + 1)), clocks
     tb.log.info("records at clocks %s after the frame's last pixel", clocks)
+    fcov.export()
