@@ -308,6 +308,7 @@ async def obstacle_settings_and_latched_records(dut):
     z0 = (frames[0][2] >> 16) & 0xFFFF
     ys, xs = np.nonzero(z0 > 0)
     plan[0]["query"] = (int(xs[-1]), int(ys[-1]))
+    plan[0]["near"] = int(np.median(z0[z0 > 0])) + 1          # about half the valid pixels too close
     tb = AxilTB(dut, [f[2] for f in frames])
     await tb.reset()
     rec_bit = REGISTERS["IRQ_STATUS"].fields["RECORDS"].lsb
@@ -342,6 +343,11 @@ async def obstacle_settings_and_latched_records(dut):
         got = await read_obstacles(tb, nbands)
         assert got == want, f"frame {i}: the registers hold {got}, the model says {want}"
         assert records.decode_packet(tb.records.packets[i]) == want, f"frame {i}: the record stream differs"
+        while tb.sink.beats < (i + 1) * w0 * h0:                 # the frame's last pixels, then hand it over
+            await RisingEdge(dut.clk)
+        tb.sink.flush()
+        errs = records.check_frame(i, disp, depth, ocfg, tb.checker.flags[i], tb.records.packets[i])
+        assert not errs, errs                                   # the too-close flags through the top too
         tb.log.info("frame %d: nearest band %d, %d pixels counted, query depth %d: registers = model = stream",
                     i, want[1].nearest_band, want[1].counted, want[1].query_depth)
         await tb.write("IRQ_STATUS", 1 << rec_bit)
