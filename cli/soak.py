@@ -80,7 +80,9 @@ def summary(sim: str, r: dict) -> str:
     return (f"soak {sim}: {'passed' if r['passed'] else 'FAILED'}: {len(r['seeds'])} seed(s), {s['episodes']} "
             f"episode(s), {s['frames']} output frames ({s['faulted_frames']} with faults, {s['cut_frames']} cut "
             f"by a reset), {s['resets']} resets, {s['err_clears']} err_clear, {s['output_beats']} output beats, "
-            f"{s['clocks']} clocks, flags raised: {err_text(s['flags_seen'])}; {len(r['failures'])} failing "
+            f"{s['clocks']} clocks, {s.get('record_packets', 0)} obstacle record packets scored "
+            f"({s.get('records_dropped', 0)} frames' records dropped by the core), "
+            f"flags raised: {err_text(s['flags_seen'])}; {len(r['failures'])} failing "
             f"seed(s); {r['wall_s']:.0f} s simulated, {r['total_s']:.0f} s in all")
 
 

@@ -111,6 +111,8 @@ class Stats:
     output_beats: int = 0
     clocks: int = 0
     flags_seen: int = 0
+    record_packets: int = 0      # obstacle record packets scored
+    records_dropped: int = 0     # whole frames whose records the core dropped (rec_drop)
 
     def add(self, other: Stats) -> None:
         for k in self.__dataclass_fields__:
@@ -266,6 +268,7 @@ class FuzzBench:
                                        packet)
             if errs:
                 return errs[0]
+        self.stats.record_packets += len(seen)
         missing = len(whole) - len(seen)
         if missing > self.rec_drops and not cut:
             return f"{missing} whole output frame(s) without records, and rec_drop pulsed {self.rec_drops} time(s)"
@@ -300,6 +303,7 @@ class FuzzBench:
         self.received.clear()
         self.sink.orphans = 0
         self.records.packets.clear()
+        self.stats.records_dropped += self.rec_drops
         self.rec_drops = 0
 
     async def drain(self, final: bool) -> str | None:
