@@ -21,7 +21,10 @@
 // offered 5 clocks after the last pixel entered, one per clock while r_tready is high. The frame's results
 // are copied into a snapshot, so the next frame's pixels never wait for the record reader. A frame that
 // ends while the snapshot still holds records not taken (a reader slower than one frame) has its records
-// dropped: rec_drop pulses, and the frame numbers of the records that follow show the gap.
+// dropped: rec_drop pulses, and the frame numbers of the records that follow show the gap. A reset
+// discards the records not yet taken (a packet it cuts has no frame record).
+// Pipeline: the accepted beat's flags (stage A), its band as a one-hot compare with the band edges (B), each
+// band's running minimum and count (C), the snapshot; one pixel and one record per clock.
 // busy: a pixel or a record is held here, or a frame's results are on their way to the records.
 `default_nettype none
 module sbm_obstacles #(

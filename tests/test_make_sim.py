@@ -172,8 +172,8 @@ def test_nearest_obstacle_agrees_with_the_ground_truth(tmp_path, capfd, shared):
     shared("cones")
     need_sim("verilator")
     out = tmp_path / "cones"
-    assert run_sim.main(["--pair", "cones", "--block", "15", "--texture", "200", "--uniqueness", "40", "--mode",
-                         "stream", "--out", str(out)]) == 0
+    assert run_sim.main(["--pair", "cones", "--block", "15", "--texture", "200", "--uniqueness", "40",
+                         "--out", str(out)]) == 0       # beat mode, as make sim: a quick build, 8 s simulated
     rep = json.loads((out / "report.json").read_text())
     ob = rep["obstacles"]
     assert ob["exact_vs_model"] and rep["mismatches_vs_model"] == 0
