@@ -190,6 +190,29 @@ module stereo_bm_axil #(
     wire        wr = s_axil_awvalid && s_axil_wvalid && !s_axil_bvalid && !s_axil_awready;
     wire        we = s_axil_awready;
     wire [11:0] waddr = {s_axil_awaddr[11:2], 2'b00};
+    // The write address is decoded in the accepting clock (wr; AXI holds the address until the handshake) and
+    // registered, so the handshake clock's writes and clears start from these flip-flops, not from the
+    // address compare.
+    localparam integer NWS = 15;
+    localparam integer WS_WIDTH = 0, WS_HEIGHT = 1, WS_CAP = 2, WS_TEXTURE = 3, WS_UNIQUENESS = 4, WS_FB = 5, WS_IRQ_ENABLE = 6, WS_NEAR = 7, WS_MIN_PIXELS = 8, WS_ROI_X = 9, WS_ROI_Y = 10, WS_QUERY = 11, WS_OBS_BAND_SEL = 12, WS_FAULTS = 13, WS_IRQ_STATUS = 14;
+    reg [NWS-1:0] ws;
+    always @(posedge clk) begin
+        ws[WS_WIDTH] <= waddr == SBM_REG_WIDTH;
+        ws[WS_HEIGHT] <= waddr == SBM_REG_HEIGHT;
+        ws[WS_CAP] <= waddr == SBM_REG_CAP;
+        ws[WS_TEXTURE] <= waddr == SBM_REG_TEXTURE;
+        ws[WS_UNIQUENESS] <= waddr == SBM_REG_UNIQUENESS;
+        ws[WS_FB] <= waddr == SBM_REG_FB;
+        ws[WS_IRQ_ENABLE] <= waddr == SBM_REG_IRQ_ENABLE;
+        ws[WS_NEAR] <= waddr == SBM_REG_NEAR;
+        ws[WS_MIN_PIXELS] <= waddr == SBM_REG_MIN_PIXELS;
+        ws[WS_ROI_X] <= waddr == SBM_REG_ROI_X;
+        ws[WS_ROI_Y] <= waddr == SBM_REG_ROI_Y;
+        ws[WS_QUERY] <= waddr == SBM_REG_QUERY;
+        ws[WS_OBS_BAND_SEL] <= waddr == SBM_REG_OBS_BAND_SEL;
+        ws[WS_FAULTS] <= waddr == SBM_REG_FAULTS;
+        ws[WS_IRQ_STATUS] <= waddr == SBM_REG_IRQ_STATUS;
+    end
     function [31:0] merge(input [31:0] old, input [31:0] data, input [3:0] strb, input [31:0] reset_mask);
         integer b;
         begin
@@ -221,8 +244,8 @@ module stereo_bm_axil #(
     reg  [2:0] irq_status;
     wire [31:0] wmask = {{8{s_axil_wstrb[3]}}, {8{s_axil_wstrb[2]}}, {8{s_axil_wstrb[1]}}, {8{s_axil_wstrb[0]}}};
     wire [31:0] w1c = s_axil_wdata & wmask;
-    wire [4:0] fault_clear = (we && waddr == SBM_REG_FAULTS) ? w1c[SBM_REG_FAULTS_CFG_LSB +: 5] : 5'd0;
-    wire [2:0] irq_clear = (we && waddr == SBM_REG_IRQ_STATUS) ?
+    wire [4:0] fault_clear = (we && ws[WS_FAULTS]) ? w1c[SBM_REG_FAULTS_CFG_LSB +: 5] : 5'd0;
+    wire [2:0] irq_clear = (we && ws[WS_IRQ_STATUS]) ?
                            {w1c[SBM_REG_IRQ_STATUS_RECORDS_LSB], w1c[SBM_REG_IRQ_STATUS_FAULT_LSB],
                             w1c[SBM_REG_IRQ_STATUS_FRAME_LSB]} : 3'd0;
     reg        frame_done;
@@ -256,22 +279,19 @@ module stereo_bm_axil #(
             if (we) s_axil_bvalid <= 1'b1;
             else if (s_axil_bready) s_axil_bvalid <= 1'b0;
             if (we) begin
-                case (waddr)
-                    SBM_REG_WIDTH:      r_width   <= merge(r_width, s_axil_wdata, s_axil_wstrb, M_WIDTH);
-                    SBM_REG_HEIGHT:     r_height  <= merge(r_height, s_axil_wdata, s_axil_wstrb, M_HEIGHT);
-                    SBM_REG_CAP:        r_cap     <= merge(r_cap, s_axil_wdata, s_axil_wstrb, M_CAP);
-                    SBM_REG_TEXTURE:    r_texture <= merge(r_texture, s_axil_wdata, s_axil_wstrb, M_TEXTURE);
-                    SBM_REG_UNIQUENESS: r_uniq    <= merge(r_uniq, s_axil_wdata, s_axil_wstrb, M_UNIQ);
-                    SBM_REG_FB:         r_fb      <= merge(r_fb, s_axil_wdata, s_axil_wstrb, M_FB);
-                    SBM_REG_IRQ_ENABLE: r_irq_en  <= merge(r_irq_en, s_axil_wdata, s_axil_wstrb, M_IRQ);
-                    SBM_REG_NEAR:       r_near    <= merge(r_near, s_axil_wdata, s_axil_wstrb, M_NEAR);
-                    SBM_REG_MIN_PIXELS: r_minpix  <= merge(r_minpix, s_axil_wdata, s_axil_wstrb, M_MINPIX);
-                    SBM_REG_ROI_X:      r_roi_x   <= merge(r_roi_x, s_axil_wdata, s_axil_wstrb, M_ROI_X);
-                    SBM_REG_ROI_Y:      r_roi_y   <= merge(r_roi_y, s_axil_wdata, s_axil_wstrb, M_ROI_Y);
-                    SBM_REG_QUERY:      r_query   <= merge(r_query, s_axil_wdata, s_axil_wstrb, M_QUERY);
-                    SBM_REG_OBS_BAND_SEL: r_band_sel <= merge(r_band_sel, s_axil_wdata, s_axil_wstrb, M_BAND_SEL);
-                    default: ;
-                endcase
+                if (ws[WS_WIDTH]) r_width   <= merge(r_width, s_axil_wdata, s_axil_wstrb, M_WIDTH);
+                if (ws[WS_HEIGHT]) r_height  <= merge(r_height, s_axil_wdata, s_axil_wstrb, M_HEIGHT);
+                if (ws[WS_CAP]) r_cap     <= merge(r_cap, s_axil_wdata, s_axil_wstrb, M_CAP);
+                if (ws[WS_TEXTURE]) r_texture <= merge(r_texture, s_axil_wdata, s_axil_wstrb, M_TEXTURE);
+                if (ws[WS_UNIQUENESS]) r_uniq    <= merge(r_uniq, s_axil_wdata, s_axil_wstrb, M_UNIQ);
+                if (ws[WS_FB]) r_fb      <= merge(r_fb, s_axil_wdata, s_axil_wstrb, M_FB);
+                if (ws[WS_IRQ_ENABLE]) r_irq_en  <= merge(r_irq_en, s_axil_wdata, s_axil_wstrb, M_IRQ);
+                if (ws[WS_NEAR]) r_near    <= merge(r_near, s_axil_wdata, s_axil_wstrb, M_NEAR);
+                if (ws[WS_MIN_PIXELS]) r_minpix  <= merge(r_minpix, s_axil_wdata, s_axil_wstrb, M_MINPIX);
+                if (ws[WS_ROI_X]) r_roi_x   <= merge(r_roi_x, s_axil_wdata, s_axil_wstrb, M_ROI_X);
+                if (ws[WS_ROI_Y]) r_roi_y   <= merge(r_roi_y, s_axil_wdata, s_axil_wstrb, M_ROI_Y);
+                if (ws[WS_QUERY]) r_query   <= merge(r_query, s_axil_wdata, s_axil_wstrb, M_QUERY);
+                if (ws[WS_OBS_BAND_SEL]) r_band_sel <= merge(r_band_sel, s_axil_wdata, s_axil_wstrb, M_BAND_SEL);
             end
         end
     end
