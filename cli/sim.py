@@ -411,15 +411,15 @@ def validate_obstacles(a: argparse.Namespace, w: int, h: int) -> ObstacleArgs:
     bands = getattr(a, "bands", 8)
     if bands < 1 or bands > 16 or bands & (bands - 1):
         raise UserError(f"{setting('bands')}{bands}: the core's NBANDS must be a power of two, 1..16")
-    query = roi = None
-    try:
-        if getattr(a, "query", None):
-            query = parse_point(a.query)
-        if getattr(a, "roi", None):
-            roi = parse_roi(a.roi)
-    except ValueError as e:
-        raise UserError(f"{setting('query' if query is None and getattr(a, 'query', None) else 'roi')}"
-                        f"{a.query if query is None and getattr(a, 'query', None) else a.roi}: {e}") from e
+    parsed = {}
+    for dest, parse in (("query", parse_point), ("roi", parse_roi)):
+        text = getattr(a, dest, None)
+        if text:
+            try:
+                parsed[dest] = parse(text)
+            except ValueError as e:
+                raise UserError(f"{setting(dest)}{text}: {e}") from e
+    query, roi = parsed.get("query"), parsed.get("roi")
     if query is not None and not (query[0] < w and query[1] < h):
         raise UserError(f"{setting('query')}{a.query}: the point lies outside the {w} x {h} frame")
     if roi is not None and (roi[2] > (1 << ports.dim_bits()) - 1 or roi[3] > (1 << ports.dim_bits()) - 1):

@@ -98,7 +98,6 @@ class RecordSink:
         self.pause = pause if pause is not None else never()
         self.packets: list[list[int]] = []
         self.current: list[int] = []
-        self.beats = 0
         self.times_ns: list[float] = []      # the simulation time of every record beat taken
         dut.m_rec_tready.value = 0
 
@@ -116,7 +115,6 @@ class RecordSink:
             await edge
             if ready and tvalid.value:
                 self.current.append(tdata.value.to_unsigned())
-                self.beats += 1
                 self.times_ns.append(get_sim_time("ns"))
                 if tlast.value:
                     self.packets.append(self.current)
@@ -164,8 +162,7 @@ def as_dict(packet: list[int]) -> dict:
     return {"bands": [b.__dict__ for b in bands], "frame": fr.__dict__ if fr is not None else None}
 
 
-def check_job(frames: Iterable, nbands: int, flags: list[np.ndarray | None], packets: list[list[int]],
-              first_frame: int = 0) -> list[str]:
+def check_job(frames: Iterable, nbands: int, flags: list[np.ndarray | None], packets: list[list[int]]) -> list[str]:
     """Every frame of a job (tb.job.FrameSpec) against its flags and record packet; more packets than
     frames is an error too."""
     errors = []
@@ -173,7 +170,7 @@ def check_job(frames: Iterable, nbands: int, flags: list[np.ndarray | None], pac
     for k, f in enumerate(frames):
         packet = packets[k] if k < len(packets) else None
         fl = flags[k] if k < len(flags) else None
-        errors += check_frame(first_frame + k, f.expected, f.expected_depth(), f.obstacle_config(nbands), fl,
+        errors += check_frame(k, f.expected, f.expected_depth(), f.obstacle_config(nbands), fl,
                               packet)
     if len(packets) > len(frames):
         errors.append(f"obstacles: {len(packets)} record packets for {len(frames)} frames")

@@ -323,9 +323,10 @@ async def record_reader_that_does_not_read(dut):
     drops = {"n": 0}
 
     async def count_drops():
+        rise = RisingEdge(dut.rec_drop)
         while True:
-            await RisingEdge(dut.clk)
-            drops["n"] += int(dut.rec_drop.value)
+            await rise
+            drops["n"] += 1
 
     cocotb.start_soon(count_drops())
     for f in frames[:4]:

@@ -156,19 +156,25 @@ class FuzzBench:
         self._expected_cache: dict[int, np.ndarray] = {}
         self.busy_errors: list[str] = []
         cocotb.start_soon(self._watch_busy())
+        cocotb.start_soon(self._count_drops())
 
     async def _watch_busy(self) -> None:
         """busy low must mean that a reset loses nothing: no beat may wait at the output port then."""
         d = self.dut
         edge = RisingEdge(d.clk)
-        busy, tvalid, rst, drop = d.busy, d.m_axis_tvalid, d.rst, d.rec_drop
+        busy, tvalid, rst = d.busy, d.m_axis_tvalid, d.rst
         while True:
             await edge
-            if drop.value == 1:
-                self.rec_drops += 1
             if tvalid.value == 1 and busy.value == 0 and rst.value == 0 and not self.busy_errors:
                 self.busy_errors.append(f"busy low at {cocotb.utils.get_sim_time('ns'):.0f} ns while an output "
                                         "beat waits at the port")
+
+    async def _count_drops(self) -> None:
+        """rec_drop pulses (one clock each, frames apart): woken by the pulse, not polled every clock."""
+        rise = RisingEdge(self.dut.rec_drop)
+        while True:
+            await rise
+            self.rec_drops += 1
 
     # ---- the pieces the steps use
     async def hard_reset(self) -> None:
