@@ -24,6 +24,7 @@ from tb import runner
 
 DEFAULT_OUT = PROJECT_ROOT / "build" / "soak"
 FUZZ_MAX_WIDTH = 128       # the framing tests' builds: frames up to 128 wide (and a few wider, dropped)
+FUZZ_MIN_DISP_MAX = 16     # and minDisparity 0 .. 16, as the other tests build (a larger one: a configuration fault)
 
 
 def seed_list(text: str) -> str:
@@ -51,7 +52,8 @@ def positive(text: str) -> int:
 def fuzz_params(prefilter: str, incremental: int) -> dict:
     cfg = BMConfig(ndisp=16, block=5, prefilter=prefilter)
     return {"MAX_WIDTH": FUZZ_MAX_WIDTH, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-            "PREFILTER": 1 if prefilter == "xsobel" else 0, "SUBPIXEL": 1, "INCREMENTAL": incremental}
+            "PREFILTER": 1 if prefilter == "xsobel" else 0, "SUBPIXEL": 1, "INCREMENTAL": incremental,
+            "MIN_DISP_MAX": FUZZ_MIN_DISP_MAX}
 
 
 def run_soak(sim: str, seeds: str, episodes: int, b2b: int, keep: str, shrink: int, params: dict,

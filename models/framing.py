@@ -5,7 +5,7 @@ pixels they are computed on) and the sticky ``status_err`` bits.
 It is the README's "Framing faults" table as a state machine over accepted beats, independent of timing:
 
 - ``cfg``: a start of frame whose width is outside ``BLOCK+1 .. MAX_WIDTH``, whose height is below
-  ``BLOCK+1`` or whose cap is 0: that beat and every beat up to the next start of frame are dropped, no frame;
+  ``BLOCK+1``, whose cap is 0 or whose minDisparity exceeds ``MIN_DISP_MAX``: that beat and every beat up to the next start of frame are dropped, no frame;
 - ``short``: ``tlast`` before the configured width: the rest of the line is zero pixels;
 - ``long``: no ``tlast`` at the configured width: the beats after it are dropped up to and including the next
   ``tlast`` (on a frame's last line too, also after the frame has ended);
@@ -45,6 +45,7 @@ class FrameSettings:
     texture: int = 10
     uniqueness: int = 15
     fb: int = 160_000
+    min_disp: int = 0
 
 
 @dataclass(frozen=True)
@@ -53,11 +54,13 @@ class CoreLimits:
 
     block: int
     max_width: int
+    min_disp_max: int = 0
 
     def accepts(self, s: FrameSettings) -> bool:
         """Whether a start of frame with these settings starts a frame (else the cfg fault)."""
         lo = self.block + 1
-        return lo <= s.width <= self.max_width and s.height >= lo and s.cap != 0
+        return (lo <= s.width <= self.max_width and s.height >= lo and s.cap != 0
+                and 0 <= s.min_disp <= self.min_disp_max)
 
 
 @dataclass(frozen=True)

@@ -10,12 +10,14 @@
 // Frame geometry: the step at (xi, yi) completes centre (xi - LAG, yi - LAG), LAG = BLOCK/2 + 1, wrapping
 // to the previous row for xi < LAG. The last rows of a frame therefore need one more row of steps: after
 // the last pixel the block waits up to FLUSH_WAIT cycles for the next start of frame; if it comes and has
-// the same width, the new frame's first row doubles as the old frame's flush row (no stall between
-// back-to-back frames); otherwise it runs the flush row itself (input held) and drains the pipeline.
+// the same width and minDisparity, the new frame's first row doubles as the old frame's flush row (no stall
+// between back-to-back frames); otherwise it runs the flush row itself (input held) and drains the pipeline.
+// The valid columns start at minD + NDISP - 1 + BLOCK/2, minD being the frame's minDisparity.
 //
 // Framing faults (each sets a sticky bit of err, cleared by err_clear or reset):
 //   err[0] cfg     configuration out of range at start of frame (width not in BLOCK+1..MAX_WIDTH, height
-//                  < BLOCK+1, cap = 0): the frame is consumed and dropped, no output frame
+//                  < BLOCK+1, cap = 0, minDisparity > MIN_DISP_MAX): the frame is consumed and dropped, no
+//                  output frame
 //   err[1] short   tlast before the configured width: the rest of the line is padded with zero pixels
 //   err[2] long    no tlast at the configured width: pixels are dropped up to and including the next tlast
 //                  (on a frame's last line too, after the frame has flushed and the block is idle)
@@ -30,11 +32,12 @@ module sbm_input_ctrl #(
     parameter integer DIM_W      = 12,
     parameter integer NDISP      = 64,
     parameter integer BLOCK      = 9,
+    parameter integer MIN_DISP_MAX = 0,   // the largest minDisparity a frame may ask for
     parameter integer FLUSH_WAIT = 16,
     parameter integer IFW        = 8,
     parameter integer DESC_DEPTH = 2,        // entries of the output side's descriptor FIFO
     parameter integer TOP_ROW    = BLOCK,  // st_top when the step's row is this (the prefiltered top row is 0)
-    parameter integer CFG_W      = 54      // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
+    parameter integer CFG_W      = 62      // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -51,6 +54,7 @@ module sbm_input_ctrl #(
     input  wire [15:0]      cfg_tex,
     input  wire [7:0]       cfg_uniq,
     input  wire [23:0]      cfg_fb,
+    input  wire [7:0]       cfg_mind,   // minDisparity, 0 .. MIN_DISP_MAX
     // flow control from the back end
     input  wire             space,      // result FIFO not full
     input  wire             push,       // a valid centre's result left the pipeline
@@ -75,6 +79,7 @@ module sbm_input_ctrl #(
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
     output wire [DIM_W-1:0] desc_h,
+    output wire [7:0]       desc_mind,
     // status
     input  wire             err_clear,
     output reg  [4:0]       err,
@@ -89,6 +94,7 @@ module sbm_input_ctrl #(
     localparam integer X0  = NDISP - 1 + R;
     localparam integer YW  = DIM_W + 1;     // extended rows up to H + 2
     localparam integer CWD = DIM_W + 3;     // comparison width
+    localparam integer LXW = ((DIM_W > 8) ? DIM_W : 8) + 2;    // the minDisparity-dependent column bounds
 
     localparam integer MIN_DIM_I = BLOCK + 1;
     localparam integer LAGX0_I   = LAG + X0;
@@ -96,12 +102,10 @@ module sbm_input_ctrl #(
     localparam [DIM_W-1:0] MIN_DIM  = MIN_DIM_I[DIM_W-1:0];
     localparam [DIM_W-1:0] MAX_W    = MAX_WIDTH[DIM_W-1:0];
     localparam [7:0]       WAIT_MAX = FLUSH_WAIT[7:0];
-    localparam [CWD-1:0]   C_LAGX0  = LAGX0_I[CWD-1:0];
+    localparam [LXW-1:0]   L_LAGX0  = LAGX0_I[LXW-1:0];
     localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
     localparam [CWD-1:0]   C_TOP    = TOP_ROW[CWD-1:0];
-    localparam integer LAGX0_M1_I = LAGX0_I - 1;
     localparam integer TOP_M1_I   = TOP_ROW - 1;
-    localparam [XW-1:0]    X_LAGX0_M1 = LAGX0_M1_I[XW-1:0];
     localparam [YW-1:0]    Y_LAGR   = LAGR_I[YW-1:0];
     localparam [YW-1:0]    Y_TOP    = TOP_ROW[YW-1:0];
     localparam [YW-1:0]    Y_TOP_M1 = TOP_M1_I[YW-1:0];
@@ -116,6 +120,8 @@ module sbm_input_ctrl #(
     reg [XW-1:0]    xi;
     reg [YW-1:0]    yi;
     reg [DIM_W-1:0] fw, fh;
+    reg [7:0]       fmind;              // the frame's minDisparity
+    reg [LXW-1:0]   lagx_m1;            // its first valid centre's column + LAG - 1 (the column compare)
     reg             fh_prev_odd;        // the height of the frame before is odd
     reg             merged, discard, tail_done;
     reg [7:0]       timer;
@@ -133,12 +139,16 @@ module sbm_input_ctrl #(
     reg [15:0]      q_tex;
     reg [7:0]       q_uniq;
     reg [23:0]      q_fb;
+    reg [7:0]       q_mind;
+    reg [LXW-1:0]   q_lagx0;            // the frame's first column whose step completes a valid centre
     reg             q_ok, q_same_w, sof_pend;
     always @(posedge clk) begin
         q_width <= cfg_width; q_height <= cfg_height; q_cap <= cfg_cap; q_tex <= cfg_tex;
-        q_uniq <= cfg_uniq; q_fb <= cfg_fb;
-        q_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) && (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0);
-        q_same_w <= (cfg_width == fw);
+        q_uniq <= cfg_uniq; q_fb <= cfg_fb; q_mind <= cfg_mind;
+        q_lagx0 <= L_LAGX0 + {{(LXW-8){1'b0}}, cfg_mind};
+        q_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) && (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0) &&
+                ({24'd0, cfg_mind} <= MIN_DISP_MAX);
+        q_same_w <= (cfg_width == fw) && (cfg_mind == fmind);
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
     end
 
@@ -247,7 +257,7 @@ module sbm_input_ctrl #(
     wire [YW-1:0]  fh_y    = {1'b0, fh};
     wire           row_ok  = old_nxt || (yi >= Y_LAGR && yi <= fh_y);   // rows of (x+1, yi) and of (0, yi+1)
     localparam integer XPAD = (DIM_W > XW) ? DIM_W - XW : 1;   // xi widened to fw's width (at least one bit)
-    wire           col_ok  = (xi >= X_LAGX0_M1) && ({{XPAD{1'b0}}, xi} < fw);   // x+1 in [LAGX0, w]
+    wire           col_ok  = ({{(LXW-XW){1'b0}}, xi} >= lagx_m1) && ({{XPAD{1'b0}}, xi} < fw);   // x+1 in [LAGX0, w]
     wire           bt_col  = old_nxt || (yi == fh_y);
     wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (yi == Y_TOP), bt_col,
                               bt_col && (old_nxt ? fh_prev_odd : fh[0])};
@@ -305,6 +315,7 @@ module sbm_input_ctrl #(
         p_cfg_new[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W]   <= q_tex;
         p_cfg_new[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W] <= q_uniq;
         p_cfg_new[SBM_CFG_FB_LO +: SBM_CFG_FB_W]     <= q_fb;
+        p_cfg_new[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W] <= q_mind;
     end
     assign st_xi      = p_start ? {XW{1'b0}} : p_xi;
     assign st_pix     = p_pad ? 16'd0 : p_pix;
@@ -319,6 +330,7 @@ module sbm_input_ctrl #(
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
     assign desc_h    = q_height;
+    assign desc_mind = q_mind;
     // busy: a frame is being taken in or its centres are still in the pipeline. A frame dropped for its
     // configuration (S_DROP) is not: resetting then loses nothing.
     assign busy      = (state != S_IDLE && state != S_DROP) || !drained || inc;
@@ -336,7 +348,7 @@ module sbm_input_ctrl #(
         if (rst) begin
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
             timer <= 0; timed_out <= 1'b0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
-            fw <= 0; fh <= 0; fh_prev_odd <= 1'b0;
+            fw <= 0; fh <= 0; fh_prev_odd <= 1'b0; fmind <= 0; lagx_m1 <= 0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
         end else begin
             inc <= step && valid_now;
@@ -364,7 +376,9 @@ module sbm_input_ctrl #(
                 fw_m1 <= q_width[XW-1:0] - 1'b1;
                 fh_m1 <= {1'b0, q_height} - 1'b1;
                 fh_p1 <= {1'b0, q_height} + 1'b1;
-                fw_ok <= ({{(CWD-DIM_W){1'b0}}, q_width} >= C_LAGX0);
+                fw_ok <= ({{(LXW-DIM_W){1'b0}}, q_width} >= q_lagx0);
+                fmind <= q_mind;
+                lagx_m1 <= q_lagx0 - 1'b1;
                 fh_tall <= ({1'b0, q_height} > Y_BLOCK1);
                 merged <= start_merge;
                 discard <= 1'b0;

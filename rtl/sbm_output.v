@@ -1,8 +1,9 @@
-// sbm_output: the output raster. For every frame descriptor (width, height) it emits exactly
-// width x height beats in raster order on an AXI4-Stream video port (tuser = start of frame, tlast = end
-// of line, teof = end of frame): pixels inside OpenCV's valid region [NDISP-1+R, W-R) x [R, H-R) are taken in order from the
-// result FIFO, all others are the constant INVALID word, emitted as soon as the port is ready (so the
-// bottom border rows never wait for more input). One beat per clock. The port is an sbm_skid register
+// sbm_output: the output raster. For every frame descriptor (width W, height H, first valid column X0,
+// invalid word) it emits exactly W x H beats in raster order on an AXI4-Stream video port (tuser = start
+// of frame, tlast = end of line, teof = end of frame): pixels inside OpenCV's valid region [X0, W-R) x
+// [R, H-R) (X0 = minD + NDISP - 1 + R in the core) are taken in order from the result FIFO, all others are
+// the frame's invalid word, emitted as soon as the port is ready (so the bottom border rows never wait for
+// more input). One beat per clock. The port is an sbm_skid register
 // slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic. The result
 // FIFO is read through another one (two more entries of buffering, one clock more latency). What the
 // emit decision needs of the position (inside the valid region, last column, first beat) is registered,
@@ -10,17 +11,17 @@
 `default_nettype none
 module sbm_output #(
     parameter integer DIM_W = 12,
-    parameter integer NDISP = 64,
     parameter integer BLOCK = 9,
     parameter integer DW    = 16,
-    parameter integer DESC_DEPTH = 2,     // frame descriptors buffered (a power of two, >= 2)
-    parameter [DW-1:0] INVALID = {DW{1'b1}}
+    parameter integer DESC_DEPTH = 2      // frame descriptors buffered (a power of two, >= 2)
 ) (
     input  wire             clk,
     input  wire             rst,
     input  wire             desc_push,
     input  wire [DIM_W-1:0] desc_w,
     input  wire [DIM_W-1:0] desc_h,
+    input  wire [DIM_W-1:0] desc_x0,    // the frame's first valid column, >= 1
+    input  wire [DW-1:0]    desc_inv,   // the frame's word outside the valid region
     output reg              desc_pop,   // a descriptor left the FIFO a clock ago (the input side counts)
     input  wire [DW-1:0]    res_data,
     input  wire             res_empty,
@@ -34,15 +35,13 @@ module sbm_output #(
     output wire             busy
 );
     localparam integer R  = BLOCK / 2;
-    localparam integer X0 = NDISP - 1 + R;
     localparam [DIM_W:0] R_E  = R[DIM_W:0];
     localparam [DIM_W:0] TWO_E = 2;
-    localparam integer X0M1 = (X0 > 0) ? X0 - 1 : 0;      // xo + 1 >= X0  <=>  xo >= X0 - 1
     localparam integer RM1  = (R > 0) ? R - 1 : 0;
-    localparam [DIM_W:0] X0M1_E = X0M1[DIM_W:0];
     localparam [DIM_W:0] RM1_E  = RM1[DIM_W:0];
+    localparam integer QW = 3 * DIM_W + DW;            // a descriptor: {invalid word, X0, H, W}
 
-    wire [2*DIM_W-1:0] desc_q;
+    wire [QW-1:0]      desc_q;
     wire               desc_empty;
     localparam integer DAW = (DESC_DEPTH > 2) ? $clog2(DESC_DEPTH) : 1;
     /* verilator lint_off UNUSEDSIGNAL */
@@ -55,14 +54,14 @@ module sbm_output #(
     always @(posedge clk) desc_pop <= !rst && desc_take;
 `ifdef SBM_FORMAL_PORTS
     wire [DAW-1:0]     f_desc_wp, f_desc_rp;
-    wire [2*DIM_W-1:0] f_desc_next;
+    wire [QW-1:0]      f_desc_next;
     wire               f_rs_skid_valid, f_pt_skid_valid;
     wire [DW-1:0]      f_rs_skid_data;
     wire [DW+2:0]      f_pt_skid_data;
 `endif
-    sbm_fifo #(.WIDTH(2 * DIM_W), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
+    sbm_fifo #(.WIDTH(QW), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
         .clk(clk), .rst(rst),
-        .wr_en(desc_push), .wr_data({desc_h, desc_w}),
+        .wr_en(desc_push), .wr_data({desc_inv, desc_x0, desc_h, desc_w}),
         .rd_en(desc_take), .rd_data(desc_q),
         .empty(desc_empty), .full(desc_full), .count(desc_count)
 `ifdef SBM_FORMAL_PORTS
@@ -75,6 +74,8 @@ module sbm_output #(
     // n = xo + 1: n >= X0 and n + R < ow  <=>  xo >= X0 - 1 and xo < ow - R - 1 (the same for rows).
     reg [DIM_W-1:0] xo, yo;
     reg [DIM_W:0]   ow_lm1, oh_lm1, ow_lim, oh_lim;     // width - 2, height - 2, width - R - 1 (height alike)
+    reg [DIM_W:0]   ox_lo;                              // X0 - 1
+    reg [DW-1:0]    o_inv;                              // the frame's invalid word
     reg             yin;
     reg             last_y;          // yo is the last row (a register set with yo: no compare on the emit path)
     // The position's flags for the emit logic: inside the valid region (two copies: one for the emit
@@ -83,13 +84,9 @@ module sbm_output #(
     reg             in_e, in_m;
     reg             last_x, first;
     wire [DIM_W:0]  xo_e = {1'b0, xo}, yo_e = {1'b0, yo};
-    wire x_lo_ok, y_lo_ok;          // the lower bounds; constant true when the bound is 0
+    wire x_lo_ok = (xo_e >= ox_lo);
+    wire y_lo_ok;                   // the row's lower bound; constant true when it is 0
     generate
-        if (X0M1 == 0) begin : g_x0
-            assign x_lo_ok = 1'b1;
-        end else begin : g_x
-            assign x_lo_ok = (xo_e >= X0M1_E);
-        end
         if (RM1 == 0) begin : g_y0
             assign y_lo_ok = 1'b1;
         end else begin : g_y
@@ -122,12 +119,13 @@ module sbm_output #(
     assign busy    = active || !desc_empty || m_tvalid;    // m_tvalid: beats still held by the port
 
     wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
+    wire [DIM_W:0] dx0_e = {1'b0, desc_q[3*DIM_W-1:2*DIM_W]};
     always @(posedge clk) begin
         if (rst) begin
             active <= 1'b0;
             xo <= 0; yo <= 0; yin <= 1'b0;
             last_x <= 1'b0; first <= 1'b0; last_y <= 1'b0;
-            ow_lm1 <= 0; oh_lm1 <= 0; ow_lim <= 0; oh_lim <= 0;
+            ow_lm1 <= 0; oh_lm1 <= 0; ow_lim <= 0; oh_lim <= 0; ox_lo <= 0;
         end else begin
             if (desc_take) begin
                 active <= 1'b1; xo <= 0; yo <= 0;
@@ -137,6 +135,7 @@ module sbm_output #(
                 last_y <= (dh_e == 1);
                 ow_lm1  <= dw_e - TWO_E;         oh_lm1  <= dh_e - TWO_E;
                 ow_lim  <= dw_e - R_E - 1'b1;  oh_lim  <= dh_e - R_E - 1'b1;
+                ox_lo   <= dx0_e - 1'b1;
             end
             if (emit) begin
                 first <= 1'b0;
@@ -155,6 +154,9 @@ module sbm_output #(
         end
     end
 
+    // the invalid word: data only, loaded with the frame (no reset)
+    always @(posedge clk) if (desc_take) o_inv <= desc_q[QW-1:3*DIM_W];
+
     // inside at the next position: column 0 (after the last column, or at a frame's start) never is
     wire in_nxt = rst ? 1'b0 : emit ? (!last_x && xin_next && yin) : desc_take ? 1'b0 : in_e;
     (* keep *) always @(posedge clk) in_e <= in_nxt;
@@ -163,7 +165,7 @@ module sbm_output #(
     // tdata, tuser (start of frame), tlast (end of line), teof (end of frame)
     sbm_skid #(.W(DW + 3)) u_port (
         .clk(clk), .rst(rst),
-        .s_data({in_m ? rs_data : INVALID, first, last_x, last_x && last_y}), .s_valid(emit),
+        .s_data({in_m ? rs_data : o_inv, first, last_x, last_x && last_y}), .s_valid(emit),
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready)
 `ifdef SBM_FORMAL_PORTS
@@ -192,10 +194,11 @@ module sbm_output #(
     always @(posedge clk) f_past_valid <= 1'b1;
     always @(*) if (!f_past_valid) assume(rst);
 
-    (* anyconst *) wire [DIM_W-1:0] f_w, f_h;
+    (* anyconst *) wire [DIM_W-1:0] f_w, f_h, f_x0;
+    (* anyconst *) wire [DW-1:0] f_inv;
     always @(*) begin
-        assume(f_w >= 1 && f_h >= 1);
-        if (desc_push) assume(desc_w == f_w && desc_h == f_h);
+        assume(f_w >= 1 && f_h >= 1 && f_x0 >= 1);
+        if (desc_push) assume(desc_w == f_w && desc_h == f_h && desc_x0 == f_x0 && desc_inv == f_inv);
     end
     reg [2:0] f_desc;                 // descriptors pushed and not yet popped (as the input side counts)
     reg [2:0] f_frames;               // frames announced and not yet delivered to the port's reader
@@ -226,7 +229,7 @@ module sbm_output #(
         end
     end
     function in_region(input [DIM_W-1:0] x, input [DIM_W-1:0] y);
-        in_region = ({1'b0, x} >= X0) && ({1'b0, x} + R < {1'b0, f_w}) &&
+        in_region = ({1'b0, x} >= {1'b0, f_x0}) && ({1'b0, x} + R < {1'b0, f_w}) &&
                     ({1'b0, y} >= R)  && ({1'b0, y} + R < {1'b0, f_h});
     endfunction
 
@@ -245,7 +248,7 @@ module sbm_output #(
             assert(m_tlast == (f_x == f_w - 1));
             assert(m_teof  == (f_x == f_w - 1 && f_y == f_h - 1));
             if (in_region(f_x, f_y)) assert(m_tdata == f_res_out);
-            else                     assert(m_tdata == INVALID);
+            else                     assert(m_tdata == f_inv);
         end
     end
 
@@ -276,8 +279,8 @@ module sbm_output #(
         assert(f_desc_wp == f_desc_rp + desc_count[DAW-1:0]);
         assert(desc_empty == (desc_count == 0));
         assert(desc_full == (desc_count == DESC_DEPTH));
-        if (desc_count >= 1) assert(desc_q == {f_h, f_w});
-        if (desc_count >= 2) assert(f_desc_next == {f_h, f_w});
+        if (desc_count >= 1) assert(desc_q == {f_inv, f_x0, f_h, f_w});
+        if (desc_count >= 2) assert(f_desc_next == {f_inv, f_x0, f_h, f_w});
         assert(f_desc == desc_count + desc_pop);
         assert(f_frames == desc_count + active + f_teofs);
         // the slices: the skid register is used only behind a full output register, and ready follows it
@@ -287,7 +290,7 @@ module sbm_output #(
         // the port's beats are the reader's next ones, in order; the raster stands right after them
         assert(f_x < f_w && f_y < f_h);
         if (f_pt_skid_valid)
-            assert(f_pt_skid_data == {f_nxt_in ? f_res_out + {{(DW-1){1'b0}}, f_head_in} : INVALID,
+            assert(f_pt_skid_data == {f_nxt_in ? f_res_out + {{(DW-1){1'b0}}, f_head_in} : f_inv,
                                       f_nxt == 0, f_nx == f_w - 1, f_nxt == f_n - 1});
         if (active) begin
             assert(xo < f_w && yo < f_h);
@@ -296,6 +299,7 @@ module sbm_output #(
             assert(in_e == in_region(xo, yo) && in_m == in_e);
             assert(yin == (({1'b0, yo} >= R) && ({1'b0, yo} + R < {1'b0, f_h})));
             assert(ow_lm1 == f_wm2 && oh_lm1 == f_hm2 && ow_lim == f_wlim && oh_lim == f_hlim);
+            assert(ox_lo == {1'b0, f_x0} - 1'b1 && o_inv == f_inv);
         end else begin
             assert(f_tail == 0 || f_tail == f_n || (f_tail == 2 * f_n && f_n == 1));
             assert(!in_e && !in_m);

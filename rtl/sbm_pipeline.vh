@@ -16,8 +16,11 @@ function integer sbm_ng(input integer ndisp);              // lane groups
 endfunction
 
 // ---- stage latencies (enabled clocks)
-localparam integer SBM_LAT_W = 6;                          // sbm_window: step -> prefiltered column
-localparam integer SBM_LAT_Z = 18;                         // sbm_depth: operand register + sbm_divider (QW 16)
+localparam integer SBM_LAT_WIN = 6;                        // sbm_window: step -> prefiltered column
+localparam integer SBM_LAT_W = SBM_LAT_WIN + 1;            // sbm_window + sbm_mind_shift: step -> the columns
+                                                           // the cost compares
+localparam integer SBM_LAT_Z = 19;                         // sbm_depth: minDisparity offset, operand register,
+                                                           // sbm_divider (QW 16)
 localparam integer SBM_LAT_DEC_REST = 16;                  // sbm_decide after its argmin tree
 function integer sbm_lat_c(input integer incremental, input integer block);   // the cost
     sbm_lat_c = (incremental != 0) ? 7 : 2 * ((block <= 2) ? 1 : $clog2(block)) + 1;
@@ -117,12 +120,13 @@ function integer sbm_en_group(input integer ndisp, input integer i);
     end
 endfunction
 
-// ---- the configuration word a frame carries: {cap, texture, uniqueness, f*B}
+// ---- the configuration word a frame carries: {minDisparity, cap, texture, uniqueness, f*B}
 localparam integer SBM_CFG_FB_LO   = 0,  SBM_CFG_FB_W   = 24;
 localparam integer SBM_CFG_UNIQ_LO = 24, SBM_CFG_UNIQ_W = 8;
 localparam integer SBM_CFG_TEX_LO  = 32, SBM_CFG_TEX_W  = 16;
 localparam integer SBM_CFG_CAP_LO  = 48, SBM_CFG_CAP_W  = 6;
-localparam integer SBM_CFG_W       = 54;
+localparam integer SBM_CFG_MIND_LO = 54, SBM_CFG_MIND_W = 8;         // minDisparity, 0 .. MIN_DISP_MAX
+localparam integer SBM_CFG_W       = 62;
 
 // ---- the obstacle records (sbm_obstacles, one 128-bit beat each; tb/records.py reads these): a band record
 // per band, then the frame record (tlast). SBM_REC_KIND says which. Counts are zero-extended to 32 bits.

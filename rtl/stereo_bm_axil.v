@@ -35,7 +35,8 @@ module stereo_bm_axil #(
     parameter integer FIFO_DEPTH = 32,
     parameter integer FLUSH_WAIT = 16,
     parameter integer INCREMENTAL = 1,
-    parameter integer NBANDS     = 8
+    parameter integer NBANDS     = 8,
+    parameter integer MIN_DISP_MAX = 0
 ) (
     input  wire        clk,
     input  wire        rst,
@@ -84,7 +85,7 @@ module stereo_bm_axil #(
     localparam [15:0] MAGIC = 16'h5342;
 
     // ---- the settings
-    reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_irq_en;
+    reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_mind, r_irq_en;
     reg [31:0] r_near, r_minpix, r_roi_x, r_roi_y, r_query, r_band_sel;
     wire       rec_drop;
     wire [4:0] status_err;
@@ -95,7 +96,7 @@ module stereo_bm_axil #(
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS)) u_core (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_core (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
@@ -114,6 +115,7 @@ module stereo_bm_axil #(
         .cfg_cap(r_cap[SBM_REG_CAP_VALUE_LSB +: SBM_REG_CAP_VALUE_W]),
         .cfg_texture(r_texture[SBM_REG_TEXTURE_VALUE_LSB +: SBM_REG_TEXTURE_VALUE_W]),
         .cfg_uniqueness(r_uniq[SBM_REG_UNIQUENESS_VALUE_LSB +: SBM_REG_UNIQUENESS_VALUE_W]),
+        .cfg_min_disp(r_mind[SBM_REG_MIN_DISP_VALUE_LSB +: SBM_REG_MIN_DISP_VALUE_W]),
         .cfg_fb(r_fb[SBM_REG_FB_VALUE_LSB +: SBM_REG_FB_VALUE_W]),
         .err_clear(err_clear), .status_err(status_err), .busy(busy));
 
@@ -193,8 +195,8 @@ module stereo_bm_axil #(
     // The write address is decoded in the accepting clock (wr; AXI holds the address until the handshake) and
     // registered, so the handshake clock's writes and clears start from these flip-flops, not from the
     // address compare.
-    localparam integer NWS = 15;
-    localparam integer WS_WIDTH = 0, WS_HEIGHT = 1, WS_CAP = 2, WS_TEXTURE = 3, WS_UNIQUENESS = 4, WS_FB = 5, WS_IRQ_ENABLE = 6, WS_NEAR = 7, WS_MIN_PIXELS = 8, WS_ROI_X = 9, WS_ROI_Y = 10, WS_QUERY = 11, WS_OBS_BAND_SEL = 12, WS_FAULTS = 13, WS_IRQ_STATUS = 14;
+    localparam integer NWS = 16;
+    localparam integer WS_WIDTH = 0, WS_HEIGHT = 1, WS_CAP = 2, WS_TEXTURE = 3, WS_UNIQUENESS = 4, WS_FB = 5, WS_IRQ_ENABLE = 6, WS_NEAR = 7, WS_MIN_PIXELS = 8, WS_ROI_X = 9, WS_ROI_Y = 10, WS_QUERY = 11, WS_OBS_BAND_SEL = 12, WS_FAULTS = 13, WS_IRQ_STATUS = 14, WS_MIN_DISP = 15;
     reg [NWS-1:0] ws;
     always @(posedge clk) begin
         ws[WS_WIDTH] <= waddr == SBM_REG_WIDTH;
@@ -212,6 +214,7 @@ module stereo_bm_axil #(
         ws[WS_OBS_BAND_SEL] <= waddr == SBM_REG_OBS_BAND_SEL;
         ws[WS_FAULTS] <= waddr == SBM_REG_FAULTS;
         ws[WS_IRQ_STATUS] <= waddr == SBM_REG_IRQ_STATUS;
+        ws[WS_MIN_DISP] <= waddr == SBM_REG_MIN_DISP;
     end
     function [31:0] merge(input [31:0] old, input [31:0] data, input [3:0] strb, input [31:0] reset_mask);
         integer b;
@@ -227,6 +230,7 @@ module stereo_bm_axil #(
     localparam [31:0] M_TEXTURE = ((1 << SBM_REG_TEXTURE_VALUE_W) - 1) << SBM_REG_TEXTURE_VALUE_LSB;
     localparam [31:0] M_UNIQ = ((1 << SBM_REG_UNIQUENESS_VALUE_W) - 1) << SBM_REG_UNIQUENESS_VALUE_LSB;
     localparam [31:0] M_FB = ((1 << SBM_REG_FB_VALUE_W) - 1) << SBM_REG_FB_VALUE_LSB;
+    localparam [31:0] M_MIND = ((1 << SBM_REG_MIN_DISP_VALUE_W) - 1) << SBM_REG_MIN_DISP_VALUE_LSB;
     localparam [31:0] M_IRQ = (1 << SBM_REG_IRQ_ENABLE_FRAME_LSB) | (1 << SBM_REG_IRQ_ENABLE_FAULT_LSB)
                             | (1 << SBM_REG_IRQ_ENABLE_RECORDS_LSB);
     localparam [31:0] M_NEAR = ((1 << SBM_REG_NEAR_VALUE_W) - 1) << SBM_REG_NEAR_VALUE_LSB;
@@ -270,6 +274,7 @@ module stereo_bm_axil #(
             s_axil_awready <= 1'b0; s_axil_wready <= 1'b0; s_axil_bvalid <= 1'b0;
             r_width <= SBM_REG_WIDTH_RESET; r_height <= SBM_REG_HEIGHT_RESET; r_cap <= SBM_REG_CAP_RESET;
             r_texture <= SBM_REG_TEXTURE_RESET; r_uniq <= SBM_REG_UNIQUENESS_RESET; r_fb <= SBM_REG_FB_RESET;
+            r_mind <= SBM_REG_MIN_DISP_RESET;
             r_irq_en <= SBM_REG_IRQ_ENABLE_RESET;
             r_near <= SBM_REG_NEAR_RESET; r_minpix <= SBM_REG_MIN_PIXELS_RESET; r_roi_x <= SBM_REG_ROI_X_RESET;
             r_roi_y <= SBM_REG_ROI_Y_RESET; r_query <= SBM_REG_QUERY_RESET; r_band_sel <= SBM_REG_OBS_BAND_SEL_RESET;
@@ -285,6 +290,7 @@ module stereo_bm_axil #(
                 if (ws[WS_TEXTURE]) r_texture <= merge(r_texture, s_axil_wdata, s_axil_wstrb, M_TEXTURE);
                 if (ws[WS_UNIQUENESS]) r_uniq    <= merge(r_uniq, s_axil_wdata, s_axil_wstrb, M_UNIQ);
                 if (ws[WS_FB]) r_fb      <= merge(r_fb, s_axil_wdata, s_axil_wstrb, M_FB);
+                if (ws[WS_MIN_DISP]) r_mind  <= merge(r_mind, s_axil_wdata, s_axil_wstrb, M_MIND);
                 if (ws[WS_IRQ_ENABLE]) r_irq_en  <= merge(r_irq_en, s_axil_wdata, s_axil_wstrb, M_IRQ);
                 if (ws[WS_NEAR]) r_near    <= merge(r_near, s_axil_wdata, s_axil_wstrb, M_NEAR);
                 if (ws[WS_MIN_PIXELS]) r_minpix  <= merge(r_minpix, s_axil_wdata, s_axil_wstrb, M_MINPIX);
@@ -313,13 +319,18 @@ module stereo_bm_axil #(
                 rvalue[SBM_REG_BUILD_INCREMENTAL_LSB] = INCREMENTAL != 0;
                 rvalue[SBM_REG_BUILD_NBANDS_LSB +: SBM_REG_BUILD_NBANDS_W] = NBANDS[SBM_REG_BUILD_NBANDS_W-1:0];
             end
-            SBM_REG_BUILD_WIDTH: rvalue[SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB +: SBM_REG_BUILD_WIDTH_MAX_WIDTH_W] =
-                                 MAX_WIDTH[SBM_REG_BUILD_WIDTH_MAX_WIDTH_W-1:0];
+            SBM_REG_BUILD_WIDTH: begin
+                rvalue[SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB +: SBM_REG_BUILD_WIDTH_MAX_WIDTH_W] =
+                    MAX_WIDTH[SBM_REG_BUILD_WIDTH_MAX_WIDTH_W-1:0];
+                rvalue[SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_LSB +: SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_W] =
+                    MIN_DISP_MAX[SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_W-1:0];
+            end
             SBM_REG_WIDTH:      rvalue = r_width;
             SBM_REG_HEIGHT:     rvalue = r_height;
             SBM_REG_CAP:        rvalue = r_cap;
             SBM_REG_TEXTURE:    rvalue = r_texture;
             SBM_REG_UNIQUENESS: rvalue = r_uniq;
+            SBM_REG_MIN_DISP: rvalue = r_mind;
             SBM_REG_FB:         rvalue = r_fb;
             SBM_REG_STATUS:     rvalue[SBM_REG_STATUS_BUSY_LSB] = busy;
             SBM_REG_FAULTS:     rvalue[SBM_REG_FAULTS_CFG_LSB +: 5] = faults;

@@ -1,13 +1,17 @@
 // stereo_bm_core: streaming SAD block-matching stereo disparity, bit-exact with OpenCV's StereoBM
-// (speckle filter off, minDisparity 0) when PREFILTER = 1 (xsobel), or the plain SAD of raw intensities
-// when PREFILTER = 0.
+// (speckle filter off, left-right check off, minDisparity 0 .. MIN_DISP_MAX) when PREFILTER = 1 (xsobel),
+// or the plain SAD of raw intensities when PREFILTER = 0. Disparities cfg_min_disp .. cfg_min_disp +
+// NDISP - 1 are searched; the right view's prefiltered row reaches the cost cfg_min_disp columns late
+// (sbm_mind_shift), and the decision's disparity is offset by it (sbm_depth).
 //
 // In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
 //      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame (in the clock before its
 //      first beat is accepted: that beat waits one clock while they are registered).
 // Out: AXI4-Stream video, one beat per input pixel with the same width x height framing (tuser = start of
 //      frame, tlast = end of line, and the side-band teof = the frame's last beat):
-//      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), -16 = invalid;
+//      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), (minD - 1) * 16 = invalid (-16 for
+//                     minD = 0), minD = cfg_min_disp; the valid region is [minD + NDISP - 1 + BLOCK/2,
+//                     W - BLOCK/2) x [BLOCK/2, H - BLOCK/2);
 //      tdata[31:16] = depth Z = round(16 * cfg_fb / disparity), unsigned 16 bits, saturating at 65535,
 //                     0 = no depth (invalid or zero disparity), from a pipelined divider (sbm_depth).
 //      m_axis_tnear (a side-band beside tdata): the pixel is "too close" (sbm_obstacles: its depth is valid,
@@ -37,7 +41,8 @@
 `default_nettype none
 module stereo_bm_core #(
     parameter integer MAX_WIDTH  = 640,   // largest line width (line-buffer depth)
-    parameter integer NDISP      = 64,    // disparities 0 .. NDISP-1, >= 2
+    parameter integer NDISP      = 64,    // disparities minD .. minD + NDISP-1, >= 2
+    parameter integer MIN_DISP_MAX = 0,   // the largest cfg_min_disp, 0 .. 255 (its shift buffer's depth)
     parameter integer BLOCK      = 9,     // odd block size, 3 .. 21
     parameter integer PREFILTER  = 1,     // 1 = xsobel (OpenCV), 0 = none (plain SAD)
     parameter integer SUBPIXEL   = 1,     // 1 = OpenCV sub-pixel refinement, 0 = integer disparity * 16
@@ -71,6 +76,7 @@ module stereo_bm_core #(
     input  wire [15:0]      cfg_texture,    // texture threshold (xsobel only)
     input  wire [7:0]       cfg_uniqueness, // uniqueness ratio in percent, 0 = off
     input  wire [23:0]      cfg_fb,         // focal length (px) x baseline (depth unit), for depth
+    input  wire [7:0]       cfg_min_disp,   // minDisparity, 0 .. MIN_DISP_MAX (more: a configuration error)
     input  wire [15:0]      cfg_near,       // obstacles: the "too close" depth (depth unit)
     input  wire [23:0]      cfg_min_pixels, // obstacles: pixels nearer than cfg_near that block a band
     input  wire [DIM_W-1:0] cfg_roi_x0,     // obstacles: the region of interest [x0, x1) x [y0, y1)
@@ -107,6 +113,8 @@ module stereo_bm_core #(
         `SBM_REQUIRE(g_bad_block, BLOCK % 2 == 1 && BLOCK >= 3 && BLOCK <= 21,
                      "stereo_bm_core: BLOCK must be odd and 3 .. 21")
         `SBM_REQUIRE(g_bad_ndisp, NDISP >= 2, "stereo_bm_core: NDISP must be at least 2")
+        `SBM_REQUIRE(g_bad_min_disp_max, MIN_DISP_MAX >= 0 && MIN_DISP_MAX <= 255 && NDISP + MIN_DISP_MAX <= 2048,
+                     "stereo_bm_core: MIN_DISP_MAX must be 0 .. 255, and NDISP + MIN_DISP_MAX at most 2048")
         `SBM_REQUIRE(g_bad_max_width, NDISP + BLOCK <= MAX_WIDTH,
                      "stereo_bm_core: MAX_WIDTH must be at least NDISP + BLOCK (a frame needs a valid column)")
         `SBM_REQUIRE(g_bad_dim_w, DIM_W <= 16 && MAX_WIDTH < (1 << DIM_W),
@@ -141,23 +149,24 @@ module stereo_bm_core #(
     wire [SBM_CFG_W-1:0] st_cfg_new;
     wire             st_start, st_first, st_old;
     wire [DIM_W-1:0] desc_w, desc_h;
+    wire [7:0]       desc_mind;
     wire             in_busy, out_busy, obs_busy;
 
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
-        .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK),
+        .MIN_DISP_MAX(MIN_DISP_MAX), .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK),
         .CFG_W(SBM_CFG_W)
     ) u_in (
         .clk(clk), .rst(rst_in),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
         .s_tuser(s_axis_tuser), .s_tlast(s_axis_tlast),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
-        .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb),
+        .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_mind(cfg_min_disp),
         .space(space), .push(push), .desc_pop(desc_pop),
         .st_step(st_step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
         .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg_new(st_cfg_new),
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
-        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h),
+        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_mind(desc_mind),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
 
@@ -176,6 +185,7 @@ module stereo_bm_core #(
     wire [15:0]      d_tex;
     wire [7:0]       d_uniq;
     wire [23:0]      d_fb;
+    wire [7:0]       d_mind;
     always @(posedge clk) begin
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
@@ -239,7 +249,7 @@ module stereo_bm_core #(
 
     // The configuration banks of the current frame and the frame before, loaded by the datapath's own
     // start step. The load is a flip-flop (the start step registered), one copy per field (cap, texture,
-    // uniqueness, f*B), so no logic and no single register sits in front of these 108 enables. A step
+    // uniqueness, f*B, minDisparity), so no logic and no single register sits in front of these enables. A step
     // reads the banks before its own load: a merged start's centre is the frame before's last row (cfg_c).
     // No reset: a frame's first step from idle (st_first) uses its new configuration and loads cfg_c; cfg_p
     // is read only by the steps of a frame merged into the one before (st_old), after two loads.
@@ -248,18 +258,18 @@ module stereo_bm_core #(
     reg  [SBM_CFG_W-1:0] cfg_c, cfg_p;
     wire [SBM_CFG_W-1:0] r_cfg;
     initial begin cfg_c = {SBM_CFG_W{1'b0}}; cfg_p = {SBM_CFG_W{1'b0}}; end
-    // field fi of the word: f*B, uniqueness, texture, cap
+    // field fi of the word: f*B, uniqueness, texture, cap, minDisparity
     function integer cfg_lo(input integer fi);
         cfg_lo = (fi == 0) ? SBM_CFG_FB_LO : (fi == 1) ? SBM_CFG_UNIQ_LO : (fi == 2) ? SBM_CFG_TEX_LO
-                                                                                     : SBM_CFG_CAP_LO;
+                                       : (fi == 3) ? SBM_CFG_CAP_LO : SBM_CFG_MIND_LO;
     endfunction
     function integer cfg_fw(input integer fi);
         cfg_fw = (fi == 0) ? SBM_CFG_FB_W : (fi == 1) ? SBM_CFG_UNIQ_W : (fi == 2) ? SBM_CFG_TEX_W
-                                                                                  : SBM_CFG_CAP_W;
+                                      : (fi == 3) ? SBM_CFG_CAP_W : SBM_CFG_MIND_W;
     endfunction
     genvar fi;
     generate
-        for (fi = 0; fi < 4; fi = fi + 1) begin : g_cfg
+        for (fi = 0; fi < 5; fi = fi + 1) begin : g_cfg
             localparam integer LO = cfg_lo(fi), FW = cfg_fw(fi);
             reg ld;
             (* keep *) always @(posedge clk) ld <= st_step && !rst_dp && st_start;
@@ -273,20 +283,26 @@ module stereo_bm_core #(
     assign d_tex  = d_cfg[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W];
     assign d_uniq = d_cfg[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W];
     assign d_fb   = d_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W];
+    assign d_mind = d_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
     sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(d_cap), .q(cap_w));
+    // minDisparity to the shift after the window (sbm_mind_shift), with the window's columns
+    wire [7:0] mind_w;
+    sbm_delay #(.WIDTH(8), .LAT(SBM_LAT_WIN)) u_dmind (.clk(clk), .en(en_win), .d(d_mind), .q(mind_w));
 
     wire [NDISP*SW-1:0] sad;
     wire [TW-1:0]       tex;
     generate
         if (INCREMENTAL == 0) begin : g_trees
-            wire [BLOCK*PW-1:0] lp, rp;
+            wire [BLOCK*PW-1:0] lw, rw, lp, rp;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
                 .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
-                .lp(lp), .rp(rp));
+                .lp(lw), .rp(rw));
+            sbm_mind_shift #(.WIDTH(BLOCK * PW), .MAXD(MIN_DISP_MAX)) u_shift (
+                .clk(clk), .en(en_win), .mind(mind_w), .l(lw), .r(rw), .q_l(lp), .q_r(rp));
             sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
                 .clk(clk), .en(en_cost[NG]), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
             /* verilator lint_off UNUSEDSIGNAL */
@@ -295,11 +311,13 @@ module stereo_bm_core #(
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_inc
             // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
-            wire [PW-1:0] lnew, rnew, lold, rold;
+            wire [PW-1:0] lw, rw, lnew, rnew, lold, rold;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
                 .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
-                .lp(lnew), .rp(rnew));
+                .lp(lw), .rp(rw));
+            sbm_mind_shift #(.WIDTH(PW), .MAXD(MIN_DISP_MAX)) u_shift (
+                .clk(clk), .en(en_win), .mind(mind_w), .l(lw), .r(rw), .q_l(lnew), .q_r(rnew));
             // the column address four steps ahead of the window's output (the row history's read, through
             // its two address register levels), two steps ahead (its write, the cost's column address)
             wire [XW-1:0] xa_r, xa_pre;
@@ -324,11 +342,12 @@ module stereo_bm_core #(
     // the texture and uniqueness thresholds to the decision's D1 (sbm_decide: LA + 2 steps after the SADs)
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LA + 2), .NEN(NCF)) u_dcfg (
         .clk(clk), .en(en_cfg), .d({d_tex, d_uniq}), .q({tex_c, uniq_c}));
-    // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
-    // side to the depth stage, 24 bits wide and about 35 stages long on B)
+    // f*B and minDisparity to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line
+    // runs from the input side to the depth stage, 32 bits wide and about 35 stages long on B)
     wire [23:0] fb_d;
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
-        .clk(clk), .en(en_fb), .d(d_fb), .q(fb_d));
+    wire [7:0]  mind_d;
+    sbm_delay #(.WIDTH(32), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
+        .clk(clk), .en(en_fb), .d({d_mind, d_fb}), .q({mind_d, fb_d}));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),
@@ -336,7 +355,7 @@ module stereo_bm_core #(
         .clk(clk), .en(en_dec), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
 
     wire [31:0] result;
-    sbm_depth u_depth (.clk(clk), .en(en_dep), .disp(disp), .fb(fb_d), .result(result));
+    sbm_depth u_depth (.clk(clk), .en(en_dep), .disp(disp), .mind(mind_d), .fb(fb_d), .result(result));
 
     wire valid_out;
     sbm_delay #(.WIDTH(1), .LAT(LAT_PIPE), .NEN(NVL)) u_dvalid (
@@ -390,10 +409,18 @@ module stereo_bm_core #(
 
     wire [31:0] o_tdata;
     wire        o_tvalid, o_tready, o_tuser, o_tlast, o_teof;
-    sbm_output #(.DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH),
-                 .INVALID(32'h0000FFF0)) u_out (
+    // a frame's first valid column and invalid word: {depth 0, disparity (minD - 1) * 16}
+    // (a first column past MAX_WIDTH, of a frame with no valid column, saturates)
+    localparam integer X0_I = NDISP - 1 + BLOCK / 2;
+    localparam [DIM_W+8:0] X0_E = X0_I[DIM_W+8:0];
+    localparam [DIM_W+8:0] MAXW_E = MAX_WIDTH[DIM_W+8:0];
+    wire [15:0]      inv_disp = {4'd0, desc_mind, 4'd0} - 16'd16;
+    wire [DIM_W+8:0] x0_sum = X0_E + {{(DIM_W+1){1'b0}}, desc_mind};
+    wire [DIM_W-1:0] desc_x0 = (x0_sum > MAXW_E) ? {DIM_W{1'b1}} : x0_sum[DIM_W-1:0];
+    sbm_output #(.DIM_W(DIM_W), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH)) u_out (
         .clk(clk), .rst(rst_out),
-        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_pop(desc_pop),
+        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_x0(desc_x0),
+        .desc_inv({16'd0, inv_disp}), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(o_tdata), .m_tvalid(o_tvalid), .m_tready(o_tready),
         .m_tuser(o_tuser), .m_tlast(o_tlast), .m_teof(o_teof), .busy(out_busy));

@@ -12,7 +12,7 @@ localparam integer SBM_REG_ID_MAGIC_LSB = 16, SBM_REG_ID_MAGIC_W = 16;   // 0x53
 // BUILD (ro): the build parameters
 localparam [11:0] SBM_REG_BUILD = 12'h004;
 localparam [31:0] SBM_REG_BUILD_RESET = 32'h00000000;
-localparam integer SBM_REG_BUILD_NDISP_LSB = 0, SBM_REG_BUILD_NDISP_W = 12;   // disparities 0 .. NDISP-1
+localparam integer SBM_REG_BUILD_NDISP_LSB = 0, SBM_REG_BUILD_NDISP_W = 12;   // disparities searched: MIN_DISP .. MIN_DISP + NDISP-1
 localparam integer SBM_REG_BUILD_BLOCK_LSB = 12, SBM_REG_BUILD_BLOCK_W = 5;   // block size
 localparam integer SBM_REG_BUILD_PREFILTER_LSB = 17, SBM_REG_BUILD_PREFILTER_W = 1;   // 1 = xsobel, 0 = none
 localparam integer SBM_REG_BUILD_SUBPIXEL_LSB = 18, SBM_REG_BUILD_SUBPIXEL_W = 1;   // 1 = OpenCV's sub-pixel refinement
@@ -22,6 +22,7 @@ localparam integer SBM_REG_BUILD_NBANDS_LSB = 20, SBM_REG_BUILD_NBANDS_W = 5;   
 localparam [11:0] SBM_REG_BUILD_WIDTH = 12'h008;
 localparam [31:0] SBM_REG_BUILD_WIDTH_RESET = 32'h00000000;
 localparam integer SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB = 0, SBM_REG_BUILD_WIDTH_MAX_WIDTH_W = 16;   // widest frame, in pixels
+localparam integer SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_LSB = 16, SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_W = 8;   // the largest minDisparity MIN_DISP accepts
 // WIDTH (rw): frame width (cfg_width)
 localparam [11:0] SBM_REG_WIDTH = 12'h010;
 localparam [31:0] SBM_REG_WIDTH_RESET = 32'h00000000;
@@ -46,6 +47,10 @@ localparam integer SBM_REG_UNIQUENESS_VALUE_LSB = 0, SBM_REG_UNIQUENESS_VALUE_W 
 localparam [11:0] SBM_REG_FB = 12'h024;
 localparam [31:0] SBM_REG_FB_RESET = 32'h00027100;
 localparam integer SBM_REG_FB_VALUE_LSB = 0, SBM_REG_FB_VALUE_W = 24;   // pixels x the depth unit
+// MIN_DISP (rw): minDisparity (cfg_min_disp, OpenCV's minDisparity): disparities MIN_DISP .. MIN_DISP + NDISP - 1
+localparam [11:0] SBM_REG_MIN_DISP = 12'h028;
+localparam [31:0] SBM_REG_MIN_DISP_RESET = 32'h00000000;
+localparam integer SBM_REG_MIN_DISP_VALUE_LSB = 0, SBM_REG_MIN_DISP_VALUE_W = 8;   // 0 .. BUILD_WIDTH.MIN_DISP_MAX; more is a configuration fault
 // STATUS (ro): the core's state
 localparam [11:0] SBM_REG_STATUS = 12'h030;
 localparam [31:0] SBM_REG_STATUS_RESET = 32'h00000000;

@@ -2,7 +2,7 @@
 // stereo_bm_core between two register stages on every input and output, as the core sits in a system
 // between other logic, so that nextpnr's Fmax is the core's register-to-register speed and not the delay
 // from the package pins, which are spread around the die, to logic placed anywhere.
-// The obstacle settings (112 bits) would need more pins than the package has: they come from a shift
+// The obstacle settings and minDisparity (120 bits) would need more pins than the package has: they come from a shift
 // register loaded one bit a clock (obs_ser_in while obs_ser_en), like settings registers written by a CPU;
 // the 128-bit record data leave registered, then folded by XOR to 16 pins after a second register stage,
 // so that every record bit stays live.
@@ -13,7 +13,8 @@ module sbm_synth_top #(
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
     parameter integer INCREMENTAL = 1,
-    parameter integer NBANDS    = 8
+    parameter integer NBANDS    = 8,
+    parameter integer MIN_DISP_MAX = 0
 ) (
     input  wire        clk,
     input  wire        rst,
@@ -47,7 +48,7 @@ module sbm_synth_top #(
 );
     localparam integer IW = 16 + 3 + 1 + 12 + 12 + 6 + 16 + 8 + 24 + 1 + 1;   // inputs, rst included
     localparam integer OW = 1 + 32 + 3 + 5 + 1;                               // outputs
-    localparam integer SW = 16 + 24 + 6 * 12;                                 // obstacle settings
+    localparam integer SW = 16 + 24 + 6 * 12 + 8;                             // obstacle settings, minD
     reg  [IW-1:0] in1, in2;
     reg  [OW-1:0] out1, out2;
     wire [OW-1:0] core_out;
@@ -90,13 +91,13 @@ module sbm_synth_top #(
     wire        c_clr = in2[0];
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS)) u_core (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_core (
         .clk(clk), .rst(c_rst),
         .m_axis_tnear(near_c), .m_rec_tdata(rec_data), .m_rec_tvalid(rec_valid), .m_rec_tready(oin2[0]),
         .m_rec_tlast(rec_last), .rec_drop(rec_drop_c),
         .cfg_near(obs_cfg[15:0]), .cfg_min_pixels(obs_cfg[39:16]), .cfg_roi_x0(obs_cfg[51:40]),
         .cfg_roi_y0(obs_cfg[63:52]), .cfg_roi_x1(obs_cfg[75:64]), .cfg_roi_y1(obs_cfg[87:76]),
-        .cfg_query_x(obs_cfg[99:88]), .cfg_query_y(obs_cfg[111:100]),
+        .cfg_query_x(obs_cfg[99:88]), .cfg_query_y(obs_cfg[111:100]), .cfg_min_disp(obs_cfg[119:112]),
         .s_axis_tdata(c_tdata), .s_axis_tvalid(c_tvalid), .s_axis_tready(core_out[OW-1]),
         .s_axis_tuser(c_tuser), .s_axis_tlast(c_tlast),
         .m_axis_tdata(core_out[OW-2 -: 32]), .m_axis_tvalid(core_out[8]), .m_axis_tready(c_oready),
@@ -115,7 +116,8 @@ module sbm_synth_axil_top #(
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
     parameter integer INCREMENTAL = 1,
-    parameter integer NBANDS    = 8
+    parameter integer NBANDS    = 8,
+    parameter integer MIN_DISP_MAX = 0
 ) (
     input  wire        clk,
     input  wire [92:0] pins_in,      // m_rec_tready, rst, the AXI4-Lite master's signals, s_axis_*, m_axis_tready
@@ -144,7 +146,7 @@ module sbm_synth_axil_top #(
     end
     assign pins_out = {rout2, out2};
     stereo_bm_axil #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS)) u_top (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_top (
         .clk(clk), .rst(in2[91]),
         .s_axil_awaddr(in2[90:79]), .s_axil_awprot(in2[78:76]), .s_axil_awvalid(in2[75]),
         .s_axil_awready(top_out[78]),

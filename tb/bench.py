@@ -51,9 +51,10 @@ class StereoCoreTB:
             cocotb.start_soon(self.records.run())
 
     def set_config(self, width: int, height: int, cap: int, texture: int, uniqueness: int,
-                   fb: int = 160_000) -> None:
+                   fb: int = 160_000, min_disp: int = 0) -> None:
         d = self.dut
         d.cfg_fb.value = fb
+        d.cfg_min_disp.value = min_disp
         d.cfg_width.value = width
         d.cfg_height.value = height
         d.cfg_cap.value = cap

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import random
 from collections.abc import Awaitable, Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -27,10 +27,11 @@ class FuzzTarget:
     dim_w: int = 12
     flush_wait: int = 16
     fifo_depth: int = 32
+    min_disp_max: int = 0
 
     @property
     def limits(self) -> CoreLimits:
-        return CoreLimits(self.block, self.max_width)
+        return CoreLimits(self.block, self.max_width, self.min_disp_max)
 
     @property
     def min_dim(self) -> int:
@@ -48,7 +49,7 @@ class Send:
     def __str__(self) -> str:
         s = self.settings
         return (f"send {len(self.beats)} beats [{self.label}] cfg {s.width}x{s.height} cap={s.cap} "
-                f"tex={s.texture} uniq={s.uniqueness} fb={s.fb}")
+                f"tex={s.texture} uniq={s.uniqueness} fb={s.fb} min_disp={s.min_disp}")
 
 
 @dataclass
@@ -165,9 +166,13 @@ class EpisodeDrawer:
     def settings(self, width: int | None = None, height: int | None = None) -> FrameSettings:
         r = self.rng
         fb = r.choice([r.randrange(1, 2000), 160_000, r.randrange(1 << 20, 1 << 24), (1 << 24) - 1])
-        return FrameSettings(width or self.width(), height or self.height(), cap=r.choice([1, 63, r.randrange(1, 64)]),
-                             texture=r.choice([0, 0, r.randrange(1, 200), r.randrange(200, 3000)]),
-                             uniqueness=r.choice([0, 0, r.randrange(1, 40)]), fb=fb)
+        s = FrameSettings(width or self.width(), height or self.height(), cap=r.choice([1, 63, r.randrange(1, 64)]),
+                          texture=r.choice([0, 0, r.randrange(1, 200), r.randrange(200, 3000)]),
+                          uniqueness=r.choice([0, 0, r.randrange(1, 40)]), fb=fb)
+        m = self.t.min_disp_max
+        if m > 0:   # drawn only for a core with a minDisparity range (the episodes of others stay as they were)
+            s = replace(s, min_disp=r.choice([0, 0, m, r.randrange(1, m + 1)]))
+        return s
 
     def image(self, s: FrameSettings) -> tuple[np.ndarray, np.ndarray]:
         seed = self.rng.randrange(1 << 30)
@@ -313,15 +318,17 @@ class EpisodeDrawer:
     def bad_send(self) -> Send:
         r, t = self.rng, self.t
         good = self.settings()
-        bad_kind = r.choice(["wide", "narrow", "low", "cap0"])
+        bad_kind = r.choice(["wide", "narrow", "low", "cap0"] + (["min_disp"] if t.min_disp_max < 255 else []))
         if bad_kind == "wide":
             bad = FrameSettings(r.randrange(t.max_width + 1, min(1 << t.dim_w, t.max_width + 40)), good.height)
         elif bad_kind == "narrow":
             bad = FrameSettings(r.randrange(0, t.min_dim), good.height)
         elif bad_kind == "low":
             bad = FrameSettings(good.width, r.randrange(0, t.min_dim))
-        else:
+        elif bad_kind == "cap0":
             bad = FrameSettings(good.width, good.height, cap=0)
+        else:
+            bad = replace(good, min_disp=r.randrange(t.min_disp_max + 1, 256))
         bw, bh = max(1, min(bad.width, t.max_width + 40)), max(1, min(bad.height, 12))
         data = np.random.default_rng(r.randrange(1 << 30)).integers(0, 256, (2, bh, bw), dtype=np.uint8)
         return Send(bad, frame_beats(data[0], data[1]), f"configuration out of range ({bad_kind})")

@@ -23,6 +23,7 @@ class FrameSpec:
     texture: int = 10
     uniqueness: int = 15
     fb: int = DEFAULT_FB            # focal length x baseline, for the depth output
+    min_disp: int = 0               # minDisparity (cfg_min_disp); the expected map was computed with it
     # the obstacle settings (models/obstacles.py): too-close depth, pixels that block a band, the region of
     # interest (x0, y0, x1, y1; None = the frame) and the query point
     near: int = 1000
@@ -34,8 +35,13 @@ class FrameSpec:
         return ObstacleConfig(nbands, self.near, self.min_pixels,
                               tuple(self.roi) if self.roi is not None else None, tuple(self.query))
 
+    @property
+    def invalid(self) -> int:
+        """The disparity of an invalid pixel, (minDisparity - 1) * 16."""
+        return (self.min_disp - 1) * 16
+
     def expected_depth(self) -> np.ndarray:
-        return depth_from_disparity(self.expected, self.fb)
+        return depth_from_disparity(self.expected, self.fb, invalid=self.invalid)
 
     def expected_beats(self) -> np.ndarray:
         """The output beats the core must produce: {depth, disparity} as uint32."""
@@ -71,6 +77,7 @@ def write_job(path: Path, frames: list[FrameSpec], settings: JobSettings) -> Non
         arrays[f"right_{i}"] = f.right
         arrays[f"expected_{i}"] = f.expected
         meta.append({"cap": f.cap, "texture": f.texture, "uniqueness": f.uniqueness, "fb": f.fb,
+                     "min_disp": f.min_disp,
                      "near": f.near, "min_pixels": f.min_pixels, "roi": f.roi, "query": f.query})
     arrays["meta"] = np.array(json.dumps({"frames": meta, "settings": asdict(settings)}))
     np.savez(path, **arrays)

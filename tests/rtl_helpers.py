@@ -63,17 +63,22 @@ def need_sim(sim: str) -> None:
         raise
 
 
+# The tests build the core with this minDisparity range, so that every test runs the minDisparity shift
+# (sbm_mind_shift) and the tests of minDisparity share the other tests' builds.
+TEST_MIN_DISP_MAX = 16
+
+
 def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True, incremental: bool = False) -> dict:
     """HDL parameters of stereo_bm_core; incremental selects the block-RAM column-sum cost (sbm_cost_inc)."""
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
               "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "SUBPIXEL": int(subpixel),
-              "INCREMENTAL": int(incremental)}
+              "INCREMENTAL": int(incremental), "MIN_DISP_MAX": max(TEST_MIN_DISP_MAX, cfg.min_disp)}
     return params
 
 
 def frame(pair: StereoPair, cfg: BMConfig, fb: int = DEFAULT_FB) -> FrameSpec:
     return FrameSpec(pair.left, pair.right, block_match(pair.left, pair.right, cfg), cfg.cap, cfg.texture,
-                     cfg.uniqueness, fb)
+                     cfg.uniqueness, fb, min_disp=cfg.min_disp)
 
 
 def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,

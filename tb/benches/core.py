@@ -25,7 +25,7 @@ async def stream_job(dut):
     tb.checker.time_ns = tb.sink_time_ns
     tb.checker.inputs = frames
     f0 = frames[0]
-    tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb)
+    tb.set_config(f0.left.shape[1], f0.left.shape[0], f0.cap, f0.texture, f0.uniqueness, f0.fb, f0.min_disp)
     tb.set_obstacles(f0.near, f0.min_pixels, f0.roi, f0.query)
     await tb.reset()
     t0 = time.time()
@@ -33,7 +33,7 @@ async def stream_job(dut):
     async def feed():
         for f in frames:
             h, w = f.left.shape
-            tb.set_config(w, h, f.cap, f.texture, f.uniqueness, f.fb)
+            tb.set_config(w, h, f.cap, f.texture, f.uniqueness, f.fb, f.min_disp)
             tb.set_obstacles(f.near, f.min_pixels, f.roi, f.query)
             await tb.source.send(pack_pair(f.left, f.right))
 

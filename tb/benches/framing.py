@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+from dataclasses import replace
 
 import cocotb
 import numpy as np
@@ -27,10 +28,11 @@ H = CFG.block + 7
 ERR_CFG, ERR_SHORT, ERR_LONG, ERR_SOF, ERR_ORPHAN = 1, 2, 4, 8, 16
 
 
-def make_frame(seed: int, w: int = W, h: int = H):
-    pair = random_dot_pair(w, h, max_disp=CFG.ndisp - 1, seed=seed, dot_levels=64)
-    disp = block_match(pair.left, pair.right, CFG)
-    return pair.left, pair.right, pack(disp, depth_from_disparity(disp, DEFAULT_FB))
+def make_frame(seed: int, w: int = W, h: int = H, min_disp: int = 0):
+    pair = random_dot_pair(w, h, max_disp=CFG.ndisp - 1 + min_disp, seed=seed, dot_levels=64)
+    cfg = replace(CFG, min_disp=min_disp)
+    disp = block_match(pair.left, pair.right, cfg)
+    return pair.left, pair.right, pack(disp, depth_from_disparity(disp, DEFAULT_FB, invalid=cfg.invalid))
 
 
 def beats(left: np.ndarray, right: np.ndarray) -> list[list[Beat]]:
@@ -57,15 +59,16 @@ def hold_sink(tb: StereoCoreTB, on: bool) -> dict:
 
 
 async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycles=0, inputs=None):
-    """segments: list of (width, height, beats) sent back to back with cfg set to (width, height); inputs: the
-    frames' FrameSpecs, for the functional coverage's samples."""
+    """segments: list of (width, height, beats) or (width, height, beats, min_disp) sent back to back with cfg
+    set to (width, height) and minDisparity (default 0); inputs: the frames' FrameSpecs, for the functional
+    coverage's samples."""
     tb = StereoCoreTB(dut, expected, seed=1)
     tb.checker.size_only = set(size_only)
     tb.checker.inputs = inputs
     tb.set_config(segments[0][0], segments[0][1], CFG.cap, CFG.texture, CFG.uniqueness)
     await tb.reset()
-    for w, h, bs in segments:
-        tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness)
+    for w, h, bs, *mind in segments:
+        tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness, min_disp=mind[0] if mind else 0)
         await tb.source.send(bs)
         if gap_cycles:
             await ClockCycles(dut.clk, gap_cycles)
@@ -246,6 +249,19 @@ async def configuration_out_of_range(dut):
     a = make_frame(15)
     await run_case(dut, [(wide_w, 6, flat(beats(*wide))), (W, CFG.block, flat(beats(*low))),
                          (W, H, flat(beats(*a[:2])))], [a[2]], expect_err=ERR_CFG)
+
+
+@cocotb.test()
+async def min_disparity_out_of_range(dut):
+    """A minDisparity above MIN_DISP_MAX is a configuration fault (the frame dropped); the largest one allowed
+    computes, and the frame after it with minDisparity 0 too."""
+    top = PARAMS.get("MIN_DISP_MAX", 0)
+    w = W + top
+    rng = np.random.default_rng(19)
+    bad = rng.integers(0, 256, (2, H, w), dtype=np.uint8)
+    a, b = make_frame(20, w, min_disp=top), make_frame(21, w)
+    await run_case(dut, [(w, H, flat(beats(*bad)), top + 1), (w, H, flat(beats(*a[:2])), top),
+                         (w, H, flat(beats(*b[:2])), 0)], [a[2], b[2]], expect_err=ERR_CFG)
 
 
 @cocotb.test()

@@ -50,7 +50,7 @@ PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX
 OBSTACLES = dict(near=4000, min_pixels=2, roi=None, query=(3, 2))
 TARGET = FuzzTarget(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], max_width=PARAMS["MAX_WIDTH"],
                     dim_w=PARAMS.get("DIM_W", 12), flush_wait=PARAMS.get("FLUSH_WAIT", 16),
-                    fifo_depth=PARAMS.get("FIFO_DEPTH", 32))
+                    fifo_depth=PARAMS.get("FIFO_DEPTH", 32), min_disp_max=PARAMS.get("MIN_DISP_MAX", 0))
 PERIOD_NS = 10
 
 
@@ -199,15 +199,17 @@ class FuzzBench:
         d = self.dut
         d.cfg_width.value, d.cfg_height.value, d.cfg_cap.value = s.width, s.height, s.cap
         d.cfg_texture.value, d.cfg_uniqueness.value, d.cfg_fb.value = s.texture, s.uniqueness, s.fb
+        d.cfg_min_disp.value = s.min_disp
 
     def expected_beats(self, f: OutFrame) -> np.ndarray:
         key = id(f)
         if key not in self._expected_cache:
             s = f.settings
             cfg = BMConfig(ndisp=self.cfg.ndisp, block=self.cfg.block, prefilter=self.cfg.prefilter, cap=s.cap,
-                           texture=s.texture, uniqueness=s.uniqueness, subpixel=self.cfg.subpixel)
+                           texture=s.texture, uniqueness=s.uniqueness, subpixel=self.cfg.subpixel,
+                           min_disp=s.min_disp)
             disp = block_match(f.left, f.right, cfg)
-            self._expected_cache[key] = pack(disp, depth_from_disparity(disp, s.fb)).reshape(-1)
+            self._expected_cache[key] = pack(disp, depth_from_disparity(disp, s.fb, invalid=cfg.invalid)).reshape(-1)
         return self._expected_cache[key]
 
     def compare(self, expected: list[OutFrame], cut: bool) -> str | None:

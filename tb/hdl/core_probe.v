@@ -16,6 +16,7 @@ module core_probe #(
     parameter integer FLUSH_WAIT = 16,
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS     = 8,
+    parameter integer MIN_DISP_MAX = 0,
     parameter integer EXP_AW     = 21
 ) (
     input  wire             clk,
@@ -42,6 +43,7 @@ module core_probe #(
     input  wire [15:0]      cfg_texture,
     input  wire [7:0]       cfg_uniqueness,
     input  wire [23:0]      cfg_fb,
+    input  wire [7:0]       cfg_min_disp,
     input  wire [15:0]      cfg_near,
     input  wire [23:0]      cfg_min_pixels,
     input  wire [DIM_W-1:0] cfg_roi_x0,
@@ -58,7 +60,7 @@ module core_probe #(
     wire [31:0] core_data;
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS)) dut (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
@@ -70,7 +72,7 @@ module core_probe #(
         .cfg_roi_x1(cfg_roi_x1), .cfg_roi_y1(cfg_roi_y1), .cfg_query_x(cfg_query_x), .cfg_query_y(cfg_query_y),
         .rec_drop(rec_drop),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
-        .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .err_clear(err_clear), .status_err(status_err),
+        .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_min_disp(cfg_min_disp), .err_clear(err_clear), .status_err(status_err),
         .busy(busy));
 
     sbm_probe #(.EXP_AW(EXP_AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
