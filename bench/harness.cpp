@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
     VerilatedContext ctx;
     Vstereo_bm_core top(&ctx);
     top.cfg_width = w; top.cfg_height = h; top.cfg_cap = 31; top.cfg_texture = 10; top.cfg_uniqueness = 15;
+    top.cfg_min_disp = 0;
     top.cfg_fb = 160000;
     top.err_clear = 0; top.m_axis_tready = 1; top.s_axis_tvalid = 0; top.rst = 1;
     auto tick = [&]() { top.clk = 0; top.eval(); top.clk = 1; top.eval(); };

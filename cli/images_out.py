@@ -5,6 +5,8 @@ from pathlib import Path
 
 import numpy as np
 
+from models.stereobm import BMConfig
+
 
 def difference_image(rtl: np.ndarray, model: np.ndarray, background: np.ndarray) -> np.ndarray:
     """BGR: the left view dimmed, mismatching pixels in red (RTL larger) or blue (RTL smaller)."""
@@ -43,9 +45,11 @@ def with_colour_bar(img: np.ndarray, vmax: float, unit: str, ticks: int = 5) -> 
     return np.vstack([img, bar, labels])
 
 
-def disparity_colour(disp16: np.ndarray, ndisp: int) -> np.ndarray:
-    """The core's disparity (1/16 px) in viridis, 0..NDISP-1 px, with its colour bar in pixels."""
-    return with_colour_bar(colour_map(disp16 / 16.0, ndisp - 1, disp16 >= 0), ndisp - 1, "px")
+def disparity_colour(disp16: np.ndarray, cfg: BMConfig) -> np.ndarray:
+    """The core's disparity (1/16 px) in viridis, 0..minDisparity+NDISP-1 px, with its colour bar in pixels
+    (invalid pixels, at the configuration's invalid value, black)."""
+    top = cfg.max_disp
+    return with_colour_bar(colour_map(disp16 / 16.0, top, disp16 > cfg.invalid), top, "px")
 
 
 def depth_colour(depth: np.ndarray, unit: str) -> np.ndarray:

@@ -65,7 +65,8 @@ def main(argv: list[str] | None = None) -> int:
         return fail(f"camera: {e}")
     d16 = int(disp[a.y, a.x])
     z_run = int(depth[a.y, a.x])
-    z = depth_scalar(d16, cam.fb) if cam.fb != report["camera"]["fb"] else z_run
+    invalid = int(report.get("invalid", -16))      # (minDisparity - 1) * 16
+    z = depth_scalar(d16, cam.fb, invalid=invalid) if cam.fb != report["camera"]["fb"] else z_run
     print(f"pixel ({a.x}, {a.y}) of {report['pair']} ({w} x {h})")
     answer = query_answer(report, a.x, a.y, d16, z_run)
     if answer:
@@ -76,7 +77,7 @@ def main(argv: list[str] | None = None) -> int:
         t_in, t_out = record.read_record(out / record.RECORD_FILE).clocks(0, a.x, a.y)
         print(f"clocks   : input beat accepted at clock {t_in}, output beat left at clock {t_out} "
               f"({report.get('period_ns', 10):g} ns clocks; make wave OUT={a.out} X={a.x} Y={a.y} shows it)")
-    if d16 < 0:
+    if d16 <= invalid:
         print("disparity: invalid (no match: border, texture or uniqueness check); no depth, no point")
         return 0
     print(f"disparity: {d16} / 16 = {d16 / 16:.4f} px")

@@ -31,7 +31,7 @@ from models.metrics import mismatches
 from models.metrics import score as score_gt
 from models.pairs import resolve_pair
 from models.speckle import Speckle, filter_speckles, opencv_with_speckles
-from models.stereobm import BMConfig, block_match, opencv_block_match
+from models.stereobm import BMConfig, block_match, opencv_artefacts, opencv_block_match
 from tb import ports, runner
 from tb.job import FrameSpec, JobSettings, read_flags, read_result, write_job
 from tb.job import read_record as read_times
@@ -52,7 +52,7 @@ MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOC
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
                   "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO", "wave_scope": "WAVE_SCOPE",
                   "speckle": "SPECKLE", "near": "NEAR", "min_pixels": "MIN_PIXELS", "bands": "BANDS",
-                  "query": "QUERY", "roi": "ROI"}
+                  "query": "QUERY", "roi": "ROI", "min_disp": "MIN_DISP"}
 
 
 def via_make() -> bool:
@@ -108,6 +108,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--cap", type=int, default=31)
     p.add_argument("--texture", type=int, default=10)
     p.add_argument("--uniqueness", type=int, default=15)
+    p.add_argument("--min-disp", type=int, default=0, help="minDisparity: disparities MIN_DISP .. MIN_DISP+NDISP-1 "
+                   "(0..255; the core is built with MIN_DISP_MAX = 16, or 31, 63, 127, 255 for a larger one)")
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
                    "frame width rounded up to 256 when wider, which the run says in a line and in report.json)")
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
@@ -193,7 +195,8 @@ class SimJob:
     def params(self) -> dict:
         return {"MAX_WIDTH": self.max_width, "NDISP": self.cfg.ndisp, "BLOCK": self.cfg.block,
                 "PREFILTER": 1 if self.cfg.prefilter == "xsobel" else 0,
-                "INCREMENTAL": int(self.cost == "incremental"), "NBANDS": self.obstacles.nbands}
+                "INCREMENTAL": int(self.cost == "incremental"), "NBANDS": self.obstacles.nbands,
+                "MIN_DISP_MAX": min_disp_max_for(self.cfg.min_disp)}
 
 
 @dataclass
@@ -218,6 +221,16 @@ class Scored:
 BLOCK_RANGE = (3, 21)
 MIN_NDISP = 2
 DEFAULT_MAX_WIDTH = 1024
+MIN_DISP_RANGE = (0, 255)      # the cfg_min_disp port; MIN_DISP_MAX at most 255
+MAX_NDISP_PLUS_MIN_DISP = 2048
+DEFAULT_MIN_DISP_MAX = 16      # as the tests build the core (tests/rtl_helpers.py), so make sim shares builds
+
+
+def min_disp_max_for(min_disp: int) -> int:
+    """The MIN_DISP_MAX a run builds: 16, or the next 2**k - 1 (its shift buffer's depth is a power of two)."""
+    if min_disp <= DEFAULT_MIN_DISP_MAX:
+        return DEFAULT_MIN_DISP_MAX
+    return (1 << min_disp.bit_length()) - 1
 
 
 def check_out_folder(out: Path) -> None:
@@ -261,6 +274,11 @@ def check_geometry(cfg: BMConfig, w: int, h: int, ndisp_given: bool) -> None:
     if h < cfg.block:
         raise UserError(f"{setting('block')}{cfg.block} needs a frame at least {cfg.block} rows high; the frame is "
                         f"{w} x {h}, so no pixel would be valid")
+    if cfg.min_disp > 0 and cfg.ndisp + 2 * r <= w < cfg.min_disp + cfg.ndisp + 2 * r:
+        raise UserError(f"{setting('min_disp')}{cfg.min_disp} with {setting('ndisp')}{cfg.ndisp} and "
+                        f"{setting('block')}{cfg.block} leaves no valid column in a frame {w} pixels wide: valid "
+                        f"columns are [MIN_DISP+NDISP-1+BLOCK/2, W-BLOCK/2), so the width must be at least "
+                        f"MIN_DISP+NDISP+BLOCK-1 = {cfg.min_disp + cfg.ndisp + 2 * r}")
     if w < cfg.ndisp + 2 * r:
         how = "" if ndisp_given else f" (the default for this pair; set {setting('ndisp').strip()})"
         raise UserError(f"{setting('ndisp')}{cfg.ndisp}{how} with {setting('block')}{cfg.block} leaves no valid "
@@ -368,8 +386,16 @@ def validate(a: argparse.Namespace) -> SimJob:
     check_range("cap", a.cap, 1, 63, "OpenCV's preFilterCap; the cfg_cap port")
     check_range("texture", a.texture, 0, ports.port_max("texture"), "the cfg_texture port's width")
     check_range("uniqueness", a.uniqueness, 0, ports.port_max("uniqueness"), "percent; the cfg_uniqueness port's width")
+    min_disp = getattr(a, "min_disp", 0)
+    if min_disp < 0:
+        raise UserError(f"{setting('min_disp')}{min_disp}: a negative minDisparity is not in the RTL (the model, "
+                        f"models/stereobm.py, has it); the core searches minDisparity {MIN_DISP_RANGE[0]}..{MIN_DISP_RANGE[1]}")
+    check_range("min_disp", min_disp, *MIN_DISP_RANGE, "the cfg_min_disp port: minDisparity in pixels")
+    if ndisp + min_disp > MAX_NDISP_PLUS_MIN_DISP:
+        raise UserError(f"{setting('min_disp')}{min_disp} with {setting('ndisp')}{ndisp}: the largest disparity "
+                        f"MIN_DISP+NDISP-1 must stay below {MAX_NDISP_PLUS_MIN_DISP} (the int16 output in 1/16 px)")
     cfg = BMConfig(ndisp=ndisp, block=a.block, prefilter=a.prefilter, cap=a.cap, texture=a.texture,
-                   uniqueness=a.uniqueness)
+                   uniqueness=a.uniqueness, min_disp=min_disp)
     check_geometry(cfg, w, h, a.ndisp is not None)
     try:
         _ = cam.fb
@@ -437,7 +463,7 @@ def prepare(job: SimJob) -> Prepared:
     o = job.obstacles
     h, w = job.pair.left.shape
     spec = FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
-                     job.cam.fb)
+                     job.cam.fb, min_disp=job.cfg.min_disp)
     near = o.near if o.near is not None else auto_near(spec.expected_depth())
     spec = dataclasses.replace(spec, near=near, min_pixels=o.min_pixels, roi=o.roi,
                                query=o.query if o.query is not None else (w // 2, h // 2))
@@ -517,7 +543,7 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
         "pair": pair.name, "sim": job.sim, "mode": job.mode, "width": w, "height": h, "ndisp": cfg.ndisp,
         "block": cfg.block, "cost": job.cost,
         "prefilter": cfg.prefilter, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
-        "frames": job.frames, "max_width": job.max_width, "max_width_chosen_for_frame": job.width_note is not None,
+        "min_disp": cfg.min_disp, "invalid": cfg.invalid, "frames": job.frames, "max_width": job.max_width, "max_width_chosen_for_frame": job.width_note is not None,
         "pixels": stats["pixels"], "cycles": stats["cycles"], "pixels_per_clock": stats["pixels_per_clock"],
         "input_pixels_per_clock": stats["input_pixels_per_clock"],
         "mismatches_vs_model": int(sum(stats["mismatches"])) if rtl is not None else None,
@@ -537,8 +563,12 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
     if rtl is None:
         return Scored(report)
     if cfg.prefilter == "xsobel" and cfg.ndisp % 16 == 0:
-        report["mismatches_vs_opencv"] = mismatches(rtl, opencv_block_match(pair.left, pair.right, cfg))
-    s = score_gt(rtl, pair.gt, pair.mask)
+        # with minDisparity > 0, OpenCV's spill into row H - r (its own artefact, README) is left out, and counted
+        cv = opencv_block_match(pair.left, pair.right, cfg)
+        keep = ~opencv_artefacts(rtl.shape, cfg)
+        report["mismatches_vs_opencv"] = mismatches(rtl[keep], cv[keep])
+        report["opencv_artefact_pixels"] = int((~keep).sum())
+    s = score_gt(rtl, pair.gt, pair.mask, cfg.invalid)
     report.update({"bad_1px": s["bad_1px"], "density": s["density"], "mae_px": s["mae_px"],
                    "bad_0.5px": s["bad_0.5px"], "bad_2px": s["bad_2px"], "bad_4px": s["bad_4px"]})
     extra = {}
@@ -603,7 +633,7 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
     out, pair = job.out, job.pair
     if "speckle" in sc.extra:
         np.save(out / "disparity_speckle.npy", sc.extra["speckle"])
-        write_png(out / "disparity_speckle.png", disparity_colour(sc.extra["speckle"], job.cfg.ndisp))
+        write_png(out / "disparity_speckle.png", disparity_colour(sc.extra["speckle"], job.cfg))
     obs = sc.report.get("obstacles")
     if "near_flags" in sc.extra and obs is not None:
         left = pair.left_rgb if pair.left_rgb is not None else pair.left
@@ -612,7 +642,7 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
                                                           "the baseline's unit"))
     if sc.rtl is not None:
         np.save(out / "disparity.npy", sc.rtl.astype(np.int16))
-        write_png(out / "disparity.png", disparity_colour(sc.rtl, job.cfg.ndisp))
+        write_png(out / "disparity.png", disparity_colour(sc.rtl, job.cfg))
         write_png(out / "difference.png", difference_image(sc.rtl, prep.expected, pair.left))
         np.save(out / "depth.npy", sc.rtl_depth)
         write_png(out / "depth.png", depth_colour(sc.rtl_depth, "baseline units"))
@@ -620,7 +650,7 @@ def write_outputs(job: SimJob, prep: Prepared, sc: Scored) -> None:
         sc.report["points"] = write_ply(out / "points.ply", job.cam.points(sc.rtl_depth), colors, sc.rtl_depth > 0)
     np.save(out / "model_disparity.npy", prep.expected)
     np.save(out / "model_depth.npy", prep.expected_depth)
-    write_png(out / "model_disparity.png", disparity_colour(prep.expected, job.cfg.ndisp))
+    write_png(out / "model_disparity.png", disparity_colour(prep.expected, job.cfg))
     if pair.gt is not None:
         np.save(out / "gt_disparity.npy", pair.gt.astype(np.float32))
     write_png(out / "left_gray.png", pair.left)
@@ -639,7 +669,9 @@ def print_summary(job: SimJob, sc: Scored, log: Path) -> None:
         return "n/a" if v is None else f"{100 * v:.2f} %"
 
     print(f"\n== {job.pair.name} on {job.sim} ({job.mode} mode): {'PASS' if rep['passed'] else 'FAIL'} ==")
-    print(f"mismatches vs model  : {rep['mismatches_vs_model']}   vs OpenCV: {rep['mismatches_vs_opencv']}"
+    spill = rep.get("opencv_artefact_pixels") or 0
+    spill_note = f" (without OpenCV's spill into row H-r: {spill} px, README)" if spill else ""
+    print(f"mismatches vs model  : {rep['mismatches_vs_model']}   vs OpenCV: {rep['mismatches_vs_opencv']}{spill_note}"
           f"   depth vs model: {rep['mismatches_depth_vs_model']}")
     print(f"bad pixels > 1 px    : {pct(rep.get('bad_1px'))}   density: {pct(rep.get('density'))}")
     if rep.get("speckle"):
@@ -724,7 +756,8 @@ def main(argv: list[str] | None = None) -> int:
     cfg = job.cfg
     h, w = job.pair.left.shape
     print(f"pair {job.pair.name}: {w} x {h}; {job.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
-          f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}; {job.frames} frame(s)")
+          f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}"
+          + (f", minDisparity {cfg.min_disp}" if cfg.min_disp else "") + f"; {job.frames} frame(s)")
     for note in (job.width_note, icarus_note(job)):
         if note:
             print(note)

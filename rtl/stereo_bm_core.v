@@ -24,7 +24,7 @@
 //      the records of the frame before loses its records (rec_drop pulses).
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
-//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width, and for one
+//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width and minDisparity, and for one
 //      clock at each start of frame.
 // Cost: INCREMENTAL = 0 (sbm_cost) sums each disparity's BLOCK x BLOCK window with adder trees: BLOCK
 //      absolute differences per disparity and clock, little RAM. INCREMENTAL = 1 (sbm_cost_inc) keeps the

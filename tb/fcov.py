@@ -29,6 +29,7 @@ BLOCK_BINS = [5, 9, 15]
 CAP_BINS = ["1", "2..62", "63"]
 ON_BINS = ["0 (off)", "on"]
 FB_BINS = ["small (< 2^10)", "medium", "large (>= 2^20)", "saturating (2^24-1)"]
+MIN_DISP_BINS = ["0", "inside the range", "the build's largest (MIN_DISP_MAX)"]
 OUTPUT_BINS = ["valid", "invalid: border", "invalid: texture", "invalid: uniqueness", "argmin tie",
                "disparity 0 (low end, no refinement)", "refined next to the low end (best = 1)",
                "refined next to the high end (best = NDISP-2)", "disparity NDISP-1 (high end, no refinement)",
@@ -73,6 +74,12 @@ def height_class(v: int, smallest: int, dim_w: int) -> str:
 
 def cap_class(cap: int) -> str:
     return "1" if cap == 1 else "63" if cap == 63 else "2..62"
+
+
+def min_disp_class(min_disp: int, min_disp_max: int) -> str:
+    if min_disp == 0:
+        return MIN_DISP_BINS[0]
+    return MIN_DISP_BINS[2] if min_disp == min_disp_max else MIN_DISP_BINS[1]
 
 
 def fb_class(fb: int) -> str:
@@ -126,6 +133,8 @@ class FrameSample:
     uniqueness: int
     fb: int
     classes: set[str] = field(default_factory=set)
+    min_disp: int = 0
+    min_disp_max: int = 0
 
 
 def _cp():
@@ -143,6 +152,8 @@ def _cp():
         CoverPoint("sbm.setting.texture", xf=lambda s: ON_BINS[s.texture > 0], bins=ON_BINS),
         CoverPoint("sbm.setting.uniqueness", xf=lambda s: ON_BINS[s.uniqueness > 0], bins=ON_BINS),
         CoverPoint("sbm.setting.fb", xf=lambda s: fb_class(s.fb), bins=FB_BINS),
+        CoverPoint("sbm.setting.min_disp", xf=lambda s: min_disp_class(s.min_disp, s.min_disp_max),
+                   bins=MIN_DISP_BINS),
         CoverPoint("sbm.output.class", xf=lambda s: s.classes, bins=OUTPUT_BINS, rel=member, inj=False),
         CoverCross("sbm.cross.cap_x_fb", items=["sbm.setting.cap", "sbm.setting.fb"]),
         CoverCross("sbm.cross.texture_x_uniqueness", items=["sbm.setting.texture", "sbm.setting.uniqueness"]),
@@ -221,7 +232,7 @@ def sample_obstacles(classes: set[str]) -> None:
 
 
 def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: int, uniqueness: int, fb: int,
-                       expected: np.ndarray) -> None:
+                       expected: np.ndarray, min_disp: int = 0) -> None:
     """A frame the scoreboard scored (expected: its model output beats, H x W): its size, the build, its
     settings and its output classes."""
     from models.stereobm import BMConfig
@@ -232,10 +243,12 @@ def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: i
 
     p = PARAMS
     cfg = BMConfig(ndisp=p["NDISP"], block=p["BLOCK"], prefilter="xsobel" if p.get("PREFILTER", 1) else "none",
-                   cap=cap, texture=texture, uniqueness=uniqueness, subpixel=bool(p.get("SUBPIXEL", 1)))
+                   cap=cap, texture=texture, uniqueness=uniqueness, subpixel=bool(p.get("SUBPIXEL", 1)),
+                   min_disp=min_disp)
     h, w = left.shape
     sample_frame(FrameSample(w, h, cfg.ndisp, cfg.block, p.get("MAX_WIDTH", 640), p.get("DIM_W", 12), cap,
-                             texture, uniqueness, fb, output_classes(left, right, cfg, disp, depth)))
+                             texture, uniqueness, fb, output_classes(left, right, cfg, disp, depth), min_disp,
+                             p.get("MIN_DISP_MAX", 0)))
 
 
 # ---- output classes from the model's intermediate results
@@ -247,7 +260,8 @@ def output_classes(left: np.ndarray, right: np.ndarray, cfg, disp: np.ndarray, d
     out: set[str] = set()
     h, w = left.shape
     r, x0, nd = cfg.radius, cfg.first_valid_column, cfg.ndisp
-    valid = disp != -16
+    low = 16 * cfg.min_disp                                 # the range's low end (disparity minDisparity)
+    valid = disp != cfg.invalid
     if valid.any():
         out.add("valid")
     inside = np.zeros((h, w), bool)
@@ -259,8 +273,9 @@ def output_classes(left: np.ndarray, right: np.ndarray, cfg, disp: np.ndarray, d
         out.add("depth saturated (65535)")
     if (valid & (disp == 0)).any():
         out.add("depth zero (disparity 0)")
+    if (valid & (disp == low)).any():
         out.add("disparity 0 (low end, no refinement)")
-    if (valid & (disp == (nd - 1) * 16)).any():
+    if (valid & (disp == low + (nd - 1) * 16)).any():
         out.add("disparity NDISP-1 (high end, no refinement)")
     if not inside.any():
         return out

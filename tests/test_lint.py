@@ -11,12 +11,12 @@ from tb.runner import RTL_DIR, rtl_sources
 MODULES = sorted(p.stem for p in rtl_sources())
 CONFIGS = [
     {},
-    {"INCREMENTAL": 0},
+    {"INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     {"PREFILTER": 0, "NDISP": 16, "BLOCK": 5},
     {"PREFILTER": 0, "NDISP": 16, "BLOCK": 5, "INCREMENTAL": 0},
-    {"NDISP": 128, "BLOCK": 15, "MAX_WIDTH": 1920},
+    {"NDISP": 128, "BLOCK": 15, "MAX_WIDTH": 1920, "MIN_DISP_MAX": 255},
     {"NDISP": 128, "BLOCK": 15, "MAX_WIDTH": 1920, "INCREMENTAL": 0},
-    {"NDISP": 2, "BLOCK": 3, "SUBPIXEL": 0},
+    {"NDISP": 2, "BLOCK": 3, "SUBPIXEL": 0, "MIN_DISP_MAX": 1},
     {"NDISP": 2, "BLOCK": 3, "SUBPIXEL": 0, "INCREMENTAL": 0},
     {"NDISP": 48, "BLOCK": 21, "MAX_WIDTH": 100},
 ]

@@ -92,6 +92,31 @@ def test_make_sim_speckle_post_step(tmp_path, capfd):
     assert ((filtered == raw) | (filtered == -16)).all() and (out / "disparity_speckle.png").is_file()
 
 
+@pytest.mark.verilator
+def test_make_sim_min_disparity(tmp_path, capfd):
+    """MIN_DISP=4: the core searches 4 .. 19 px; exact against the model and OpenCV (OpenCV's spill into row
+    H - r left out and counted), invalid pixels at (4 - 1) * 16 with no depth, make point reads them so."""
+    need_sim("verilator")
+    folder = tmp_path / "dots"
+    write_pair_folder(folder)
+    out = tmp_path / "out"
+    assert run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--min-disp", "4",
+                         "--out", str(out)]) == 0
+    shown = capfd.readouterr().out
+    assert "minDisparity 4" in shown and "spill into row H-r: 4 px" in shown
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["min_disp"] == 4 and rep["invalid"] == 48 and rep["opencv_artefact_pixels"] == 4
+    assert rep["mismatches_vs_model"] == 0 and rep["mismatches_vs_opencv"] == 0
+    disp, depth = np.load(out / "disparity.npy"), np.load(out / "depth.npy")
+    invalid = disp == 48
+    assert invalid[:, : 4 + 15 + 2].all() and (disp[~invalid] >= 64).all() and (~invalid).any()
+    assert (depth[invalid] == 0).all() and (depth[~invalid] > 0).all()
+    assert 0 < rep["density"] == pytest.approx((~invalid).mean())
+    capfd.readouterr()
+    assert point.main(["--out", str(out), "--x", "10", "--y", "10"]) == 0
+    assert "invalid" in capfd.readouterr().out
+
+
 @pytest.mark.parametrize("sim,mode", [
     pytest.param("verilator", "stream", marks=[pytest.mark.verilator, pytest.mark.full]),
     pytest.param("icarus", "beat", marks=[pytest.mark.icarus, pytest.mark.full]),

@@ -13,7 +13,7 @@ from tb import ports, runner
 
 from .rtl_helpers import need_sim
 
-PARAMS = {"MAX_WIDTH": 128, "NDISP": 16, "BLOCK": 5, "PREFILTER": 1, "INCREMENTAL": 1}
+PARAMS = {"MAX_WIDTH": 128, "NDISP": 16, "BLOCK": 5, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 16}
 
 
 @pytest.mark.parametrize("sim", [pytest.param("icarus", marks=pytest.mark.icarus),

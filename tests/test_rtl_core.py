@@ -2,6 +2,8 @@
 back-to-back frames of different sizes and run-time settings, both prefilters, real pairs."""
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -261,7 +263,11 @@ def test_reference_configuration_verilator(name, tmp_path):
     seed = 131 + len(name) * ord(name)
     frames = synthetic_frames(cfg, sizes, seed=seed, settings=[(31, 10, 15), (63, 0, 0), (20, 5, 30)])
     assert all((f.expected >= 0).sum() > 200 for f in frames[:2])
-    params = core_params(cfg, max_width=full, incremental=True)
+    # and a last frame at the configuration's largest minDisparity
+    top = dataclasses.replace(cfg, min_disp=conf["MIN_DISP_MAX"])
+    w = top.max_disp + top.block + 40
+    frames.append(frame(random_dot_pair(w, cfg.block + 1, max_disp=top.max_disp, seed=seed + 9, dot_levels=64), top))
+    params = {**core_params(cfg, max_width=full, incremental=True), "MIN_DISP_MAX": conf["MIN_DISP_MAX"]}
     assert {k: params[k] for k in conf} == conf
     run_frames("verilator", params, frames, tmp_path, "random", "random", seed=seed)
 

@@ -79,14 +79,14 @@ class AxilTB:
 
     async def settings(self, w: int, h: int, cfg: BMConfig, fb: int) -> None:
         for name, value in (("WIDTH", w), ("HEIGHT", h), ("CAP", cfg.cap), ("TEXTURE", cfg.texture),
-                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb)):
+                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb), ("MIN_DISP", cfg.min_disp)):
             await self.write(name, value)
 
 
 def frame(seed: int, w: int, h: int, cfg: BMConfig, fb: int):
-    p = random_dot_pair(w, h, max_disp=cfg.ndisp - 1, seed=seed, dot_levels=64)
+    p = random_dot_pair(w, h, max_disp=cfg.max_disp, seed=seed, dot_levels=64)
     disp = block_match(p.left, p.right, cfg)
-    return p.left, p.right, pack(disp, depth_from_disparity(disp, fb))
+    return p.left, p.right, pack(disp, depth_from_disparity(disp, fb, invalid=cfg.invalid))
 
 
 def base_cfg(**kw) -> BMConfig:
@@ -108,7 +108,9 @@ async def registers_reset_access_and_strobes(dut):
             "SUBPIXEL": PARAMS.get("SUBPIXEL", 1), "INCREMENTAL": PARAMS.get("INCREMENTAL", 1),
             "NBANDS": PARAMS.get("NBANDS", 8)}
     assert {k: field("BUILD", k, build) for k in want} == want, hex(build)
-    assert field("BUILD_WIDTH", "MAX_WIDTH", await tb.read("BUILD_WIDTH")) == PARAMS["MAX_WIDTH"]
+    build_width = await tb.read("BUILD_WIDTH")
+    assert field("BUILD_WIDTH", "MAX_WIDTH", build_width) == PARAMS["MAX_WIDTH"]
+    assert field("BUILD_WIDTH", "MIN_DISP_MAX", build_width) == PARAMS.get("MIN_DISP_MAX", 0)
     for name, r in REGISTERS.items():
         if r.access == "rw":
             assert await tb.read(name) == r.reset, name
@@ -149,7 +151,8 @@ async def frames_with_register_traffic_and_the_interrupt(dut):
     w0 = PARAMS["NDISP"] + 2 * r + 6
     plan = [(w0 + 9, PARAMS["BLOCK"] + 4, base_cfg(), 160_000),
             (w0, PARAMS["BLOCK"] + 2, base_cfg(cap=17, texture=0, uniqueness=40), 90_000),
-            (w0 + 4, PARAMS["BLOCK"] + 3, base_cfg(cap=63, texture=300, uniqueness=0), 1_000_000)]
+            (w0 + 4, PARAMS["BLOCK"] + 3,
+             base_cfg(cap=63, texture=300, uniqueness=0, min_disp=min(5, PARAMS.get("MIN_DISP_MAX", 0))), 1_000_000)]
     frames = [frame(SEED + i, w, h, cfg, fb) for i, (w, h, cfg, fb) in enumerate(plan)]
     tb = AxilTB(dut, [f[2] for f in frames])
     await tb.reset()

@@ -234,7 +234,7 @@ class FuzzBench:
             if fcov.ENABLED and n == e.pixels:
                 s = e.settings
                 fcov.sample_model_frame(e.left, e.right, s.cap, s.texture, s.uniqueness, s.fb,
-                                        exp.reshape(s.height, w))
+                                        exp.reshape(s.height, w), s.min_disp)
             bad = np.flatnonzero(np.array(got.data, dtype=np.int64) != exp)
             if len(bad):
                 i = int(bad[0])
