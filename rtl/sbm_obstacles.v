@@ -276,6 +276,11 @@ module sbm_obstacles #(
     reg                     s_last;          // the frame record is the one offered
     reg                     nb_has;
     reg [15:0]              nb_min, nb_idx;
+    // take: the band record offered (band 0) is nearer than the nearest so far (or the first with a pixel).
+    // It is decided one record ahead, from band 1 and the nearest as it will be after this record, so that
+    // the nearest's registers load on a flip-flop, not on a compare (the compare's carry chain would drive
+    // their enable and rec_push's wide fan-out across the die)
+    reg                     take;
     wire                    rs_ready;
     wire                    rec_push = snap_v && rs_ready;
     wire                    r_has = s_band[BF-1];
@@ -285,21 +290,29 @@ module sbm_obstacles #(
     wire [DIM_W-1:0]        r_y   = s_band[CNT_W +: DIM_W];
     wire [CNT_W-1:0]        r_cnt = s_band[0 +: CNT_W];
     localparam [BIW-1:0]    LAST_IDX = NBANDS[BIW-1:0];
+    wire [BF-1:0]           b1 = (s_band >> BF);          // band 1: the next record offered
+    wire                    b1_has = b1[BF-1];
+    wire [15:0]             b1_min = b1[BF-3 -: 16];
+    wire                    nb_has_nxt = nb_has || take;
+    wire [15:0]             nb_min_nxt = take ? r_min : nb_min;
     always @(posedge clk) begin
         if (rst) begin
             snap_v <= 1'b0; fnum <= 32'd0; rec_drop <= 1'b0; ridx <= 0; s_last <= 1'b0; nb_has <= 1'b0;
+            take <= 1'b0;
         end else begin
             rec_drop <= c_eof && snap_v;
             if (c_eof) fnum <= fnum + 1'b1;
             if (c_eof && !snap_v) begin
                 snap_v <= 1'b1; ridx <= 0; s_last <= 1'b0; nb_has <= 1'b0;
+                take <= bands_now[BF-1];
             end else if (rec_push) begin
                 if (s_last) begin
                     snap_v <= 1'b0;
                 end else begin
                     ridx <= ridx + 1'b1;
                     s_last <= ridx == LAST_IDX - 1'b1;
-                    if (r_has && (!nb_has || r_min < nb_min)) begin
+                    take <= b1_has && (!nb_has_nxt || b1_min < nb_min_nxt);
+                    if (take) begin
                         nb_has <= 1'b1; nb_min <= r_min; nb_idx <= {{(16-BIW){1'b0}}, ridx};
                     end
                 end

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from models.depth import depth_from_disparity
+from models.images import StereoPair
 from models.stereobm import BMConfig
 from models.synthetic import random_dot_pair
 
@@ -73,3 +74,23 @@ def test_band_count_sweep(sim, nbands, size, tmp_path):
     params = {**core_params(cfg, max_width=48 if sim == "icarus" else 128), "NBANDS": nbands}
     run_frames(sim, params, [f, dataclasses.replace(f, near=depth_quantile(f, 0.9), query=(1, 1))], tmp_path,
                source_pause="random", sink_pause="random", seed=nbands)
+
+
+@pytest.mark.icarus
+def test_nearest_band_tie_goes_to_the_lowest_band(tmp_path):
+    """A fronto-parallel plane (the right view the left shifted by 6 px) on a core without sub-pixel
+    refinement: every band's nearest depth is the same, so the nearest band is the first band with a counted
+    pixel, by the lowest-index rule."""
+    rng = np.random.default_rng(77)
+    w, h, shift = 64, 10, 6
+    left = rng.integers(0, 256, (h, w + shift), dtype=np.uint8)
+    right = np.ascontiguousarray(left[:, shift:])
+    left = np.ascontiguousarray(left[:, :w])
+    cfg = dataclasses.replace(CFG, subpixel=False)
+    f = frame(StereoPair("plane", left, right), cfg, fb=FB)
+    z = depth_from_disparity(f.expected, f.fb)
+    minima = {int(z[:, b * w // 8:(b + 1) * w // 8][z[:, b * w // 8:(b + 1) * w // 8] > 0].min())
+              for b in range(8) if (z[:, b * w // 8:(b + 1) * w // 8] > 0).any()}
+    assert len(minima) == 1, f"the plane's band minima differ: {minima}"
+    run_frames("icarus", core_params(cfg, subpixel=False), [dataclasses.replace(f, near=depth_quantile(f, 0.5))],
+               tmp_path, source_pause="random", sink_pause="random", seed=78)
