@@ -67,11 +67,11 @@ def load_report(out: Path) -> dict:
     return rep
 
 
-def lanes_for(explain: dict, received: int | None, ndisp: int) -> list[int]:
+def lanes_for(explain: dict, received: int | None, ndisp: int, min_disp: int = 0) -> list[int]:
     """Four cost lanes to show: the model's winner and the received disparity's integer part, and their
-    neighbours."""
-    best = explain.get("best") or 0
-    got = received // 16 if received is not None and received >= 0 else best
+    neighbours (lane d evaluates disparity min_disp + d)."""
+    best = (explain.get("best") or min_disp) - min_disp
+    got = received // 16 - min_disp if received is not None and received >= 16 * min_disp else best
     picks = []
     near = sorted(range(ndisp), key=lambda d: (min(abs(d - best), abs(d - got)), d))
     for d in (best, got, *near):
@@ -84,12 +84,14 @@ def sad_lines(explain: dict) -> list[str]:
     sad = explain.get("sad")
     if sad is None:
         return [f"model: pixel ({explain['x']}, {explain['y']}): {explain['reason']}"]
+    m = explain.get("min_disp", 0)          # sad[i] is disparity m + i
+    second = explain["second"]
     lines = [f"model: pixel ({explain['x']}, {explain['y']}): disparity {explain['disparity']} "
-             f"({explain['disparity'] / 16:g} px); winner d={explain['best']} (SAD {sad[explain['best']]}), "
-             f"runner-up d={explain['second']} (SAD {sad[explain['second']] if explain['second'] is not None else '-'}), "
+             f"({explain['disparity'] / 16:g} px); winner d={explain['best']} (SAD {sad[explain['best'] - m]}), "
+             f"runner-up d={second} (SAD {sad[second - m] if second is not None else '-'}), "
              f"uniqueness threshold {explain['uniqueness_threshold']}, texture sum {explain['texture']}: "
              f"{explain['reason']}"]
-    row = "  ".join(f"{d}:{v}{'*' if d == explain['best'] else ''}" for d, v in enumerate(sad))
+    row = "  ".join(f"{m + i}:{v}{'*' if m + i == explain['best'] else ''}" for i, v in enumerate(sad))
     lines.append(f"model SAD by disparity (* winner): {row}")
     return lines
 
@@ -158,7 +160,7 @@ def main(argv: list[str] | None = None) -> int:
     dbg = out / DEBUG_FOLDER
     print(f"debug     : frame {frame} pixel ({x}, {y}); dump of clocks {window[0]}..{window[1]} into {dbg}")
     cfg = BMConfig(ndisp=rep["ndisp"], block=rep["block"], prefilter=rep["prefilter"], cap=rep["cap"],
-                   texture=rep["texture"], uniqueness=rep["uniqueness"])
+                   texture=rep["texture"], uniqueness=rep["uniqueness"], min_disp=rep.get("min_disp", 0))
     import cv2
     import numpy as np
 
@@ -170,7 +172,7 @@ def main(argv: list[str] | None = None) -> int:
     received = fm.get("received_disparity") if (fm.get("x"), fm.get("y")) == (x, y) else None
     if received is None and (out / "disparity.npy").exists():
         received = int(np.load(out / "disparity.npy")[y, x])
-    lanes = lanes_for(explain, received, cfg.ndisp)
+    lanes = lanes_for(explain, received, cfg.ndisp, cfg.min_disp)
     args = rerun_argv(rep["argv"], dbg, window) + [f"--lanes={','.join(map(str, lanes))}"]
     rc = sim.main(args)
     if rc == 2 or not (dbg / "report.json").exists():

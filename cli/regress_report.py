@@ -109,7 +109,8 @@ def thumbnails(folder: Path, rep: dict) -> dict:
     out = {}
     tdir = folder / "thumbs"
     tdir.mkdir(exist_ok=True)
-    dmax = max(int(rep.get("ndisp") or 16) - 1, 1)
+    dmax = max(int(rep.get("ndisp") or 16) - 1 + int(rep.get("min_disp") or 0), 1)
+    invalid = int(rep.get("invalid", -16))          # (minDisparity - 1) * 16
     left = cv2.imread(str(folder / "left_gray.png"), cv2.IMREAD_GRAYSCALE) if (folder / "left_gray.png").exists() \
         else None
     if left is not None:
@@ -121,7 +122,7 @@ def thumbnails(folder: Path, rep: dict) -> dict:
         out["gt"] = str(tdir / "gt.png")
     if (folder / "disparity.npy").exists():
         rtl = np.load(folder / "disparity.npy")
-        write_png(tdir / "disparity.png", with_colour_bar(_thumb(colour_map(rtl / 16.0, dmax, rtl >= 0)), dmax, "px"))
+        write_png(tdir / "disparity.png", with_colour_bar(_thumb(colour_map(rtl / 16.0, dmax, rtl > invalid)), dmax, "px"))
         out["disparity"] = str(tdir / "disparity.png")
         if (folder / "model_disparity.npy").exists() and left is not None:
             model = np.load(folder / "model_disparity.npy")

@@ -374,6 +374,6 @@ def explain_pixel(left: np.ndarray, right: np.ndarray, cfg: BMConfig, x: int, y:
     if not reasons and disp == cfg.invalid and cfg.lr_max_diff >= 0:
         reasons.append(f"left-right check: the claims at its match differ by more than {cfg.lr_max_diff} px")
     m = cfg.min_disp
-    return {"x": x, "y": y, "disparity": disp, "sad": sad, "best": m + best,
+    return {"x": x, "y": y, "disparity": disp, "sad": sad, "min_disp": m, "best": m + best,
             "second": None if second is None else m + second, "texture": texture,
             "uniqueness_threshold": threshold, "reason": "; ".join(reasons) or "valid"}

@@ -290,7 +290,14 @@ module sbm_obstacles #(
     wire [DIM_W-1:0]        r_y   = s_band[CNT_W +: DIM_W];
     wire [CNT_W-1:0]        r_cnt = s_band[0 +: CNT_W];
     localparam [BIW-1:0]    LAST_IDX = NBANDS[BIW-1:0];
-    wire [BF-1:0]           b1 = (s_band >> BF);          // band 1: the next record offered
+    wire [BF-1:0]           b1;                           // band 1: the next record offered (none: 0)
+    generate
+        if (NBANDS > 1) begin : g_b1
+            assign b1 = s_band[BF +: BF];
+        end else begin : g_b1_none
+            assign b1 = {BF{1'b0}};
+        end
+    endgenerate
     wire                    b1_has = b1[BF-1];
     wire [15:0]             b1_min = b1[BF-3 -: 16];
     wire                    nb_has_nxt = nb_has || take;

@@ -25,6 +25,8 @@ BAD = [
     ({"FIFO_DEPTH": 24}, "FIFO_DEPTH must be a power of two"),
     ({"FIFO_DEPTH": 4}, "FIFO_DEPTH must be a power of two"),
     ({"FLUSH_WAIT": 0}, "FLUSH_WAIT must be 1 .. 255"),
+    ({"MIN_DISP_MAX": 256}, "MIN_DISP_MAX must be 0 .. 255"),
+    ({"NDISP": 1900, "MIN_DISP_MAX": 200, "MAX_WIDTH": 2000, "DIM_W": 12}, "NDISP + MIN_DISP_MAX at most 2048"),
 ]
 IDS = [",".join(f"{k}={v}" for k, v in p.items()) for p, _ in BAD]
 TOP = "stereo_bm_core"
