@@ -185,7 +185,6 @@ module stereo_bm_core #(
     wire [15:0]      d_tex;
     wire [7:0]       d_uniq;
     wire [23:0]      d_fb;
-    wire [7:0]       d_mind;
     always @(posedge clk) begin
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
@@ -283,14 +282,25 @@ module stereo_bm_core #(
     assign d_tex  = d_cfg[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W];
     assign d_uniq = d_cfg[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W];
     assign d_fb   = d_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W];
-    assign d_mind = d_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [7:0] d_mind_unused = d_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];   // read from the bank (below)
+    /* verilator lint_on UNUSEDSIGNAL */
+
+    // minDisparity reaches the shift after the window and the depth stage from the current frame's bank
+    // (cfg_c), not on delay lines beside the datapath: the datapath never holds centres of two frames with
+    // different minDisparity. A frame merges into the one before only with the same minDisparity
+    // (sbm_input_ctrl), and a frame that does not merge starts from idle, after the datapath has drained.
+    // Two register stages on each way keep the routes flip-flop to flip-flop; a frame's value arrives three
+    // clocks after its start step, before that step's column reaches the shift (SBM_LAT_WIN steps) or its
+    // centre the depth stage.
+    // (`keep`: the two ways' first registers are equal, and Yosys would merge them)
+    reg [7:0] mind_w1, mind_w, mind_z1, mind_d;
+    (* keep *) always @(posedge clk) begin mind_w1 <= cfg_c[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W]; mind_w <= mind_w1; end
+    (* keep *) always @(posedge clk) begin mind_z1 <= cfg_c[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W]; mind_d <= mind_z1; end
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
     sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(d_cap), .q(cap_w));
-    // minDisparity to the shift after the window (sbm_mind_shift), with the window's columns
-    wire [7:0] mind_w;
-    sbm_delay #(.WIDTH(8), .LAT(SBM_LAT_WIN)) u_dmind (.clk(clk), .en(en_win), .d(d_mind), .q(mind_w));
 
     wire [NDISP*SW-1:0] sad;
     wire [TW-1:0]       tex;
@@ -342,12 +352,11 @@ module stereo_bm_core #(
     // the texture and uniqueness thresholds to the decision's D1 (sbm_decide: LA + 2 steps after the SADs)
     sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LA + 2), .NEN(NCF)) u_dcfg (
         .clk(clk), .en(en_cfg), .d({d_tex, d_uniq}), .q({tex_c, uniq_c}));
-    // f*B and minDisparity to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line
-    // runs from the input side to the depth stage, 32 bits wide and about 35 stages long on B)
+    // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
+    // side to the depth stage, 24 bits wide and about 35 stages long on B)
     wire [23:0] fb_d;
-    wire [7:0]  mind_d;
-    sbm_delay #(.WIDTH(32), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
-        .clk(clk), .en(en_fb), .d({d_mind, d_fb}), .q({mind_d, fb_d}));
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
+        .clk(clk), .en(en_fb), .d(d_fb), .q(fb_d));
 
     wire [15:0] disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),
