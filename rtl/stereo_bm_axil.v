@@ -303,9 +303,12 @@ module stereo_bm_axil #(
     end
     assign s_axil_bresp = 2'b00;
 
-    // ---- AXI4-Lite reads: rd accepts (ARREADY in the next clock, the handshake), RVALID follows it
+    // ---- AXI4-Lite reads: rd accepts (ARREADY in the next clock, the handshake), RVALID follows it. The read
+    // address is registered in the accepting clock (AXI holds it until the handshake), so the read-data
+    // multiplexer of the handshake clock starts from flip-flops beside it, not from the address's route.
     wire        rd = s_axil_arvalid && !s_axil_rvalid && !s_axil_arready;
-    wire [11:0] raddr = {s_axil_araddr[11:2], 2'b00};
+    reg  [11:0] raddr;
+    always @(posedge clk) if (rd) raddr <= {s_axil_araddr[11:2], 2'b00};
     reg  [31:0] rvalue;
     always @(*) begin
         rvalue = 32'd0;
