@@ -4,7 +4,9 @@
 // i.e. the BLOCK window rows of centre row yi - BLOCK/2 - 1 at column xi - 1 (j = 0 is the bottom row).
 //
 // Raw rows yi .. yi-BLOCK-1 are kept as one (BLOCK+1) x 16-bit word per column in a simple dual-port RAM
-// (read column xi, write it back one step later shifted by one row), plus a 3-column history register.
+// (read column xi, written back two steps later shifted by one row, from the stack's register, so that no
+// block-RAM output runs straight into a block-RAM input; a row has at least 4 columns, so a column is
+// written back before it is read again), plus a 3-column history register.
 // PREFILTER = 1 (xsobel): clamp(horizontal Sobel, -cap, cap) + cap in [0, 2*cap], with OpenCV's borders as
 // flagged by the step generator: top = row -1 reads row 1, bot = row H reads row H-2, botc = the last row
 // is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
@@ -47,18 +49,19 @@ module sbm_window #(
 
     wire [ROWS*16-1:0] stack = {rdata, pix1};     // stack[k] = raw row yi - k
 
-    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW)) u_lines (
-        .clk(clk),
-        .we(en), .waddr(xi1), .wdata(stack[WW-1:0]),
-        .re(en), .raddr(st_xi), .rdata(rdata)
-    );
-
-    // ---- stage 2: three columns of the raw stack (xi, xi-1, xi-2)
+    // ---- stage 2: three columns of the raw stack (xi, xi-1, xi-2); h0, the stack registered, is written
+    // back at its column xi2
     reg [ROWS*16-1:0] h0, h1, h2;
+    reg [XW-1:0]      xi2;
     reg               top2, bot2, botc2, colc2;
     reg [5:0]         cap2;
+    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW)) u_lines (
+        .clk(clk),
+        .we(en), .waddr(xi2), .wdata(h0[WW-1:0]),
+        .re(en), .raddr(st_xi), .rdata(rdata)
+    );
     always @(posedge clk) if (en) begin
-        h0 <= stack; h1 <= h0; h2 <= h1;
+        h0 <= stack; h1 <= h0; h2 <= h1; xi2 <= xi1;
         top2 <= top1; bot2 <= bot1; botc2 <= botc1; cap2 <= cap1;
         colc2 <= (xi1 < 2);
     end
