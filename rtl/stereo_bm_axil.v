@@ -178,14 +178,18 @@ module stereo_bm_axil #(
             if (rec_drop) dropped <= dropped + 1'b1;
         end
     end
-    // the selected band of the latched frame
-    reg [BREC-1:0] o_sel;
+    // the selected band of the latched frame, registered (so the read-data multiplexer starts from flip-flops,
+    // not from the band select's NBANDS-way multiplexer): it follows OBS_BAND_SEL one clock late, before a read
+    // after the write's response can sample it, and the latched records one clock late, before IRQ_STATUS's
+    // RECORDS cause rises (two clocks after the latch)
+    reg [BREC-1:0] o_sel_n, o_sel;
     integer si;
     always @(*) begin
-        o_sel = {BREC{1'b0}};
+        o_sel_n = {BREC{1'b0}};
         for (si = 0; si < NBANDS; si = si + 1)
-            if (r_band_sel[BSW-1:0] == si[BSW-1:0]) o_sel = o_band[si * BREC +: BREC];
+            if (r_band_sel[BSW-1:0] == si[BSW-1:0]) o_sel_n = o_band[si * BREC +: BREC];
     end
+    always @(posedge clk) o_sel <= o_sel_n;
 
     // ---- AXI4-Lite writes: wr accepts (AWREADY, WREADY in the next clock), we is the handshake clock, in
     // which the register is written (address and data are held while valid), BVALID follows it
