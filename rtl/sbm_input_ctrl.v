@@ -142,12 +142,22 @@ module sbm_input_ctrl #(
     reg [7:0]       q_mind;
     reg [LXW-1:0]   q_lagx0;            // the frame's first column whose step completes a valid centre
     reg             q_ok, q_same_w, sof_pend;
+    // cfg_min_disp within the build's range (every 8-bit value is when MIN_DISP_MAX is 255)
+    wire            mind_ok;
+    generate
+        if (MIN_DISP_MAX >= 255) begin : g_mind_all
+            assign mind_ok = 1'b1;
+        end else begin : g_mind_max
+            localparam [7:0] MDM = MIN_DISP_MAX[7:0];
+            assign mind_ok = (cfg_mind <= MDM);
+        end
+    endgenerate
     always @(posedge clk) begin
         q_width <= cfg_width; q_height <= cfg_height; q_cap <= cfg_cap; q_tex <= cfg_tex;
         q_uniq <= cfg_uniq; q_fb <= cfg_fb; q_mind <= cfg_mind;
         q_lagx0 <= L_LAGX0 + {{(LXW-8){1'b0}}, cfg_mind};
         q_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) && (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0) &&
-                ({24'd0, cfg_mind} <= MIN_DISP_MAX);
+                mind_ok;
         q_same_w <= (cfg_width == fw) && (cfg_mind == fmind);
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
     end
