@@ -70,11 +70,8 @@ module sbm_decide #(
     sbm_delay #(.WIDTH(TW), .LAT(LA + 2), .NEN(2)) u_dly (
         .clk(clk), .en(en[sbm_en_dec_tex(NDISP) +: 2]), .d(tex), .q(tex0));
     // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
-    // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die. The
-    // multiplier has a copy of its own (minsad0m, `keep`: Yosys would merge the two): minsad0's other loads
-    // (the neighbours' differences and compares) would pull a shared register away from the DSP.
-    reg [SW-1:0] minsad0, minsad0m;
-    (* keep *) always @(posedge clk) if (ec) minsad0m <= minsad_t;
+    // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
+    reg [SW-1:0] minsad0;
     reg [IW-1:0] best0;
     reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
     always @(posedge clk) if (ec) begin
@@ -108,7 +105,7 @@ module sbm_decide #(
         inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
         texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < cfg_tex);
         uon1     <= (cfg_uniq != 8'd0);
-        prod1    <= minsad0m * cfg_uniq;
+        prod1    <= minsad0 * cfg_uniq;
     end
 
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
