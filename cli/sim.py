@@ -221,7 +221,6 @@ class Scored:
 BLOCK_RANGE = (3, 21)
 MIN_NDISP = 2
 DEFAULT_MAX_WIDTH = 1024
-MIN_DISP_RANGE = (0, 255)      # the cfg_min_disp port; MIN_DISP_MAX at most 255
 MAX_NDISP_PLUS_MIN_DISP = 2048
 DEFAULT_MIN_DISP_MAX = 16      # as the tests build the core (tests/rtl_helpers.py), so make sim shares builds
 
@@ -389,8 +388,8 @@ def validate(a: argparse.Namespace) -> SimJob:
     min_disp = getattr(a, "min_disp", 0)
     if min_disp < 0:
         raise UserError(f"{setting('min_disp')}{min_disp}: a negative minDisparity is not in the RTL (the model, "
-                        f"models/stereobm.py, has it); the core searches minDisparity {MIN_DISP_RANGE[0]}..{MIN_DISP_RANGE[1]}")
-    check_range("min_disp", min_disp, *MIN_DISP_RANGE, "the cfg_min_disp port: minDisparity in pixels")
+                        f"models/stereobm.py, has it); the core searches minDisparity 0..{ports.port_max('min_disp')}")
+    check_range("min_disp", min_disp, 0, ports.port_max("min_disp"), "the cfg_min_disp port: minDisparity in pixels")
     if ndisp + min_disp > MAX_NDISP_PLUS_MIN_DISP:
         raise UserError(f"{setting('min_disp')}{min_disp} with {setting('ndisp')}{ndisp}: the largest disparity "
                         f"MIN_DISP+NDISP-1 must stay below {MAX_NDISP_PLUS_MIN_DISP} (the int16 output in 1/16 px)")

@@ -16,6 +16,11 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 INVALID_DISPARITY = -16          # the invalid value with minDisparity 0; in general BMConfig.invalid
+
+
+def invalid_disparity(min_disp: int) -> int:
+    """OpenCV's invalid output value for a minDisparity: (minDisparity - 1) * 16."""
+    return (min_disp - 1) * 16
 PREFILTERS = ("xsobel", "normalized", "none")
 
 
@@ -61,7 +66,7 @@ class BMConfig:
     @property
     def invalid(self) -> int:
         """The invalid output value, (minDisparity - 1) * 16."""
-        return (self.min_disp - 1) * 16
+        return invalid_disparity(self.min_disp)
 
     @property
     def first_valid_column(self) -> int:

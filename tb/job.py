@@ -10,6 +10,7 @@ import numpy as np
 
 from models.depth import depth_from_disparity
 from models.obstacles import ObstacleConfig
+from models.stereobm import invalid_disparity
 
 DEFAULT_FB = 160_000   # focal length 1000 px x baseline 160 mm: depth in mm
 
@@ -38,7 +39,7 @@ class FrameSpec:
     @property
     def invalid(self) -> int:
         """The disparity of an invalid pixel, (minDisparity - 1) * 16."""
-        return (self.min_disp - 1) * 16
+        return invalid_disparity(self.min_disp)
 
     def expected_depth(self) -> np.ndarray:
         return depth_from_disparity(self.expected, self.fb, invalid=self.invalid)

@@ -12,12 +12,12 @@ from models.pairs import PROJECT_ROOT
 
 RTL_DIR = PROJECT_ROOT / "rtl"
 # the configuration word's fields by setting name
-CFG_FIELDS = {"cap": "CAP", "texture": "TEX", "uniqueness": "UNIQ", "fb": "FB"}
+CFG_FIELDS = {"cap": "CAP", "texture": "TEX", "uniqueness": "UNIQ", "fb": "FB", "min_disp": "MIND"}
 
 
 @functools.cache
 def cfg_bits() -> dict[str, int]:
-    """Setting name -> port width in bits (cap, texture, uniqueness, fb)."""
+    """Setting name -> port width in bits (cap, texture, uniqueness, fb, min_disp)."""
     text = (RTL_DIR / "sbm_pipeline.vh").read_text()
     widths = {m.group(1): int(m.group(2)) for m in re.finditer(r"SBM_CFG_(\w+)_W\s*=\s*(\d+)", text)}
     return {name: widths[field] for name, field in CFG_FIELDS.items()}

@@ -29,8 +29,8 @@ ERR_CFG, ERR_SHORT, ERR_LONG, ERR_SOF, ERR_ORPHAN = 1, 2, 4, 8, 16
 
 
 def make_frame(seed: int, w: int = W, h: int = H, min_disp: int = 0):
-    pair = random_dot_pair(w, h, max_disp=CFG.ndisp - 1 + min_disp, seed=seed, dot_levels=64)
     cfg = replace(CFG, min_disp=min_disp)
+    pair = random_dot_pair(w, h, max_disp=cfg.max_disp, seed=seed, dot_levels=64)
     disp = block_match(pair.left, pair.right, cfg)
     return pair.left, pair.right, pack(disp, depth_from_disparity(disp, DEFAULT_FB, invalid=cfg.invalid))
 
