@@ -55,10 +55,16 @@ class CoreLimits:
     block: int
     max_width: int
     min_disp_max: int = 0
+    prefilter_size: int = 0      # the normalized prefilter's size when it is built, else 0
+
+    @property
+    def min_dim(self) -> int:
+        """The smallest frame width and height: BLOCK + 1, and at least the normalized prefilter's size."""
+        return max(self.block + 1, self.prefilter_size)
 
     def accepts(self, s: FrameSettings) -> bool:
         """Whether a start of frame with these settings starts a frame (else the cfg fault)."""
-        lo = self.block + 1
+        lo = self.min_dim
         return (lo <= s.width <= self.max_width and s.height >= lo and s.cap != 0
                 and 0 <= s.min_disp <= self.min_disp_max)
 

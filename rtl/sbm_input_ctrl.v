@@ -37,6 +37,8 @@ module sbm_input_ctrl #(
     parameter integer IFW        = 8,
     parameter integer DESC_DEPTH = 2,        // entries of the output side's descriptor FIFO
     parameter integer TOP_ROW    = BLOCK,  // st_top when the step's row is this (the prefiltered top row is 0)
+    parameter integer PF_R       = 0,      // the prefilter's look-ahead in rows and columns beyond the window's
+                                           // (sbm_prefilter_norm: PREFILTER_SIZE / 2; 0 for xsobel and none)
     parameter integer CFG_W      = 62      // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
 ) (
     input  wire             clk,
@@ -62,7 +64,8 @@ module sbm_input_ctrl #(
     // the step, registered one clock after its decision: st_* are valid with st_step (each is a flip-flop
     // or one multiplexer of flip-flops, so the decision logic drives no long routes to the datapath)
     output reg              st_step,
-    output wire [XW-1:0]    st_xi,
+    output wire [XW-1:0]    st_xi,      // the step's input column
+    output wire [XW-1:0]    st_vx,      // the column of the datapath's position (st_xi when PF_R = 0)
     output wire [15:0]      st_pix,
     output wire             st_top,
     output wire             st_bot,
@@ -75,6 +78,8 @@ module sbm_input_ctrl #(
     output wire             st_start,   // the step starts a frame (from idle or merged)
     output wire             st_first,   // the step starts a frame from idle
     output wire             st_old,     // the step's centre belongs to the frame before (merged frames)
+    output wire             st_pf_first, // the step's raw row is a frame's row 0 (sbm_prefilter_norm)
+    output wire             st_pf_last,  // the step's raw row is a frame's last row
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
@@ -96,7 +101,7 @@ module sbm_input_ctrl #(
     localparam integer CWD = DIM_W + 3;     // comparison width
     localparam integer LXW = ((DIM_W > 8) ? DIM_W : 8) + 2;    // the minDisparity-dependent column bounds
 
-    localparam integer MIN_DIM_I = BLOCK + 1;
+    localparam integer MIN_DIM_I = (BLOCK + 1 > 2 * PF_R + 1) ? BLOCK + 1 : 2 * PF_R + 1;
     localparam integer LAGX0_I   = LAG + X0;
     localparam integer LAGR_I    = LAG + R;
     localparam [DIM_W-1:0] MIN_DIM  = MIN_DIM_I[DIM_W-1:0];
@@ -263,31 +268,91 @@ module sbm_input_ctrl #(
     reg            fw_ok;                 // fw >= LAGX0: the frame has valid columns
     reg            fh_tall;               // fh > BLOCK + 1
     wire           start   = start_idle || start_merge;
-    wire           old_nxt = merged && (yi == 0);              // old at the next position of a running frame
-    wire [YW-1:0]  fh_y    = {1'b0, fh};
-    wire           row_ok  = old_nxt || (yi >= Y_LAGR && yi <= fh_y);   // rows of (x+1, yi) and of (0, yi+1)
-    localparam integer XPAD = (DIM_W > XW) ? DIM_W - XW : 1;   // xi widened to fw's width (at least one bit)
-    wire           col_ok  = ({{(LXW-XW){1'b0}}, xi} >= lagx_m1) && ({{XPAD{1'b0}}, xi} < fw);   // x+1 in [LAGX0, w]
-    wire           bt_col  = old_nxt || (yi == fh_y);
-    wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (yi == Y_TOP), bt_col,
-                              bt_col && (old_nxt ? fh_prev_odd : fh[0])};
-    wire           bt_row  = !old_nxt && (yi == fh_m1);
-    wire [3:0]     f_row   = {fw_ok && row_ok, !old_nxt && (yi == Y_TOP_M1), bt_row, bt_row && fh[0]};
-    wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, fh};
-    wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, fh[0]};   // position (1, 0), centre row fh before
+
+    // The datapath's position (vx, vy): the raster position whose pixel the datapath receives with the
+    // step, and its frame's (the v_ registers). Without a prefilter look-ahead (PF_R = 0) that is the input
+    // position itself. With one, it is the input position PF_R rows and PF_R columns back: the datapath's
+    // frame starts (v_start_*) at the step of input position (PF_R, PF_R), and until then, after a start from
+    // idle, the steps complete no centre (v_pre). Every flag below is the datapath position's.
+    wire [XW-1:0]    vx;
+    wire [YW-1:0]    vy, v_fh_m1, v_fh_p1;
+    wire [DIM_W-1:0] v_fh;
+    wire             v_fh_tall, v_fh_prev_odd, v_merged, v_start_idle, v_start_merge, v_pre, v_pre_nxt;
+    generate
+        if (PF_R == 0) begin : g_vpos_input
+            assign vx = xi; assign vy = yi;
+            assign v_fh = fh; assign v_fh_m1 = fh_m1; assign v_fh_p1 = fh_p1; assign v_fh_tall = fh_tall;
+            assign v_fh_prev_odd = fh_prev_odd; assign v_merged = merged;
+            assign v_start_idle = start_idle; assign v_start_merge = start_merge;
+            assign v_pre = 1'b0; assign v_pre_nxt = 1'b0;
+        end else begin : g_vpos_back
+            localparam [XW-1:0] X_PF = PF_R[XW-1:0];
+            localparam [YW-1:0] Y_PF = PF_R[YW-1:0];
+            reg [XW-1:0]    vx_r;
+            reg [YW-1:0]    vy_r, fh_m1_r, fh_p1_r;
+            reg [DIM_W-1:0] fh_r;
+            reg             fh_tall_r, fh_prev_odd_r, merged_r, pre_r;
+            wire at_start = step && !start && xi == X_PF && yi == Y_PF;
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire unused_prev_odd = fh_prev_odd;     // the datapath frame's own is kept (fh_prev_odd_r)
+            /* verilator lint_on UNUSEDSIGNAL */
+            assign v_start_idle  = at_start && !merged;
+            assign v_start_merge = at_start && merged;
+            assign v_pre     = pre_r || start_idle;
+            assign v_pre_nxt = start_idle || (pre_r && !v_start_idle);
+            always @(posedge clk) begin
+                if (rst) begin
+                    pre_r <= 1'b1; vx_r <= {XW{1'b0}}; vy_r <= {YW{1'b0}};
+                end else begin
+                    if (step) pre_r <= v_pre_nxt;
+                    if (v_start_idle || v_start_merge) begin
+                        fh_r <= fh; fh_m1_r <= fh_m1; fh_p1_r <= fh_p1; fh_tall_r <= fh_tall;
+                        fh_prev_odd_r <= fh_r[0]; merged_r <= merged;
+                    end
+                    if (step) begin
+                        if (v_start_idle || v_start_merge) begin
+                            vx_r <= {{(XW-1){1'b0}}, 1'b1}; vy_r <= {YW{1'b0}};
+                        end else if (vx_r == fw_m1) begin
+                            vx_r <= {XW{1'b0}}; vy_r <= vy_r + 1'b1;
+                        end else begin
+                            vx_r <= vx_r + 1'b1;
+                        end
+                    end
+                end
+            end
+            assign vx = vx_r; assign vy = vy_r;
+            assign v_fh = fh_r; assign v_fh_m1 = fh_m1_r; assign v_fh_p1 = fh_p1_r; assign v_fh_tall = fh_tall_r;
+            assign v_fh_prev_odd = fh_prev_odd_r; assign v_merged = merged_r;
+        end
+    endgenerate
+    wire           v_start = v_start_idle || v_start_merge;
+    wire           v_last_col = !v_start && (vx == fw_m1);
+
+    wire           old_nxt = v_merged && (vy == 0);            // old at the next position of a running frame
+    wire [YW-1:0]  fh_y    = {1'b0, v_fh};
+    wire           row_ok  = old_nxt || (vy >= Y_LAGR && vy <= fh_y);   // rows of (x+1, vy) and of (0, vy+1)
+    localparam integer XPAD = (DIM_W > XW) ? DIM_W - XW : 1;   // vx widened to fw's width (at least one bit)
+    wire           col_ok  = ({{(LXW-XW){1'b0}}, vx} >= lagx_m1) && ({{XPAD{1'b0}}, vx} < fw);   // x+1 in [LAGX0, w]
+    wire           bt_col  = old_nxt || (vy == fh_y);
+    wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (vy == Y_TOP), bt_col,
+                              bt_col && (old_nxt ? v_fh_prev_odd : v_fh[0])};
+    wire           bt_row  = !old_nxt && (vy == v_fh_m1);
+    wire [3:0]     f_row   = {fw_ok && row_ok, !old_nxt && (vy == Y_TOP_M1), bt_row, bt_row && v_fh[0]};
+    wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, v_fh};
+    wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, v_fh[0]};   // position (1, 0), centre row fh before
     wire merge_valid = fw_ok && (fh_e > C_LAGR);                  // centre (0, fh): the wrap rule at x = 0
     always @(posedge clk) begin
         if (rst) begin
             flags <= 4'd0; old <= 1'b0;
         end else if (step) begin
-            flags <= start_idle ? 4'd0 : start_merge ? f_merge : last_col ? f_row : f_col;
-            old   <= start_idle ? 1'b0 : start_merge ? 1'b1 : old_nxt;
+            flags <= (v_start_idle || v_pre_nxt) ? 4'd0 : v_start_merge ? f_merge : v_last_col ? f_row : f_col;
+            old   <= (v_start_idle || v_pre_nxt) ? 1'b0 : v_start_merge ? 1'b1 : old_nxt;
         end
     end
 
     // whether the step completes a valid centre (for the in-flight count): a merged frame's first step
     // completes centre (0, fh) of the frame before; a start from idle completes none
-    wire valid_now = start_idle ? 1'b0 : start_merge ? merge_valid : flags[3];
+    wire valid_now = (v_start_idle || v_pre) ? 1'b0 : v_start_merge ? merge_valid : flags[3];
 
     // Column-sum bookkeeping of the incremental cost (sbm_cost_inc). The step at (xi, yi) adds the newest
     // prefiltered row of its column: row yi - 1, or row yi - 2 for xi = 0 (that step carries column W - 1
@@ -295,39 +360,54 @@ module sbm_input_ctrl #(
     // 2 <= k <= BLOCK adds, any other k adds and drops the row BLOCK up (k <= 0: the previous frame's rows,
     // when frames are merged). A frame's first step (0, 0) has k = -1: for a merged frame, k = h - 1 of the
     // frame before, which drops a row only if that frame has more than BLOCK + 1 rows (fh_tall).
-    wire xi_zero = (xi == {XW{1'b0}});
-    wire init_xy = xi_zero ? (yi == 2) : (yi == 1);
-    wire sub_xy  = xi_zero ? (yi <= 1 || yi > Y_BLOCK1) : (yi == 0 || yi > Y_BLOCK);
+    wire xi_zero = (vx == {XW{1'b0}});
+    wire init_xy = xi_zero ? (vy == 2) : (vy == 1);
+    wire sub_xy  = xi_zero ? (vy <= 1 || vy > Y_BLOCK1) : (vy == 0 || vy > Y_BLOCK);
 
     // ---- the step register: data registered as it is, the step's own choices (pad, start) applied after
     // The configuration of the step's centre is kept by the core, after its step registers (so that the
     // start decision drives no configuration bank): a frame's own, the frame before's while st_old (never at
     // a merged start: yi is then the old frame's height), and st_cfg_new at a start from idle.
-    reg [XW-1:0]  p_xi;
+    reg [XW-1:0]  p_xi, p_vx;
     reg [15:0]    p_pix;
     reg [3:0]     p_flags, p_fmerge;
-    reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall;
-    reg [CFG_W-1:0] p_cfg_new;
+    reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall, p_pf_first, p_pf_last;
+    reg [CFG_W-1:0] p_cfg_new, q_cfg, cfg_pend;
+    always @* begin
+        q_cfg = {CFG_W{1'b0}};
+        q_cfg[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W]   = q_cap;
+        q_cfg[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W]   = q_tex;
+        q_cfg[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W] = q_uniq;
+        q_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W]     = q_fb;
+        q_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W] = q_mind;
+    end
+    // the configuration word sampled at the input's start of frame, held until the datapath's (PF_R > 0)
+    always @(posedge clk) if (start) cfg_pend <= q_cfg;
     always @(posedge clk) begin
         st_step   <= step && !rst;
         p_pad     <= pad;
-        p_start   <= start;
-        p_first   <= start_idle;
+        p_start   <= v_start;
+        p_first   <= v_start_idle;
+        p_pf_first <= start || (yi == {YW{1'b0}});
+        p_pf_last  <= !start && (yi == fh_m1);
         p_old     <= old;
         p_xi      <= xi;
+        p_vx      <= vx;
         p_pix     <= s_tdata;
         p_flags   <= flags;
         p_fmerge  <= {merge_valid, f_merge[2:0]};
         p_init_xy <= init_xy;
         p_sub_xy  <= sub_xy;
-        p_fh_tall <= fh_tall;
-        p_cfg_new[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W]   <= q_cap;
-        p_cfg_new[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W]   <= q_tex;
-        p_cfg_new[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W] <= q_uniq;
-        p_cfg_new[SBM_CFG_FB_LO +: SBM_CFG_FB_W]     <= q_fb;
-        p_cfg_new[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W] <= q_mind;
+        p_fh_tall <= v_fh_tall;
+        p_cfg_new <= (PF_R == 0) ? q_cfg : cfg_pend;
     end
-    assign st_xi      = p_start ? {XW{1'b0}} : p_xi;
+    // (the input position's column: a start steps column 0)
+    reg p_in_start;
+    always @(posedge clk) p_in_start <= start;
+    assign st_xi      = p_in_start ? {XW{1'b0}} : p_xi;
+    assign st_vx      = p_start ? {XW{1'b0}} : p_vx;
+    assign st_pf_first = p_pf_first;
+    assign st_pf_last  = p_pf_last;
     assign st_pix     = p_pad ? 16'd0 : p_pix;
     assign {st_valid, st_top, st_bot, st_botc} = p_first ? 4'd0 : p_start ? p_fmerge : p_flags;
     assign st_init    = !p_start && p_init_xy;
@@ -406,7 +486,7 @@ module sbm_input_ctrl #(
                 end else begin
                     xi <= xi + 1'b1;
                 end
-                if (state == S_FLUSH && xi_zero && yi == fh_p1) tail_done <= 1'b1;
+                if (state == S_FLUSH && xi_zero && vy == v_fh_p1) tail_done <= 1'b1;
                 // where the frame goes next
                 if (state != S_FLUSH) begin
                     if (last_col && last_row) begin
@@ -504,7 +584,7 @@ module sbm_input_ctrl #(
     end
     // FLUSH_WAIT, the flush row (MAX_WIDTH + 1 steps) and the drain: tight, the cover below reaches
     // F_BOUND - 1 (13 clocks for the parameters of the .sby file).
-    localparam integer F_BOUND = FLUSH_WAIT + MAX_WIDTH + 7;
+    localparam integer F_BOUND = FLUSH_WAIT + MAX_WIDTH + 7 + PF_R * (MAX_WIDTH + 1);
     always @(*) if (f_past_valid && !rst) assert(f_quiet < F_BOUND);
 
     always @(posedge clk) if (f_past_valid && !rst) begin

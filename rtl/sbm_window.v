@@ -10,7 +10,8 @@
 // PREFILTER = 1 (xsobel): clamp(horizontal Sobel, -cap, cap) + cap in [0, 2*cap], with OpenCV's borders as
 // flagged by the step generator: top = row -1 reads row 1, bot = row H reads row H-2, botc = the last row
 // is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
-// PREFILTER = 0 (none): the raw 8-bit pixels.
+// PREFILTER = 0 (none): the raw 8-bit pixels; PREFILTER = 2 (normalized): the pixels as they come, already
+// prefiltered (sbm_prefilter_norm, in front of the window).
 //
 // Latency: SBM_LAT_W enabled clocks (sbm_pipeline.vh) from a step to lp/rp (the rows' horizontal differences, their Sobel sums,
 // the clamp's compares and its multiplexer are registered apart).
@@ -99,7 +100,7 @@ module sbm_window #(
                 d_above = (j == BLOCK - 1 && top3) ? dif3[(s*ROWS + j)*9 +: 9] : dif3[(s*ROWS + j + 2)*9 +: 9];
                 // row below: row j, or row 2 when row H reflects to row H-2 (bottom of the frame)
                 d_below = (j == 0 && bot3) ? dif3[(s*ROWS + 2)*9 +: 9] : dif3[(s*ROWS + j)*9 +: 9];
-                if (PREFILTER == 0)
+                if (PREFILTER != 1)
                     g_n[(s*BLOCK + j)*12 +: 12] = {4'd0, raw3[(s*BLOCK + j)*8 +: 8]};
                 else
                     g_n[(s*BLOCK + j)*12 +: 12] = sobel(d_above, dif3[(s*ROWS + j + 1)*9 +: 9], d_below);
@@ -126,7 +127,7 @@ module sbm_window #(
     integer m;
     always @(posedge clk) if (en) begin
         for (m = 0; m < 2 * BLOCK; m = m + 1) begin
-            if (PREFILTER == 0) begin
+            if (PREFILTER != 1) begin
                 gt4[m] <= 1'b0;
                 lt4[m] <= 1'b0;
                 sum4[m*PW +: PW] <= g3[m*12 +: PW];
@@ -144,7 +145,7 @@ module sbm_window #(
     integer n;
     always @* begin
         for (n = 0; n < 2 * BLOCK; n = n + 1) begin
-            if (PREFILTER == 0)
+            if (PREFILTER != 1)
                 p_n[n*PW +: PW] = sum4[n*PW +: PW];
             else if (colc4 || ((n == 0 || n == BLOCK) && botc4))
                 p_n[n*PW +: PW] = {{(PW-6){1'b0}}, cap4};

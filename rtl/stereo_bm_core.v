@@ -44,7 +44,8 @@ module stereo_bm_core #(
     parameter integer NDISP      = 64,    // disparities minD .. minD + NDISP-1, >= 2
     parameter integer MIN_DISP_MAX = 0,   // the largest cfg_min_disp, 0 .. 255 (its shift buffer's depth)
     parameter integer BLOCK      = 9,     // odd block size, 3 .. 21
-    parameter integer PREFILTER  = 1,     // 1 = xsobel (OpenCV), 0 = none (plain SAD)
+    parameter integer PREFILTER  = 1,     // 1 = xsobel (OpenCV), 2 = normalized response (OpenCV), 0 = none
+    parameter integer PREFILTER_SIZE = 9, // preFilterSize of the normalized prefilter, odd 5 .. 21
     parameter integer SUBPIXEL   = 1,     // 1 = OpenCV sub-pixel refinement, 0 = integer disparity * 16
     parameter integer DIM_W      = 12,    // width of cfg_width / cfg_height
     parameter integer FIFO_DEPTH = 32,    // result FIFO (power of two)
@@ -100,10 +101,12 @@ module stereo_bm_core #(
     localparam integer IW     = (NDISP <= 2) ? 1 : $clog2(NDISP);
     localparam integer LG     = SBM_LG;
     localparam integer LA     = sbm_lat_argmin(NDISP);
-    localparam integer LAT_W  = SBM_LAT_W;
+    localparam integer LAT_PF = sbm_lat_pf(PREFILTER, PREFILTER_SIZE);
+    localparam integer PF_R   = (PREFILTER == 2) ? PREFILTER_SIZE / 2 : 0;
+    localparam integer LAT_W  = LAT_PF + SBM_LAT_W;
     localparam integer LAT_C  = sbm_lat_c(INCREMENTAL, BLOCK);
     localparam integer LAT_D  = sbm_lat_d(NDISP);
-    localparam integer LAT_PIPE = sbm_lat_pipe(INCREMENTAL, BLOCK, NDISP);
+    localparam integer LAT_PIPE = LAT_PF + sbm_lat_pipe(INCREMENTAL, BLOCK, NDISP);
     localparam integer FAW    = $clog2(FIFO_DEPTH);
     localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
     localparam integer DESC_DEPTH = 2;           // frame descriptors between the input and output sides
@@ -121,8 +124,10 @@ module stereo_bm_core #(
                      "stereo_bm_core: DIM_W must hold MAX_WIDTH (MAX_WIDTH < 2**DIM_W) and be at most 16")
         `SBM_REQUIRE(g_bad_nbands, NBANDS >= 1 && NBANDS <= 16 && (NBANDS & (NBANDS - 1)) == 0,
                      "stereo_bm_core: NBANDS must be a power of two, 1 .. 16")
-        `SBM_REQUIRE(g_bad_prefilter, PREFILTER == 0 || PREFILTER == 1,
-                     "stereo_bm_core: PREFILTER must be 0 (none) or 1 (xsobel)")
+        `SBM_REQUIRE(g_bad_prefilter, PREFILTER == 0 || PREFILTER == 1 || PREFILTER == 2,
+                     "stereo_bm_core: PREFILTER must be 0 (none), 1 (xsobel) or 2 (normalized)")
+        `SBM_REQUIRE(g_bad_prefilter_size, PREFILTER != 2 || (PREFILTER_SIZE % 2 == 1 && PREFILTER_SIZE >= 5 &&
+                     PREFILTER_SIZE <= 21), "stereo_bm_core: PREFILTER_SIZE must be odd and 5 .. 21")
         `SBM_REQUIRE(g_bad_subpixel, SUBPIXEL == 0 || SUBPIXEL == 1, "stereo_bm_core: SUBPIXEL must be 0 or 1")
         `SBM_REQUIRE(g_bad_incremental, INCREMENTAL == 0 || INCREMENTAL == 1,
                      "stereo_bm_core: INCREMENTAL must be 0 (trees) or 1 (column sums)")
@@ -144,10 +149,10 @@ module stereo_bm_core #(
 
     // ---- framing and steps
     wire             st_step, st_top, st_bot, st_botc, st_valid, st_init, st_sub, desc_push, desc_pop, space, push;
-    wire [XW-1:0]    st_xi;
+    wire [XW-1:0]    st_xi, st_vx;
     wire [15:0]      st_pix;
     wire [SBM_CFG_W-1:0] st_cfg_new;
-    wire             st_start, st_first, st_old;
+    wire             st_start, st_first, st_old, st_pf_first, st_pf_last;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire [7:0]       desc_mind;
     wire             in_busy, out_busy, obs_busy;
@@ -155,7 +160,7 @@ module stereo_bm_core #(
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
         .MIN_DISP_MAX(MIN_DISP_MAX), .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK),
-        .CFG_W(SBM_CFG_W)
+        .PF_R(PF_R), .CFG_W(SBM_CFG_W)
     ) u_in (
         .clk(clk), .rst(rst_in),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
@@ -163,9 +168,10 @@ module stereo_bm_core #(
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_mind(cfg_min_disp),
         .space(space), .push(push), .desc_pop(desc_pop),
-        .st_step(st_step), .st_xi(st_xi), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
+        .st_step(st_step), .st_xi(st_xi), .st_vx(st_vx), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
         .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg_new(st_cfg_new),
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
+        .st_pf_first(st_pf_first), .st_pf_last(st_pf_last),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_mind(desc_mind),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -176,10 +182,10 @@ module stereo_bm_core #(
     // without an enable (the datapath reads them only when en says it is a step), so that the long routes to
     // a datapath spread over the die run from flip-flop to flip-flop.
     wire             en;         // the core's own copy of the datapath enable (below)
-    reg [XW-1:0]     r_xi, d_xi;
+    reg [XW-1:0]     r_xi, d_xi, r_vx, d_vx;
     reg [15:0]       r_pix, d_pix;
-    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old;
-    reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub;
+    reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old, r_start, r_pff, r_pfl;
+    reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub, d_pff, d_pfl;
     reg [SBM_CFG_W-1:0] r_cfg_new, d_cfg;
     wire [5:0]       d_cap;
     wire [15:0]      d_tex;
@@ -189,8 +195,9 @@ module stereo_bm_core #(
         r_xi <= st_xi; r_pix <= st_pix; r_top <= st_top; r_bot <= st_bot; r_botc <= st_botc;
         r_valid <= st_valid; r_init <= st_init; r_sub <= st_sub;
         r_cfg_new <= st_cfg_new; r_first <= st_first; r_old <= st_old;
+        r_start <= st_start; r_pff <= st_pf_first; r_pfl <= st_pf_last; r_vx <= st_vx; d_vx <= r_vx;
         d_xi <= r_xi; d_pix <= r_pix; d_top <= r_top; d_bot <= r_bot; d_botc <= r_botc;
-        d_valid <= r_valid; d_init <= r_init; d_sub <= r_sub;
+        d_valid <= r_valid; d_init <= r_init; d_sub <= r_sub; d_pff <= r_pff; d_pfl <= r_pfl;
         d_cfg <= r_cfg;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
@@ -302,13 +309,41 @@ module stereo_bm_core #(
     wire [5:0] cap_w;
     sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(d_cap), .q(cap_w));
 
+    // The window's input: the step's raw pixels and column, or (PREFILTER = 2) the normalized prefilter's
+    // pixels, PF_R rows and columns back, with the datapath position's column (d_vx) delayed to match: from
+    // the window on, the datapath addresses its columns by the pixels' own (the incremental cost restarts its
+    // window sums at column 0 and knows which columns have no right pixel). The prefilter's cap is that of
+    // the frame whose pixels it completes: the datapath's current frame (the bank, or the new word at the
+    // start step, which loads the bank in this clock).
+    wire [XW-1:0] w_xi, c_xi;      // the window's column, the datapath's column (for the cost's addresses)
+    wire [15:0]   w_pix;
+    generate
+        if (PREFILTER == 2) begin : g_pf_norm
+            reg [5:0] d_pfcap;
+            always @(posedge clk)
+                d_pfcap <= r_start ? r_cfg_new[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W] : cfg_c[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W];
+            sbm_prefilter_norm #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .SIZE(PREFILTER_SIZE)) u_pf (
+                .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix), .st_first(d_pff), .st_last(d_pfl),
+                .st_cap(d_pfcap), .q(w_pix));
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_PF)) u_dxpf (.clk(clk), .en(en_win), .d(d_vx), .q(w_xi));
+            assign c_xi = d_vx;
+        end else begin : g_pf_in_window
+            assign w_xi = d_xi;
+            assign w_pix = d_pix;
+            assign c_xi = d_xi;
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire unused_pf = d_pff ^ d_pfl ^ r_start ^ (^d_vx);
+            /* verilator lint_on UNUSEDSIGNAL */
+        end
+    endgenerate
+
     wire [NDISP*SW-1:0] sad;
     wire [TW-1:0]       tex;
     generate
         if (INCREMENTAL == 0) begin : g_trees
             wire [BLOCK*PW-1:0] lw, rw, lp, rp;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-                .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
+                .clk(clk), .en(en_win), .st_xi(w_xi), .st_pix(w_pix),
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
                 .lp(lw), .rp(rw));
             sbm_mind_shift #(.WIDTH(BLOCK * PW), .MAXD(MIN_DISP_MAX)) u_shift (
@@ -317,13 +352,13 @@ module stereo_bm_core #(
                 .clk(clk), .en(en_cost[NG]), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
             /* verilator lint_off UNUSEDSIGNAL */
             // the incremental cost's inputs and its lane groups' enables
-            wire unused_inc = d_init ^ d_sub ^ en_row ^ (^en_cost[NG-1:0]) ^ (^en_cost[2*NG:NG+1]);
+            wire unused_inc = d_init ^ d_sub ^ en_row ^ (^c_xi) ^ (^en_cost[NG-1:0]) ^ (^en_cost[2*NG:NG+1]);
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_inc
             // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
             wire [PW-1:0] lw, rw, lnew, rnew, lold, rold;
             sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
-                .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix),
+                .clk(clk), .en(en_win), .st_xi(w_xi), .st_pix(w_pix),
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
                 .lp(lw), .rp(rw));
             sbm_mind_shift #(.WIDTH(PW), .MAXD(MIN_DISP_MAX)) u_shift (
@@ -332,7 +367,7 @@ module stereo_bm_core #(
             // its two address register levels), two steps ahead (its write, the cost's column address)
             wire [XW-1:0] xa_r, xa_pre;
             wire          init_w, sub_w;
-            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 4)) u_dxr (.clk(clk), .en(en_row), .d(d_xi), .q(xa_r));
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 4)) u_dxr (.clk(clk), .en(en_row), .d(c_xi), .q(xa_r));
             sbm_delay #(.WIDTH(XW), .LAT(2)) u_dxa (.clk(clk), .en(en_row), .d(xa_r), .q(xa_pre));
             sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
                 .clk(clk), .en(en_row), .d({d_init, d_sub}), .q({init_w, sub_w}));

@@ -40,3 +40,28 @@ def nbands_default() -> int:
     """stereo_bm_core's default NBANDS (the obstacle column bands)."""
     text = (RTL_DIR / "stereo_bm_core.v").read_text()
     return int(re.search(r"parameter\s+integer\s+NBANDS\s*=\s*(\d+)", text).group(1))
+
+
+# stereo_bm_core's PREFILTER codes by the model's prefilter names (BMConfig.prefilter)
+PREFILTER_CODES = {"none": 0, "xsobel": 1, "normalized": 2}
+
+
+def prefilter_params(prefilter: str, size: int = 9) -> dict[str, int]:
+    """The core's PREFILTER (and, for the normalized prefilter, PREFILTER_SIZE) parameters."""
+    params = {"PREFILTER": PREFILTER_CODES[prefilter]}
+    if prefilter == "normalized":
+        params["PREFILTER_SIZE"] = size
+    return params
+
+
+def prefilter_of(params: dict) -> tuple[str, int]:
+    """(prefilter name, size) of a build's parameters: the inverse of prefilter_params (xsobel by default)."""
+    code = params.get("PREFILTER", 1)
+    name = {v: k for k, v in PREFILTER_CODES.items()}[code]
+    return name, params.get("PREFILTER_SIZE", 9)
+
+
+def min_frame_dim(block: int, prefilter_size: int = 0) -> int:
+    """The smallest width and height a frame may have (sbm_input_ctrl's MIN_DIM): BLOCK + 1, and with the
+    normalized prefilter (prefilter_size > 0) at least its size."""
+    return max(block + 1, prefilter_size)

@@ -11,7 +11,7 @@ from models.images import StereoPair
 from models.stereobm import BMConfig, block_match
 from tb import runner
 from tb.job import DEFAULT_FB, FrameSpec, JobSettings, read_result, write_job
-from tb.ports import nbands_default
+from tb.ports import nbands_default, prefilter_params
 
 # jobs smaller than this are simulated on a quick (unoptimised) Verilator build: its build costs more than
 # its simulation; so is every beat-mode job, whose pace Python sets (it drives and samples every clock)
@@ -71,7 +71,7 @@ TEST_MIN_DISP_MAX = 16
 def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True, incremental: bool = False) -> dict:
     """HDL parameters of stereo_bm_core; incremental selects the block-RAM column-sum cost (sbm_cost_inc)."""
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-              "PREFILTER": 1 if cfg.prefilter == "xsobel" else 0, "SUBPIXEL": int(subpixel),
+              **prefilter_params(cfg.prefilter, cfg.prefilter_size), "SUBPIXEL": int(subpixel),
               "INCREMENTAL": int(incremental), "MIN_DISP_MAX": max(TEST_MIN_DISP_MAX, cfg.min_disp)}
     return params
 
