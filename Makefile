@@ -29,6 +29,7 @@ SIM   ?= verilator
 NDISP ?=
 BLOCK ?=
 PREFILTER ?=
+PREFILTER_SIZE ?=
 CAP ?=
 TEXTURE ?=
 UNIQUENESS ?=
@@ -58,7 +59,7 @@ ROI ?=
 opt = $(if $(2),--$(1)='$(2)')
 SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOSE)' \
   $(call opt,pair,$(PAIR)) $(call opt,ndisp,$(NDISP)) $(call opt,block,$(BLOCK)) \
-  $(call opt,prefilter,$(PREFILTER)) $(call opt,cap,$(CAP)) $(call opt,texture,$(TEXTURE)) \
+  $(call opt,prefilter,$(PREFILTER)) $(call opt,prefilter-size,$(PREFILTER_SIZE)) $(call opt,cap,$(CAP)) $(call opt,texture,$(TEXTURE)) \
   $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,min-disp,$(MIN_DISP)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
   $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS) \
   $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO)) $(call opt,wave-scope,$(WAVE_SCOPE)) \
@@ -71,7 +72,8 @@ CAMERA_ARGS = $(call opt,camera,$(CAMERA)) $(call opt,focal,$(FOCAL)) $(call opt
 
 help:
 	@sed -n '1,15p' Makefile | sed 's/^# \{0,1\}//'
-	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|none"
+	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|normalized|none"
+	@echo "  PREFILTER_SIZE=<odd 5..21, normalized only>"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MIN_DISP=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder>"
 	@echo "  FRAMES=<n>"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"

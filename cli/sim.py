@@ -46,7 +46,7 @@ from .tool_output import ToolOutput
 
 # The make variable of each option: messages name a setting as the user typed it (NDISP= under make,
 # --ndisp when the module is run directly; the Makefile sets SBM_CLI=make).
-MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOCK", "prefilter": "PREFILTER",
+MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOCK", "prefilter": "PREFILTER", "prefilter_size": "PREFILTER_SIZE",
                   "cap": "CAP", "texture": "TEXTURE", "uniqueness": "UNIQUENESS", "max_width": "MAX_WIDTH",
                   "frames": "FRAMES", "crop": "CROP", "waves": "WAVES", "cost": "COST", "mode": "MODE",
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
@@ -104,7 +104,9 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--ndisp", type=int, default=None, help="number of disparities (default: the pair's "
                    "suggested range rounded up to 16, else 64)")
     p.add_argument("--block", type=int, default=9)
-    p.add_argument("--prefilter", default="xsobel", choices=("xsobel", "none"))
+    p.add_argument("--prefilter", default="xsobel", choices=("xsobel", "normalized", "none"))
+    p.add_argument("--prefilter-size", type=int, default=None, help="preFilterSize of the normalized prefilter: "
+                   f"odd, {PREFILTER_SIZE_RANGE[0]}..{PREFILTER_SIZE_RANGE[1]} in the RTL (default 9)")
     p.add_argument("--cap", type=int, default=31)
     p.add_argument("--texture", type=int, default=10)
     p.add_argument("--uniqueness", type=int, default=15)
@@ -194,7 +196,7 @@ class SimJob:
     @property
     def params(self) -> dict:
         return {"MAX_WIDTH": self.max_width, "NDISP": self.cfg.ndisp, "BLOCK": self.cfg.block,
-                "PREFILTER": 1 if self.cfg.prefilter == "xsobel" else 0,
+                **ports.prefilter_params(self.cfg.prefilter, self.cfg.prefilter_size),
                 "INCREMENTAL": int(self.cost == "incremental"), "NBANDS": self.obstacles.nbands,
                 "MIN_DISP_MAX": min_disp_max_for(self.cfg.min_disp)}
 
@@ -219,6 +221,7 @@ class Scored:
 
 # the RTL's limits that a setting is checked against (rtl/stereo_bm_core.v's parameter checks)
 BLOCK_RANGE = (3, 21)
+PREFILTER_SIZE_RANGE = (5, 21)   # stereo_bm_core's PREFILTER_SIZE
 MIN_NDISP = 2
 DEFAULT_MAX_WIDTH = 1024
 MAX_NDISP_PLUS_MIN_DISP = 2048
@@ -267,9 +270,29 @@ def default_ndisp(pair: StereoPair) -> int:
     return max(16, -(-sug // 16) * 16)
 
 
+def check_prefilter_size(a: argparse.Namespace) -> int:
+    """The normalized prefilter's size from the command line (9 when not given); refused with another prefilter,
+    or outside the RTL's range."""
+    size = getattr(a, "prefilter_size", None)
+    if size is None:
+        return 9
+    if a.prefilter != "normalized":
+        raise UserError(f"{setting('prefilter_size')}{size}: the size belongs to the normalized prefilter "
+                        f"({setting('prefilter')}normalized); {setting('prefilter')}{a.prefilter} has none")
+    lo, hi = PREFILTER_SIZE_RANGE
+    if size % 2 == 0 or not lo <= size <= hi:
+        raise UserError(f"{setting('prefilter_size')}{size}: the normalized prefilter's size must be odd, {lo}..{hi} "
+                        f"(the core's PREFILTER_SIZE; OpenCV allows up to 255, the model too)")
+    return size
+
+
 def check_geometry(cfg: BMConfig, w: int, h: int, ndisp_given: bool) -> None:
-    """Refuse a frame in which no pixel can be valid (OpenCV's and the RTL's borders)."""
+    """Refuse a frame in which no pixel can be valid (OpenCV's and the RTL's borders), or that the core refuses."""
     r = cfg.radius
+    if cfg.prefilter == "normalized" and min(w, h) < cfg.prefilter_size:
+        raise UserError(f"{setting('prefilter_size')}{cfg.prefilter_size} needs a frame at least "
+                        f"{cfg.prefilter_size} x {cfg.prefilter_size}; the frame is {w} x {h} (the core refuses a "
+                        f"smaller one: its prefilter's window spans at most one row's end)")
     if h < cfg.block:
         raise UserError(f"{setting('block')}{cfg.block} needs a frame at least {cfg.block} rows high; the frame is "
                         f"{w} x {h}, so no pixel would be valid")
@@ -393,8 +416,9 @@ def validate(a: argparse.Namespace) -> SimJob:
     if ndisp + min_disp > MAX_NDISP_PLUS_MIN_DISP:
         raise UserError(f"{setting('min_disp')}{min_disp} with {setting('ndisp')}{ndisp}: the largest disparity "
                         f"MIN_DISP+NDISP-1 must stay below {MAX_NDISP_PLUS_MIN_DISP} (the int16 output in 1/16 px)")
+    prefilter_size = check_prefilter_size(a)
     cfg = BMConfig(ndisp=ndisp, block=a.block, prefilter=a.prefilter, cap=a.cap, texture=a.texture,
-                   uniqueness=a.uniqueness, min_disp=min_disp)
+                   uniqueness=a.uniqueness, min_disp=min_disp, prefilter_size=prefilter_size)
     check_geometry(cfg, w, h, a.ndisp is not None)
     try:
         _ = cam.fb
@@ -541,7 +565,8 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
     report: dict = {
         "pair": pair.name, "sim": job.sim, "mode": job.mode, "width": w, "height": h, "ndisp": cfg.ndisp,
         "block": cfg.block, "cost": job.cost,
-        "prefilter": cfg.prefilter, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
+        "prefilter": cfg.prefilter,
+        "prefilter_size": cfg.prefilter_size if cfg.prefilter == "normalized" else None, "cap": cfg.cap, "texture": cfg.texture, "uniqueness": cfg.uniqueness,
         "min_disp": cfg.min_disp, "invalid": cfg.invalid, "frames": job.frames, "max_width": job.max_width, "max_width_chosen_for_frame": job.width_note is not None,
         "pixels": stats["pixels"], "cycles": stats["cycles"], "pixels_per_clock": stats["pixels_per_clock"],
         "input_pixels_per_clock": stats["input_pixels_per_clock"],
@@ -561,7 +586,7 @@ def score(job: SimJob, prep: Prepared, run: runner.RunResult, total_s: float) ->
     }
     if rtl is None:
         return Scored(report)
-    if cfg.prefilter == "xsobel" and cfg.ndisp % 16 == 0:
+    if cfg.prefilter != "none" and cfg.ndisp % 16 == 0:
         # with minDisparity > 0, OpenCV's spill into row H - r (its own artefact, README) is left out, and counted
         cv = opencv_block_match(pair.left, pair.right, cfg)
         keep = ~opencv_artefacts(rtl.shape, cfg)
@@ -754,7 +779,8 @@ def main(argv: list[str] | None = None) -> int:
         return fail(str(e))
     cfg = job.cfg
     h, w = job.pair.left.shape
-    print(f"pair {job.pair.name}: {w} x {h}; {job.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}, "
+    print(f"pair {job.pair.name}: {w} x {h}; {job.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}"
+          + (f" {cfg.prefilter_size}" if cfg.prefilter == "normalized" else "") + ", "
           f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}"
           + (f", minDisparity {cfg.min_disp}" if cfg.min_disp else "") + f"; {job.frames} frame(s)")
     for note in (job.width_note, icarus_note(job)):

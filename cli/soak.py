@@ -1,7 +1,7 @@
 """`make soak`: the constrained-random protocol fuzzer (tb/benches/fuzz.py) over as many seeds as asked.
 
     python -m cli.soak [--sim verilator|icarus|both] [--seeds 1-100] [--episodes 10] [--b2b FRAMES]
-                       [--keep I,J,..] [--shrink N] [--prefilter xsobel|none] [--incremental 0|1]
+                       [--keep I,J,..] [--shrink N] [--prefilter xsobel|normalized|none] [--incremental 0|1]
                        [--out build/soak]
 
 Each seed draws its episodes (or, with --b2b, one run of that many back-to-back clean frames) and plays
@@ -21,8 +21,10 @@ from models.framing import err_text
 from models.pairs import PROJECT_ROOT
 from models.stereobm import BMConfig
 from tb import runner
+from tb.ports import prefilter_params
 
 DEFAULT_OUT = PROJECT_ROOT / "build" / "soak"
+FUZZ_PREFILTER_SIZE = 7    # the normalized prefilter's size in its builds: frames from 7 x 7
 FUZZ_MAX_WIDTH = 128       # the framing tests' builds: frames up to 128 wide (and a few wider, dropped)
 FUZZ_MIN_DISP_MAX = 16     # and minDisparity 0 .. 16, as the other tests build (a larger one: a configuration fault)
 
@@ -50,9 +52,9 @@ def positive(text: str) -> int:
 
 
 def fuzz_params(prefilter: str, incremental: int) -> dict:
-    cfg = BMConfig(ndisp=16, block=5, prefilter=prefilter)
+    cfg = BMConfig(ndisp=16, block=5, prefilter=prefilter, prefilter_size=FUZZ_PREFILTER_SIZE)
     return {"MAX_WIDTH": FUZZ_MAX_WIDTH, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-            "PREFILTER": 1 if prefilter == "xsobel" else 0, "SUBPIXEL": 1, "INCREMENTAL": incremental,
+            **prefilter_params(prefilter, cfg.prefilter_size), "SUBPIXEL": 1, "INCREMENTAL": incremental,
             "MIN_DISP_MAX": FUZZ_MIN_DISP_MAX}
 
 
@@ -96,7 +98,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--b2b", type=positive, default=0, help="back-to-back clean frames per seed, instead of episodes")
     ap.add_argument("--keep", default="", help="replay only these step indices of the seed (from a failure report)")
     ap.add_argument("--shrink", type=positive, default=60, help="replays the shrinker may spend (0 = off)")
-    ap.add_argument("--prefilter", default="xsobel", choices=["xsobel", "none"])
+    ap.add_argument("--prefilter", default="xsobel", choices=["xsobel", "normalized", "none"])
     ap.add_argument("--incremental", type=int, default=1, choices=[0, 1])
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT)
     a = ap.parse_args(argv)

@@ -12,6 +12,7 @@ module sbm_synth_top #(
     parameter integer NDISP     = 64,
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
+    parameter integer PREFILTER_SIZE = 9,
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS    = 8,
     parameter integer MIN_DISP_MAX = 0
@@ -91,7 +92,7 @@ module sbm_synth_top #(
     wire        c_clr = in2[0];
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_core (
+                     .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_core (
         .clk(clk), .rst(c_rst),
         .m_axis_tnear(near_c), .m_rec_tdata(rec_data), .m_rec_tvalid(rec_valid), .m_rec_tready(oin2[0]),
         .m_rec_tlast(rec_last), .rec_drop(rec_drop_c),

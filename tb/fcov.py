@@ -238,11 +238,13 @@ def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: i
     from models.stereobm import BMConfig
 
     from .job import unpack
+    from .ports import prefilter_of
 
     disp, depth = unpack(expected)
 
     p = PARAMS
-    cfg = BMConfig(ndisp=p["NDISP"], block=p["BLOCK"], prefilter="xsobel" if p.get("PREFILTER", 1) else "none",
+    prefilter, size = prefilter_of(p)
+    cfg = BMConfig(ndisp=p["NDISP"], block=p["BLOCK"], prefilter=prefilter, prefilter_size=size,
                    cap=cap, texture=texture, uniqueness=uniqueness, subpixel=bool(p.get("SUBPIXEL", 1)),
                    min_disp=min_disp)
     h, w = left.shape

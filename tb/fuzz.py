@@ -28,14 +28,15 @@ class FuzzTarget:
     flush_wait: int = 16
     fifo_depth: int = 32
     min_disp_max: int = 0
+    prefilter_size: int = 0      # the normalized prefilter's size when it is built, else 0
 
     @property
     def limits(self) -> CoreLimits:
-        return CoreLimits(self.block, self.max_width, self.min_disp_max)
+        return CoreLimits(self.block, self.max_width, self.min_disp_max, self.prefilter_size)
 
     @property
     def min_dim(self) -> int:
-        return self.block + 1
+        return self.limits.min_dim
 
 
 @dataclass

@@ -20,6 +20,8 @@ CASES = [
     pytest.param("verilator", "xsobel", 1, "1-8", 10, marks=pytest.mark.verilator, id="xsobel-incremental-verilator"),
     pytest.param("verilator", "none", 0, "101-104", 10, marks=pytest.mark.verilator, id="none-verilator"),
     pytest.param("icarus", "none", 1, "201-202", 4, marks=pytest.mark.icarus, id="none-incremental-icarus"),
+    pytest.param("verilator", "normalized", 1, "401-405", 10, marks=pytest.mark.verilator,
+                 id="normalized-incremental-verilator"),
     pytest.param("icarus", "xsobel", 1, "301-305", 10, marks=[pytest.mark.icarus, pytest.mark.full],
                  id="xsobel-incremental-icarus"),
 ]

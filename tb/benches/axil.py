@@ -29,9 +29,11 @@ from ..axis_video import AxisVideoSink, AxisVideoSource, Beat
 from ..bench import pack_pair
 from ..checker import FrameChecker
 from ..job import pack
+from ..ports import prefilter_of
 from ..regmap import REGISTERS, VERSION
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 128, "PREFILTER": 1}'))
+PREFILTER = prefilter_of(PARAMS)    # (name, size) of the build's prefilter
 SEED = int(os.environ.get("SBM_SEED", "1"))
 FAULT_BITS = REGISTERS["FAULTS"].fields
 
@@ -90,7 +92,7 @@ def frame(seed: int, w: int, h: int, cfg: BMConfig, fb: int):
 
 
 def base_cfg(**kw) -> BMConfig:
-    return BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter="xsobel" if PARAMS["PREFILTER"] else "none",
+    return BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter=PREFILTER[0], prefilter_size=PREFILTER[1],
                     **kw)
 
 

@@ -20,9 +20,11 @@ from .. import fcov
 from ..axis_video import AxisVideoSink, Beat
 from ..bench import StereoCoreTB, pack_pair
 from ..job import DEFAULT_FB, FrameSpec, pack
+from ..ports import prefilter_of
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 64, "PREFILTER": 1}'))
-CFG = BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter="xsobel" if PARAMS["PREFILTER"] else "none")
+PREFILTER = prefilter_of(PARAMS)    # (name, size) of the build's prefilter
+CFG = BMConfig(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], prefilter=PREFILTER[0], prefilter_size=PREFILTER[1])
 W = CFG.ndisp - 1 + 2 * CFG.radius + 21
 H = CFG.block + 7
 ERR_CFG, ERR_SHORT, ERR_LONG, ERR_SOF, ERR_ORPHAN = 1, 2, 4, 8, 16

@@ -9,6 +9,7 @@ SBM_FUZZ_KEEP (step indices: replay only those steps of the seed), SBM_FUZZ_SHRI
 may spend, 0 = off), SBM_FUZZ_REPORT (the JSON report written at the end)."""
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 import os
@@ -43,14 +44,17 @@ from ..fuzz import (
     shrink,
 )
 from ..job import pack, unpack
+from ..ports import prefilter_of
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 128, "PREFILTER": 1}'))
 # the obstacle settings of every frame: a too-close depth inside the range the episodes' f.B values give, a
 # band blocked from two pixels, the query point inside the smallest frame
 OBSTACLES = dict(near=4000, min_pixels=2, roi=None, query=(3, 2))
+PREFILTER, PREFILTER_SIZE = prefilter_of(PARAMS)
 TARGET = FuzzTarget(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], max_width=PARAMS["MAX_WIDTH"],
                     dim_w=PARAMS.get("DIM_W", 12), flush_wait=PARAMS.get("FLUSH_WAIT", 16),
-                    fifo_depth=PARAMS.get("FIFO_DEPTH", 32), min_disp_max=PARAMS.get("MIN_DISP_MAX", 0))
+                    fifo_depth=PARAMS.get("FIFO_DEPTH", 32), min_disp_max=PARAMS.get("MIN_DISP_MAX", 0),
+                    prefilter_size=PREFILTER_SIZE if PREFILTER == "normalized" else 0)
 PERIOD_NS = 10
 
 
@@ -136,9 +140,8 @@ class FuzzBench:
 
     def __post_init__(self) -> None:
         d = self.dut
-        self.cfg = BMConfig(ndisp=self.target.ndisp, block=self.target.block,
-                            prefilter="xsobel" if PARAMS.get("PREFILTER", 1) else "none",
-                            subpixel=bool(PARAMS.get("SUBPIXEL", 1)))
+        self.cfg = BMConfig(ndisp=self.target.ndisp, block=self.target.block, prefilter=PREFILTER,
+                            prefilter_size=PREFILTER_SIZE, subpixel=bool(PARAMS.get("SUBPIXEL", 1)))
         d.rst.value = 1
         d.err_clear.value = 0
         d.m_axis_tready.value = 0
@@ -205,9 +208,8 @@ class FuzzBench:
         key = id(f)
         if key not in self._expected_cache:
             s = f.settings
-            cfg = BMConfig(ndisp=self.cfg.ndisp, block=self.cfg.block, prefilter=self.cfg.prefilter, cap=s.cap,
-                           texture=s.texture, uniqueness=s.uniqueness, subpixel=self.cfg.subpixel,
-                           min_disp=s.min_disp)
+            cfg = dataclasses.replace(self.cfg, cap=s.cap, texture=s.texture, uniqueness=s.uniqueness,
+                                      min_disp=s.min_disp)
             disp = block_match(f.left, f.right, cfg)
             self._expected_cache[key] = pack(disp, depth_from_disparity(disp, s.fb, invalid=cfg.invalid)).reshape(-1)
         return self._expected_cache[key]

@@ -10,6 +10,7 @@ module core_probe #(
     parameter integer NDISP      = 64,
     parameter integer BLOCK      = 9,
     parameter integer PREFILTER  = 1,
+    parameter integer PREFILTER_SIZE = 9,
     parameter integer SUBPIXEL   = 1,
     parameter integer DIM_W      = 12,
     parameter integer FIFO_DEPTH = 32,
@@ -59,6 +60,7 @@ module core_probe #(
 );
     wire [31:0] core_data;
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+                     .PREFILTER_SIZE(PREFILTER_SIZE),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
                      .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) dut (
         .clk(clk), .rst(rst),
@@ -75,7 +77,7 @@ module core_probe #(
         .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_min_disp(cfg_min_disp), .err_clear(err_clear), .status_err(status_err),
         .busy(busy));
 
-    sbm_probe #(.EXP_AW(EXP_AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+    sbm_probe #(.EXP_AW(EXP_AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PREFILTER_SIZE(PREFILTER_SIZE),
                 .INCREMENTAL(INCREMENTAL)) probe (
         .clk(clk), .rst(rst),
         .s_valid(s_axis_tvalid), .s_ready(s_axis_tready), .s_user(s_axis_tuser), .s_last(s_axis_tlast),

@@ -26,6 +26,7 @@ module sbm_probe #(
     parameter integer NDISP  = 64,      // the core's parameters: the valid centres' columns and the latencies
     parameter integer BLOCK  = 9,
     parameter integer PREFILTER = 1,
+    parameter integer PREFILTER_SIZE = 9,   // (PREFILTER = 2: the normalized prefilter's stages)
     parameter integer INCREMENTAL = 1,
     parameter integer SW = $clog2(BLOCK * BLOCK * ((PREFILTER != 0) ? 126 : 255) + 1)   // SAD bits (the core's)
 ) (
@@ -132,7 +133,7 @@ module sbm_probe #(
     // the enable tree), then advances one stage per step.
     localparam integer R = BLOCK / 2;
     localparam integer X0 = NDISP - 1 + R;
-    localparam integer LAT_W = SBM_LAT_W;
+    localparam integer LAT_W = sbm_lat_pf(PREFILTER, PREFILTER_SIZE) + SBM_LAT_W;
     localparam integer LAT_C = sbm_lat_c(INCREMENTAL, BLOCK);
     localparam integer LAT_D = sbm_lat_d(NDISP);
     localparam integer LAT_Z = SBM_LAT_Z;

@@ -24,6 +24,7 @@ module stream_harness #(
     parameter integer NDISP     = 64,
     parameter integer BLOCK     = 9,
     parameter integer PREFILTER = 1,
+    parameter integer PREFILTER_SIZE = 9,
     parameter integer SUBPIXEL  = 1,
     parameter integer INCREMENTAL = 1,
     parameter integer AW        = 21,            // memory address bits: up to 2^AW beats in, and out
@@ -102,7 +103,7 @@ module stream_harness #(
     wire        busy;
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
-                     .INCREMENTAL(INCREMENTAL),
+                     .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL),
                      .SUBPIXEL(SUBPIXEL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
@@ -119,7 +120,8 @@ module stream_harness #(
 
     generate
         if (PROBE != 0) begin : g_probe
-            sbm_probe #(.EXP_AW(AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .INCREMENTAL(INCREMENTAL))
+            sbm_probe #(.EXP_AW(AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
+                        .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL))
                 probe (
                 .clk(clk), .rst(rst),
                 .s_valid(s_valid), .s_ready(s_ready), .s_user(beat[16]), .s_last(beat[17]),
