@@ -31,6 +31,7 @@ module stereo_bm_axil #(
     parameter integer NDISP      = 64,
     parameter integer BLOCK      = 9,
     parameter integer PREFILTER  = 1,
+    parameter integer PREFILTER_SIZE = 9,
     parameter integer SUBPIXEL   = 1,
     parameter integer FIFO_DEPTH = 32,
     parameter integer FLUSH_WAIT = 16,
@@ -83,6 +84,7 @@ module stereo_bm_axil #(
 `include "sbm_pipeline.vh"
     localparam integer DIM_W = 12;
     localparam [15:0] MAGIC = 16'h5342;
+    localparam integer PF_SIZE = (PREFILTER == 2) ? PREFILTER_SIZE : 0;   // BUILD.PREFILTER_SIZE
 
     // ---- the settings
     reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_mind, r_irq_en;
@@ -95,7 +97,7 @@ module stereo_bm_axil #(
     wire       teof_beat = m_axis_tvalid && m_axis_tready && m_axis_teof;
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
-                     .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
+                     .PREFILTER_SIZE(PREFILTER_SIZE), .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
                      .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_core (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
@@ -325,6 +327,8 @@ module stereo_bm_axil #(
                 rvalue[SBM_REG_BUILD_SUBPIXEL_LSB] = SUBPIXEL != 0;
                 rvalue[SBM_REG_BUILD_INCREMENTAL_LSB] = INCREMENTAL != 0;
                 rvalue[SBM_REG_BUILD_NBANDS_LSB +: SBM_REG_BUILD_NBANDS_W] = NBANDS[SBM_REG_BUILD_NBANDS_W-1:0];
+                rvalue[SBM_REG_BUILD_PREFILTER_SIZE_LSB +: SBM_REG_BUILD_PREFILTER_SIZE_W] =
+                    PF_SIZE[SBM_REG_BUILD_PREFILTER_SIZE_W-1:0];
             end
             SBM_REG_BUILD_WIDTH: begin
                 rvalue[SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB +: SBM_REG_BUILD_WIDTH_MAX_WIDTH_W] =

@@ -14,10 +14,11 @@ localparam [11:0] SBM_REG_BUILD = 12'h004;
 localparam [31:0] SBM_REG_BUILD_RESET = 32'h00000000;
 localparam integer SBM_REG_BUILD_NDISP_LSB = 0, SBM_REG_BUILD_NDISP_W = 12;   // disparities searched: MIN_DISP .. MIN_DISP + NDISP-1
 localparam integer SBM_REG_BUILD_BLOCK_LSB = 12, SBM_REG_BUILD_BLOCK_W = 5;   // block size
-localparam integer SBM_REG_BUILD_PREFILTER_LSB = 17, SBM_REG_BUILD_PREFILTER_W = 1;   // 1 = xsobel, 0 = none
+localparam integer SBM_REG_BUILD_PREFILTER_LSB = 17, SBM_REG_BUILD_PREFILTER_W = 1;   // 1 = one of OpenCV's prefilters (xsobel, or normalized when PREFILTER_SIZE > 0), 0 = none
 localparam integer SBM_REG_BUILD_SUBPIXEL_LSB = 18, SBM_REG_BUILD_SUBPIXEL_W = 1;   // 1 = OpenCV's sub-pixel refinement
 localparam integer SBM_REG_BUILD_INCREMENTAL_LSB = 19, SBM_REG_BUILD_INCREMENTAL_W = 1;   // cost architecture: 1 = column sums, 0 = adder trees
 localparam integer SBM_REG_BUILD_NBANDS_LSB = 20, SBM_REG_BUILD_NBANDS_W = 5;   // obstacle column bands
+localparam integer SBM_REG_BUILD_PREFILTER_SIZE_LSB = 25, SBM_REG_BUILD_PREFILTER_SIZE_W = 5;   // the normalized prefilter's size (preFilterSize); 0 = xsobel or none
 // BUILD_WIDTH (ro): the compiled line width
 localparam [11:0] SBM_REG_BUILD_WIDTH = 12'h008;
 localparam [31:0] SBM_REG_BUILD_WIDTH_RESET = 32'h00000000;

@@ -24,7 +24,7 @@ class Register(NamedTuple):
 VERSION = (1, 0)
 REGISTERS: dict[str, Register] = {
     "ID": Register(0x00, "ro", 0x00000000, {"MINOR": Field(0, 8, 0), "MAJOR": Field(8, 8, 0), "MAGIC": Field(16, 16, 0)}),
-    "BUILD": Register(0x04, "ro", 0x00000000, {"NDISP": Field(0, 12, 0), "BLOCK": Field(12, 5, 0), "PREFILTER": Field(17, 1, 0), "SUBPIXEL": Field(18, 1, 0), "INCREMENTAL": Field(19, 1, 0), "NBANDS": Field(20, 5, 0)}),
+    "BUILD": Register(0x04, "ro", 0x00000000, {"NDISP": Field(0, 12, 0), "BLOCK": Field(12, 5, 0), "PREFILTER": Field(17, 1, 0), "SUBPIXEL": Field(18, 1, 0), "INCREMENTAL": Field(19, 1, 0), "NBANDS": Field(20, 5, 0), "PREFILTER_SIZE": Field(25, 5, 0)}),
     "BUILD_WIDTH": Register(0x08, "ro", 0x00000000, {"MAX_WIDTH": Field(0, 16, 0), "MIN_DISP_MAX": Field(16, 8, 0)}),
     "WIDTH": Register(0x10, "rw", 0x00000000, {"VALUE": Field(0, 12, 0)}),
     "HEIGHT": Register(0x14, "rw", 0x00000000, {"VALUE": Field(0, 12, 0)}),

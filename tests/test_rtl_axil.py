@@ -16,15 +16,22 @@ from .rtl_helpers import need_sim
 PARAMS = {"MAX_WIDTH": 128, "NDISP": 16, "BLOCK": 5, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 16}
 
 
-@pytest.mark.parametrize("sim", [pytest.param("icarus", marks=pytest.mark.icarus),
-                                 pytest.param("verilator", marks=[pytest.mark.verilator, pytest.mark.full])])
-def test_stereo_bm_axil(sim, tmp_path):
-    """The wrapper's three cocotb tests. Verilator's run is a build of its own for the same checks (full
-    tier)."""
+# the normalized prefilter's build: BUILD.PREFILTER_SIZE, and frames through the wrapper on that prefilter
+NORMALIZED = {**PARAMS, "PREFILTER": 2, "PREFILTER_SIZE": 7}
+
+
+@pytest.mark.parametrize("sim,params", [
+    pytest.param("icarus", PARAMS, marks=pytest.mark.icarus, id="icarus"),
+    pytest.param("verilator", PARAMS, marks=[pytest.mark.verilator, pytest.mark.full], id="verilator"),
+    pytest.param("verilator", NORMALIZED, marks=pytest.mark.verilator, id="normalized-verilator"),
+])
+def test_stereo_bm_axil(sim, params, tmp_path):
+    """The wrapper's three cocotb tests. Verilator's run of the xsobel build is a build of its own for the
+    same checks (full tier)."""
     need_sim(sim)
     seed = random.SystemRandom().randrange(1 << 16)
     print(f"SBM_SEED={seed}")
-    run = runner.run(sim, PARAMS, "tb.benches.axil", {"SBM_SEED": str(seed)}, test_dir=tmp_path,
+    run = runner.run(sim, params, "tb.benches.axil", {"SBM_SEED": str(seed)}, test_dir=tmp_path,
                      toplevel="stereo_bm_axil", quick=True)
     assert run.passed, f"stereo_bm_axil tests failed (SBM_SEED={seed}); log and results.xml in {tmp_path}"
 

@@ -106,9 +106,9 @@ async def registers_reset_access_and_strobes(dut):
     assert field("ID", "MAGIC", ident) == 0x5342, hex(ident)
     assert (field("ID", "MAJOR", ident), field("ID", "MINOR", ident)) == VERSION, hex(ident)
     build = await tb.read("BUILD")
-    want = {"NDISP": PARAMS["NDISP"], "BLOCK": PARAMS["BLOCK"], "PREFILTER": PARAMS["PREFILTER"],
+    want = {"NDISP": PARAMS["NDISP"], "BLOCK": PARAMS["BLOCK"], "PREFILTER": int(PREFILTER[0] != "none"),
             "SUBPIXEL": PARAMS.get("SUBPIXEL", 1), "INCREMENTAL": PARAMS.get("INCREMENTAL", 1),
-            "NBANDS": PARAMS.get("NBANDS", 8)}
+            "NBANDS": PARAMS.get("NBANDS", 8), "PREFILTER_SIZE": PREFILTER[1] if PREFILTER[0] == "normalized" else 0}
     assert {k: field("BUILD", k, build) for k in want} == want, hex(build)
     build_width = await tb.read("BUILD_WIDTH")
     assert field("BUILD_WIDTH", "MAX_WIDTH", build_width) == PARAMS["MAX_WIDTH"]
