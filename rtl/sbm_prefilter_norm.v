@@ -18,8 +18,9 @@
 // the new frame's rows stand below the frame before's last row) or nothing (a frame from idle).
 // Frames must have at least SIZE rows and columns (sbm_input_ctrl refuses smaller ones).
 //
-// Line buffer: one word per column of 2 PR rows plus the two edge rows, 16 bits each ({right, left}),
-// read at xi and written back two steps later from a register, as in sbm_window.
+// Line buffer: one word per column of 2 PR rows plus the two edge rows, 16 bits each ({right, left}), read at
+// xi through the RAM's output register (a block RAM's clock-to-output then ends at a flip-flop) and written
+// back three steps later from a register.
 // Latency: sbm_pipeline.vh's sbm_lat_pf(2, SIZE) enabled clocks from a step to q (the vertical sums'
 // and the box's adder trees, the constant products, the clamp's compares and its multiplexer are
 // registered apart). Throughput: one pixel per enabled clock.
@@ -57,7 +58,7 @@ module sbm_prefilter_norm #(
     generate
         `SBM_REQUIRE(g_bad_size, SIZE % 2 == 1 && SIZE >= 5 && SIZE <= 21,
                      "sbm_prefilter_norm: SIZE must be odd and 5 .. 21")
-        `SBM_REQUIRE(g_bad_lat, sbm_lat_pf(2, SIZE) == 2 + LT + 2 + LT + 4,
+        `SBM_REQUIRE(g_bad_lat, sbm_lat_pf(2, SIZE) == 3 + LT + 2 + LT + 4,
                      "sbm_prefilter_norm: sbm_lat_pf does not match the module's stages")
     endgenerate
 
@@ -92,43 +93,47 @@ module sbm_prefilter_norm #(
         end
     end
 
-    // ---- stage 1: the step, and the column's older rows and edge rows from the line buffer
-    reg [XW-1:0] xi1, xi2;
-    reg [15:0]   pix1;
-    reg          first1, last1;
-    reg [5:0]    cap1;
+    // ---- stages 1 and 2: the step, and the column's older rows and edge rows from the line buffer (its
+    // output register: two steps); the row's borders beside them
+    reg [XW-1:0] xi1, xi2, xi3;
+    reg [15:0]   pix1, pix2;
+    reg          first1, last1, first2, last2;
+    reg [5:0]    cap1, cap2;
+    reg [NT-1:0] above2, below2;
     wire [WW-1:0] rdata;
-    reg  [WW-1:0] wb2;
+    reg  [WW-1:0] wb3;
     always @(posedge clk) if (en) begin
         xi1 <= st_xi; pix1 <= st_pix; first1 <= st_first; last1 <= st_last; cap1 <= st_cap;
+        xi2 <= xi1; pix2 <= pix1; first2 <= first1; last2 <= last1; cap2 <= cap1;
+        above2 <= above; below2 <= below;
     end
-    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW)) u_lines (
+    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_lines (
         .clk(clk),
-        .we(en), .waddr(xi2), .wdata(wb2),
+        .we(en), .waddr(xi3), .wdata(wb3),
         .re(en), .raddr(st_xi), .rdata(rdata)
     );
     // tap t: raw row yi - t (t = 0 the step's pixel), the edge rows in slots 2 PR and 2 PR + 1
-    wire [NT*16-1:0] taps  = {rdata[0 +: (NT-1)*16], pix1};
+    wire [NT*16-1:0] taps  = {rdata[0 +: (NT-1)*16], pix2};
     wire [15:0]      e_top = rdata[2*PR*16 +: 16];
     wire [15:0]      e_bot = rdata[(2*PR+1)*16 +: 16];
 
-    // ---- stage 2: the taps with the frame's edge rows in place of rows outside it; the word written back
-    reg [NT*16-1:0] mt2;
-    reg [5:0]       cap2;
+    // ---- stage 3: the taps with the frame's edge rows in place of rows outside it; the word written back
+    reg [NT*16-1:0] mt3;
+    reg [5:0]       cap3;
     integer k;
     always @(posedge clk) if (en) begin
         for (k = 0; k < NT; k = k + 1)
-            mt2[k*16 +: 16] <= above[k] ? e_top : below[k] ? e_bot : taps[k*16 +: 16];
-        wb2 <= {last1 ? pix1 : e_bot, first1 ? pix1 : e_top, taps[0 +: (NT-1)*16]};
-        xi2 <= xi1; cap2 <= cap1;
+            mt3[k*16 +: 16] <= above2[k] ? e_top : below2[k] ? e_bot : taps[k*16 +: 16];
+        wb3 <= {last2 ? pix2 : e_bot, first2 ? pix2 : e_top, taps[0 +: (NT-1)*16]};
+        xi3 <= xi2; cap3 <= cap2;
     end
 
-    // ---- stages 3 .. 2 + LT: the vertical sums; beside them the centre column's pixels (rows y-1, y, y+1)
+    // ---- stages 4 .. 3 + LT: the vertical sums; beside them the centre column's pixels (rows y-1, y, y+1)
     // and the column
     reg [NT*8-1:0] mt_l, mt_r;
     always @* for (k = 0; k < NT; k = k + 1) begin
-        mt_l[k*8 +: 8] = mt2[k*16 +: 8];
-        mt_r[k*8 +: 8] = mt2[k*16 + 8 +: 8];
+        mt_l[k*8 +: 8] = mt3[k*16 +: 8];
+        mt_r[k*8 +: 8] = mt3[k*16 + 8 +: 8];
     end
     wire [CS_W-1:0] cs_l, cs_r;
     sbm_adder_tree #(.N(NT), .IN_W(8), .OUT_W(CS_W)) u_csl (.clk(clk), .en(en), .in(mt_l), .sum(cs_l));
@@ -137,10 +142,10 @@ module sbm_prefilter_norm #(
     wire [XW-1:0] xv;
     wire [5:0]    capv;
     sbm_delay #(.WIDTH(48 + XW + 6), .LAT(LT)) u_dv (
-        .clk(clk), .en(en), .d({mt2[(PR+1)*16 +: 16], mt2[PR*16 +: 16], mt2[(PR-1)*16 +: 16], xi2, cap2}),
+        .clk(clk), .en(en), .d({mt3[(PR+1)*16 +: 16], mt3[PR*16 +: 16], mt3[(PR-1)*16 +: 16], xi3, cap3}),
         .q({pv, xv, capv}));
 
-    // ---- stage 3 + LT: the horizontal chain of vertical sums (entry 0: column xv, entry k: k columns
+    // ---- stage 4 + LT: the horizontal chain of vertical sums (entry 0: column xv, entry k: k columns
     // before, across the row's end); the centre's pixels; the edge columns' sums, kept at a row's first column
     // (E_left its own, E_right the row before's last)
     reg [NT*2*CS_W-1:0] ch;               // {right, left} sums per entry
@@ -162,7 +167,7 @@ module sbm_prefilter_norm #(
     end
     always @* pud = pud_ch[PR*32 +: 32];
 
-    // ---- stage 4 + LT: the window's columns outside the row take its edge columns' sums. The centre is
+    // ---- stage 5 + LT: the window's columns outside the row take its edge columns' sums. The centre is
     // column xh - PR (xh >= PR) or the row before's column W + xh - PR (xh < PR): entry k lies left of the
     // row when xh >= PR and k > xh, right of it when xh < PR and k <= xh. The 3 x 3 cross alike.
     reg [NT*2*CS_W-1:0] hv;
@@ -190,7 +195,7 @@ module sbm_prefilter_norm #(
         capm <= caph;
     end
 
-    // ---- stages 5 + LT .. 4 + 2 LT: the box
+    // ---- stages 6 + LT .. 5 + 2 LT: the box
     reg [NT*CS_W-1:0] hv_l, hv_r;
     always @* for (e = 0; e < NT; e = e + 1) begin
         hv_l[e*CS_W +: CS_W] = hv[e*2*CS_W +: CS_W];
@@ -203,7 +208,7 @@ module sbm_prefilter_norm #(
     wire [5:0]  capb;
     sbm_delay #(.WIDTH(30), .LAT(LT)) u_dst (.clk(clk), .en(en), .d({st_r, st_l, capm}), .q({stb_r, stb_l, capb}));
 
-    // ---- stage 5 + 2 LT: the constant products
+    // ---- stage 6 + 2 LT: the constant products
     localparam [PW_W-1:0] C_SG = SG[PW_W-1:0];
     localparam [PW_W-1:0] C_SS = SS[PW_W-1:0];
     reg [PW_W-1:0] a_l, a_r, b_l, b_r;
@@ -216,7 +221,7 @@ module sbm_prefilter_norm #(
         capp <= capb;
     end
 
-    // ---- stage 6 + 2 LT: val = (a - b) >> 10, signed (|val| < 2^(PW_W-10))
+    // ---- stage 7 + 2 LT: val = (a - b) >> 10, signed (|val| < 2^(PW_W-10))
     localparam integer VW = PW_W - 10 + 1;
     reg signed [VW-1:0] v_l, v_r;
     reg [5:0]           capv2;
@@ -230,7 +235,7 @@ module sbm_prefilter_norm #(
         capv2 <= capp;
     end
 
-    // ---- stage 7 + 2 LT: the clamp's compares and val + cap, side by side
+    // ---- stage 8 + 2 LT: the clamp's compares and val + cap, side by side
     reg       gt_l, gt_r, lt_l, lt_r;
     reg [7:0] s_l, s_r, cap2x;
     wire signed [VW-1:0] lim  = $signed({{(VW-6){1'b0}}, capv2});
@@ -243,7 +248,7 @@ module sbm_prefilter_norm #(
         cap2x <= {1'b0, capv2, 1'b0};
     end
 
-    // ---- stage 8 + 2 LT: 2 cap, 0 or val + cap
+    // ---- stage 9 + 2 LT: 2 cap, 0 or val + cap
     always @(posedge clk) if (en) begin
         q[7:0]  <= gt_l ? cap2x : lt_l ? 8'd0 : s_l;
         q[15:8] <= gt_r ? cap2x : lt_r ? 8'd0 : s_r;
