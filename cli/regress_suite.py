@@ -39,7 +39,7 @@ from models.images import PairError
 from models.pairs import PROJECT_ROOT, shared_pair_names
 
 SUITES_DIR = PROJECT_ROOT / "regress"
-SETTINGS = ("ndisp", "block", "prefilter", "cost", "mode", "sim", "crop", "frames", "cap", "texture", "uniqueness",
+SETTINGS = ("ndisp", "block", "prefilter", "prefilter_size", "cost", "mode", "sim", "crop", "frames", "cap", "texture", "uniqueness",
             "min_disp", "max_width", "waves", "wave_scope", "corrupt_output", "fault", "speckle")
 ENTRY_KEYS = {"pair", "name", "throughput", *SETTINGS}
 SYNTHETIC = re.compile(r"synthetic:(\d+):(\d+)x(\d+)(?::(\d+))?$")
@@ -78,7 +78,7 @@ class Entry:
 def entry_name(pair: str, settings: dict) -> str:
     base = Path(pair).name if ("/" in pair and "#" not in pair) else pair.replace("/", "_")
     base = base.replace(":", "-").replace("#", "-")
-    parts = [base] + [f"{k}{settings[k]}" for k in ("ndisp", "block", "crop", "cost", "mode", "prefilter", "frames",
+    parts = [base] + [f"{k}{settings[k]}" for k in ("ndisp", "block", "crop", "cost", "mode", "prefilter", "prefilter_size", "frames",
                                                      "cap", "texture", "uniqueness", "min_disp", "max_width")
                       if k in settings]
     parts.append(settings.get("sim", "verilator"))

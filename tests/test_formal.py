@@ -39,6 +39,7 @@ def planted(tmp_path: Path, module: str, old: str, new: str) -> Path:
     ("sbm_output", {"prove", "cover"}),
     # a bounded check of several minutes: full tier
     pytest.param("sbm_input_ctrl", {"bmc", "cover"}, marks=pytest.mark.full),
+    pytest.param("sbm_input_ctrl_pf", {"bmc", "cover"}, marks=pytest.mark.full),
 ])
 def test_proof_passes(name, tasks, tmp_path):
     need_tools()
