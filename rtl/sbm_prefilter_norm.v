@@ -58,40 +58,9 @@ module sbm_prefilter_norm #(
     generate
         `SBM_REQUIRE(g_bad_size, SIZE % 2 == 1 && SIZE >= 5 && SIZE <= 21,
                      "sbm_prefilter_norm: SIZE must be odd and 5 .. 21")
-        `SBM_REQUIRE(g_bad_lat, sbm_lat_pf(2, SIZE) == 3 + LT + 2 + LT + 4,
+        `SBM_REQUIRE(g_bad_lat, sbm_lat_pf(2, SIZE) == 3 + LT + 2 + LT + 5,
                      "sbm_prefilter_norm: sbm_lat_pf does not match the module's stages")
     endgenerate
-
-    // ---- the row's vertical borders, kept from its first step (xi = 0): rows since the frame's row 0 (sf),
-    // since its last row (past, once seen). A tap t (raw row yi - t) of the sum around row yi - PR is above
-    // the frame when t > PR + dtop, below it when t < PR - dbot (dtop, dbot: rows to the frame's edges,
-    // at most PR). While sf < PR the centre is the frame before's row h - PR + sf: PR - 1 - sf rows above
-    // its last row (merged frames) or no pixel (a frame from idle).
-    reg [RW-1:0] sf, past;
-    reg          seen;
-    reg [NT-1:0] above, below;
-    reg [RW-1:0] sf_n, past_n, dtop, dbot;
-    reg          seen_n;
-    integer t;
-    always @* begin
-        sf_n   = st_first ? {RW{1'b0}} : (sf == R_2PR) ? sf : sf + 1'b1;
-        seen_n = !st_first && (st_last || seen);
-        past_n = st_last ? {RW{1'b0}} : (past == R_2PR) ? past : past + 1'b1;
-        if (sf_n < R_PR) begin
-            dtop = R_PR;
-            dbot = R_PR - 1'b1 - sf_n;
-        end else begin
-            dtop = (sf_n - R_PR > R_PR) ? R_PR : sf_n - R_PR;
-            dbot = !seen_n ? R_PR : (past_n >= R_PR) ? {RW{1'b0}} : R_PR - past_n;
-        end
-    end
-    always @(posedge clk) if (en && st_xi == {XW{1'b0}}) begin
-        sf <= sf_n; seen <= seen_n; past <= past_n;
-        for (t = 0; t < NT; t = t + 1) begin
-            above[t] <= (t > PR + {{(32-RW){1'b0}}, dtop});
-            below[t] <= (t + {{(32-RW){1'b0}}, dbot} < PR);
-        end
-    end
 
     // ---- stages 1 and 2: the step, and the column's older rows and edge rows from the line buffer (its
     // output register: two steps); the row's borders beside them
@@ -99,14 +68,43 @@ module sbm_prefilter_norm #(
     reg [15:0]   pix1, pix2;
     reg          first1, last1, first2, last2;
     reg [5:0]    cap1, cap2;
-    reg [NT-1:0] above2, below2;
     wire [WW-1:0] rdata;
     reg  [WW-1:0] wb3;
     always @(posedge clk) if (en) begin
         xi1 <= st_xi; pix1 <= st_pix; first1 <= st_first; last1 <= st_last; cap1 <= st_cap;
         xi2 <= xi1; pix2 <= pix1; first2 <= first1; last2 <= last1; cap2 <= cap1;
-        above2 <= above; below2 <= below;
     end
+
+    // The row's vertical borders. A row's first step (xi = 0) counts the rows since the frame's row 0 (sf)
+    // and since its last row (past, once seen); stage 1 turns them into the taps' masks for the steps of that
+    // row, which stage 3 applies. A tap t (raw row yi - t) of the sum around row yi - PR is above the frame when
+    // t > PR + dtop, below it when t < PR - dbot (dtop, dbot: rows to the frame's edges, at most PR). While
+    // sf < PR the centre is the frame before's row h - PR + sf: PR - 1 - sf rows above its last row (merged
+    // frames) or no pixel (a frame from idle).
+    reg [RW-1:0] sf, past;
+    reg          seen;
+    reg [NT-1:0] above1, below1;
+    reg [RW-1:0] dtop, dbot;
+    integer t;
+    always @(posedge clk) if (en && st_xi == {XW{1'b0}}) begin
+        sf   <= st_first ? {RW{1'b0}} : (sf == R_2PR) ? sf : sf + 1'b1;
+        seen <= !st_first && (st_last || seen);
+        past <= st_last ? {RW{1'b0}} : (past == R_2PR) ? past : past + 1'b1;
+    end
+    always @* begin
+        if (sf < R_PR) begin
+            dtop = R_PR;
+            dbot = R_PR - 1'b1 - sf;
+        end else begin
+            dtop = (sf - R_PR > R_PR) ? R_PR : sf - R_PR;
+            dbot = !seen ? R_PR : (past >= R_PR) ? {RW{1'b0}} : R_PR - past;
+        end
+    end
+    always @(posedge clk) if (en)
+        for (t = 0; t < NT; t = t + 1) begin
+            above1[t] <= (t > PR + {{(32-RW){1'b0}}, dtop});
+            below1[t] <= (t + {{(32-RW){1'b0}}, dbot} < PR);
+        end
     sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_lines (
         .clk(clk),
         .we(en), .waddr(xi3), .wdata(wb3),
@@ -123,7 +121,7 @@ module sbm_prefilter_norm #(
     integer k;
     always @(posedge clk) if (en) begin
         for (k = 0; k < NT; k = k + 1)
-            mt3[k*16 +: 16] <= above2[k] ? e_top : below2[k] ? e_bot : taps[k*16 +: 16];
+            mt3[k*16 +: 16] <= above1[k] ? e_top : below1[k] ? e_bot : taps[k*16 +: 16];
         wb3 <= {last2 ? pix2 : e_bot, first2 ? pix2 : e_top, taps[0 +: (NT-1)*16]};
         xi3 <= xi2; cap3 <= cap2;
     end
@@ -153,8 +151,12 @@ module sbm_prefilter_norm #(
     reg [31:0]          pud;              // {up, down} of entry PR
     reg [(PR+1)*32-1:0] pud_ch;
     reg [2*CS_W-1:0]    e_left, e_right;
-    reg [XW-1:0]        xh;
     reg [5:0]           caph;
+    // entry k of the chain lies left of the centre's row when xv >= PR and k > xv, right of it when xv < PR
+    // and k <= xv (registered with the chain: the masks of its centre)
+    reg [NT-1:0]        lm, rm;
+    integer e;
+    wire [31:0] xv32 = {{(32-XW){1'b0}}, xv};
     always @(posedge clk) if (en) begin
         ch <= {ch[0 +: (NT-1)*2*CS_W], cs_r, cs_l};
         pm <= {pm[0 +: (PR+1)*16], pv[16 +: 16]};
@@ -163,25 +165,22 @@ module sbm_prefilter_norm #(
             e_left  <= {cs_r, cs_l};
             e_right <= ch[0 +: 2*CS_W];
         end
-        xh <= xv; caph <= capv;
+        for (e = 0; e < NT; e = e + 1) begin
+            lm[e] <= (xv32 >= PR) && (xv32 < e);
+            rm[e] <= (xv32 < PR) && (e <= xv32);
+        end
+        caph <= capv;
     end
     always @* pud = pud_ch[PR*32 +: 32];
 
     // ---- stage 5 + LT: the window's columns outside the row take its edge columns' sums. The centre is
-    // column xh - PR (xh >= PR) or the row before's column W + xh - PR (xh < PR): entry k lies left of the
-    // row when xh >= PR and k > xh, right of it when xh < PR and k <= xh. The 3 x 3 cross alike.
+    // the chain's newest column less PR, or for the first PR columns of a row the row before's column
+    // W + xv - PR. The 3 x 3 cross alike.
     reg [NT*2*CS_W-1:0] hv;
     reg [11:0]          st_l, st_r;
     reg [5:0]           capm;
     reg [15:0]          nb_left, nb_right;
-    reg [NT-1:0]        lm, rm;
-    integer e;
-    wire [31:0] xh32 = {{(32-XW){1'b0}}, xh};
     always @* begin
-        for (e = 0; e < NT; e = e + 1) begin
-            lm[e] = (xh32 >= PR) && (xh32 < e);
-            rm[e] = (xh32 < PR) && (e <= xh32);
-        end
         nb_left  = lm[PR+1] ? pm[PR*16 +: 16] : pm[(PR+1)*16 +: 16];
         nb_right = rm[PR-1] ? pm[PR*16 +: 16] : pm[(PR-1)*16 +: 16];
     end
@@ -208,20 +207,22 @@ module sbm_prefilter_norm #(
     wire [5:0]  capb;
     sbm_delay #(.WIDTH(30), .LAT(LT)) u_dst (.clk(clk), .en(en), .d({st_r, st_l, capm}), .q({stb_r, stb_l, capb}));
 
-    // ---- stage 6 + 2 LT: the constant products
+    // ---- stages 6 + 2 LT and 7 + 2 LT: the constant products
     localparam [PW_W-1:0] C_SG = SG[PW_W-1:0];
     localparam [PW_W-1:0] C_SS = SS[PW_W-1:0];
-    reg [PW_W-1:0] a_l, a_r, b_l, b_r;
-    reg [5:0]      capp;
+    // (two registers behind each product: the multiplier's output register, then one beside the subtraction)
+    reg [PW_W-1:0] a0_l, a0_r, b0_l, b0_r, a_l, a_r, b_l, b_r;
+    reg [5:0]      capp0, capp;
     always @(posedge clk) if (en) begin
-        a_l <= {{(PW_W-12){1'b0}}, stb_l} * C_SG;
-        a_r <= {{(PW_W-12){1'b0}}, stb_r} * C_SG;
-        b_l <= {{(PW_W-BX_W){1'b0}}, box_l} * C_SS;
-        b_r <= {{(PW_W-BX_W){1'b0}}, box_r} * C_SS;
-        capp <= capb;
+        a0_l <= {{(PW_W-12){1'b0}}, stb_l} * C_SG;
+        a0_r <= {{(PW_W-12){1'b0}}, stb_r} * C_SG;
+        b0_l <= {{(PW_W-BX_W){1'b0}}, box_l} * C_SS;
+        b0_r <= {{(PW_W-BX_W){1'b0}}, box_r} * C_SS;
+        a_l <= a0_l; a_r <= a0_r; b_l <= b0_l; b_r <= b0_r;
+        capp0 <= capb; capp <= capp0;
     end
 
-    // ---- stage 7 + 2 LT: val = (a - b) >> 10, signed (|val| < 2^(PW_W-10))
+    // ---- stage 8 + 2 LT: val = (a - b) >> 10, signed (|val| < 2^(PW_W-10))
     localparam integer VW = PW_W - 10 + 1;
     reg signed [VW-1:0] v_l, v_r;
     reg [5:0]           capv2;
@@ -235,7 +236,7 @@ module sbm_prefilter_norm #(
         capv2 <= capp;
     end
 
-    // ---- stage 8 + 2 LT: the clamp's compares and val + cap, side by side
+    // ---- stage 9 + 2 LT: the clamp's compares and val + cap, side by side
     reg       gt_l, gt_r, lt_l, lt_r;
     reg [7:0] s_l, s_r, cap2x;
     wire signed [VW-1:0] lim  = $signed({{(VW-6){1'b0}}, capv2});
@@ -248,7 +249,7 @@ module sbm_prefilter_norm #(
         cap2x <= {1'b0, capv2, 1'b0};
     end
 
-    // ---- stage 9 + 2 LT: 2 cap, 0 or val + cap
+    // ---- stage 10 + 2 LT: 2 cap, 0 or val + cap
     always @(posedge clk) if (en) begin
         q[7:0]  <= gt_l ? cap2x : lt_l ? 8'd0 : s_l;
         q[15:8] <= gt_r ? cap2x : lt_r ? 8'd0 : s_r;

@@ -22,7 +22,7 @@ from models.stereobm import prefilter_normalized
 P = json.loads(os.environ.get("SBM_PARAMS", '{"MAX_WIDTH": 64, "XW": 6, "SIZE": 9}'))
 SIZE, MAX_WIDTH = P["SIZE"], P["MAX_WIDTH"]
 PR = SIZE // 2
-LAT = 9 + 2 * (SIZE - 1).bit_length()          # sbm_pipeline.vh sbm_lat_pf(2, SIZE)
+LAT = 10 + 2 * (SIZE - 1).bit_length()          # sbm_pipeline.vh sbm_lat_pf(2, SIZE)
 
 
 def steps_of(frames: list[tuple[np.ndarray, np.ndarray, int]], merged: list[bool]) -> list[tuple]:
