@@ -594,8 +594,16 @@ module sbm_input_ctrl #(
         cover(err[3]);              // a start of frame inside a frame
         cover(err[2] && err[1]);    // a long line and a short line
         cover(start_merge);         // back-to-back frames merged
-        cover(f_quiet == F_BOUND - 1);  // the bound's antecedent: the longest quiet tail reached
     end
+    // the bound's antecedent: the longest quiet tail reached (with a look-ahead: a tail longer than the
+    // bound without one, so the look-ahead's flush rows are run)
+    generate
+        if (PF_R == 0) begin : g_cover_tight
+            always @(posedge clk) if (f_past_valid && !rst) cover(f_quiet == F_BOUND - 1);
+        end else begin : g_cover_longer
+            always @(posedge clk) if (f_past_valid && !rst) cover(f_quiet == FLUSH_WAIT + MAX_WIDTH + 7);
+        end
+    endgenerate
 `endif
 endmodule
 `default_nettype wire
