@@ -96,7 +96,7 @@ module sbm_prefilter_norm #(
             dtop = R_PR;
             dbot = R_PR - 1'b1 - sf;
         end else begin
-            dtop = (sf - R_PR > R_PR) ? R_PR : sf - R_PR;
+            dtop = sf - R_PR;                     // (sf saturates at 2 PR)
             dbot = !seen ? R_PR : (past >= R_PR) ? {RW{1'b0}} : R_PR - past;
         end
     end

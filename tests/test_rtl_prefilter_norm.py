@@ -29,13 +29,15 @@ def dot_frame(cfg: BMConfig, w: int, h: int, seed: int, **settings):
 
 
 def mixed_frames(cfg: BMConfig, seed: int):
-    """Five frames: two of one width (they merge), another width (a flush between), one with minDisparity
-    (a flush), then one at the smallest size the core takes; the cap changes from frame to frame."""
+    """Six frames: two of one width (they merge), another width (a flush between), one with every pixel
+    below the texture threshold, one with minDisparity (a flush), then one at the smallest size the core
+    takes; the cap, texture and uniqueness change from frame to frame."""
     size = max(cfg.block + 1, cfg.prefilter_size)
     return [
         dot_frame(cfg, 48, 21, seed, cap=31),
         dot_frame(cfg, 48, 19, seed + 1, cap=9, uniqueness=0),
-        dot_frame(cfg, 40, 22, seed + 2, cap=63, texture=0),
+        dot_frame(cfg, 40, 22, seed + 2, cap=63, texture=0, uniqueness=200),
+        dot_frame(cfg, 40, 20, seed + 5, cap=40, texture=61440),    # every pixel below the texture threshold
         dot_frame(cfg, 48, 20, seed + 3, cap=17, min_disp=5),
         dot_frame(cfg, max(size, cfg.ndisp + 2 * cfg.radius + 2), size, seed + 4, cap=1),
     ]
@@ -60,7 +62,7 @@ def test_normalized_prefilter_sizes(sim, size, block, tmp_path):
     then exceeds the window's, and the smallest frame is the prefilter's size (21 x 21)."""
     cfg = dataclasses.replace(CFG, prefilter_size=size, block=block)
     frames = [dot_frame(cfg, 44, 23, 600, cap=31), dot_frame(cfg, 44, 21, 601, cap=40),
-              dot_frame(cfg, max(size, 32), max(size, block + 1), 602, cap=12)]
+              dot_frame(cfg, max(size, 32), max(size, block + 1), 602, cap=17)]
     run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, source_pause="random", seed=603)
 
 
