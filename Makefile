@@ -130,13 +130,13 @@ coverage: $(STAMP)
 	$(VENV)/bin/python -m cli.coverage $(COVERAGE_ARGS)
 
 # make soak: the constrained-random protocol fuzzer over SEEDS (EPISODES per seed, or B2B back-to-back
-# frames); KEEP= replays the steps of a shrunk failure; SIM=verilator|icarus|both
+# frames); KEEP= replays the steps of a shrunk failure; SIM=verilator|icarus|both; PREFILTER=xsobel|normalized|none
 SEEDS ?=
 EPISODES ?=
 B2B ?=
 KEEP ?=
 SOAK_ARGS = --sim='$(SIM)' $(call opt,seeds,$(SEEDS)) $(call opt,episodes,$(EPISODES)) $(call opt,b2b,$(B2B)) \
-  $(call opt,keep,$(KEEP))
+  $(call opt,keep,$(KEEP)) $(call opt,prefilter,$(PREFILTER))
 soak: $(STAMP)
 	$(VENV)/bin/python -m cli.soak $(SOAK_ARGS)
 

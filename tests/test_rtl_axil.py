@@ -23,11 +23,11 @@ NORMALIZED = {**PARAMS, "PREFILTER": 2, "PREFILTER_SIZE": 7}
 @pytest.mark.parametrize("sim,params", [
     pytest.param("icarus", PARAMS, marks=pytest.mark.icarus, id="icarus"),
     pytest.param("verilator", PARAMS, marks=[pytest.mark.verilator, pytest.mark.full], id="verilator"),
-    pytest.param("verilator", NORMALIZED, marks=pytest.mark.verilator, id="normalized-verilator"),
+    pytest.param("verilator", NORMALIZED, marks=[pytest.mark.verilator, pytest.mark.full], id="normalized-verilator"),
 ])
 def test_stereo_bm_axil(sim, params, tmp_path):
-    """The wrapper's three cocotb tests. Verilator's run of the xsobel build is a build of its own for the
-    same checks (full tier)."""
+    """The wrapper's three cocotb tests. The Verilator runs are builds of their own (full tier): the xsobel
+    build for the same checks, the normalized build for BUILD.PREFILTER_SIZE and frames on that prefilter."""
     need_sim(sim)
     seed = random.SystemRandom().randrange(1 << 16)
     print(f"SBM_SEED={seed}")

@@ -17,7 +17,7 @@ from models.pairs import motorcycle
 from models.stereobm import BMConfig, opencv_block_match
 from models.synthetic import random_dot_pair
 
-from .rtl_helpers import core_params, frame, run_frames
+from .rtl_helpers import SIMS_ICARUS_FULL, core_params, frame, run_frames
 
 CFG = BMConfig(ndisp=16, block=5, prefilter="normalized", prefilter_size=9)
 
@@ -55,11 +55,11 @@ def test_normalized_prefilter_frames_under_stalls(sim, cost, tmp_path):
 
 
 @pytest.mark.parametrize("size,block", [(5, 9), (21, 3)], ids=["size5-block9", "size21-block3"])
-@pytest.mark.parametrize("sim", [pytest.param("icarus", marks=pytest.mark.icarus),
-                                 pytest.param("verilator", marks=pytest.mark.verilator)])
+@pytest.mark.parametrize("sim", SIMS_ICARUS_FULL)
 def test_normalized_prefilter_sizes(sim, size, block, tmp_path):
     """The smallest size beside a large block, the largest beside the smallest block: the prefilter's reach
-    then exceeds the window's, and the smallest frame is the prefilter's size (21 x 21)."""
+    then exceeds the window's, and the smallest frame is the prefilter's size (21 x 21). Icarus repeats the
+    Verilator cases in the full tier."""
     cfg = dataclasses.replace(CFG, prefilter_size=size, block=block)
     frames = [dot_frame(cfg, 44, 23, 600, cap=31), dot_frame(cfg, 44, 21, 601, cap=40),
               dot_frame(cfg, max(size, 32), max(size, block + 1), 602, cap=17)]
