@@ -61,7 +61,9 @@ def prefilter_of(params: dict) -> tuple[str, int]:
     return name, params.get("PREFILTER_SIZE", 9)
 
 
-def min_frame_dim(block: int, prefilter_size: int = 0) -> int:
-    """The smallest width and height a frame may have (sbm_input_ctrl's MIN_DIM): BLOCK + 1, and with the
-    normalized prefilter (prefilter_size > 0) at least its size."""
-    return max(block + 1, prefilter_size)
+@functools.cache
+def prefilter_latency(size: int) -> int:
+    """The normalized prefilter's latency in enabled clocks, from sbm_pipeline.vh's sbm_lat_pf (PREFILTER = 2)."""
+    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    m = re.search(r"sbm_lat_pf\s*=\s*\(prefilter == 2\)\s*\?\s*(\d+)\s*\+\s*(\d+)\s*\*\s*\$clog2\(size\)", text)
+    return int(m.group(1)) + int(m.group(2)) * (size - 1).bit_length()

@@ -19,10 +19,12 @@ from cocotb.triggers import ReadOnly, RisingEdge, Timer
 
 from models.stereobm import prefilter_normalized
 
+from ..ports import prefilter_latency
+
 P = json.loads(os.environ.get("SBM_PARAMS", '{"MAX_WIDTH": 64, "XW": 6, "SIZE": 9}'))
 SIZE, MAX_WIDTH = P["SIZE"], P["MAX_WIDTH"]
 PR = SIZE // 2
-LAT = 10 + 2 * (SIZE - 1).bit_length()          # sbm_pipeline.vh sbm_lat_pf(2, SIZE)
+LAT = prefilter_latency(SIZE)                   # sbm_pipeline.vh's sbm_lat_pf(2, SIZE)
 
 
 def steps_of(frames: list[tuple[np.ndarray, np.ndarray, int]], merged: list[bool]) -> list[tuple]:
@@ -88,11 +90,12 @@ async def run_frames(dut, frames, merged, stall: float, seed: int) -> None:
                                    f"{want[tuple(bad[0])]}, got {g[tuple(bad[0])]}")
 
 
-def random_frames(rng: random.Random, n: int, w: int | None = None):
+def random_frames(rng: random.Random, n: int, w: int | None = None, h: int | None = None):
+    """n frames of random pixels and caps; w, h fix the width or the height (else random, SIZE and up)."""
     out = []
     for _ in range(n):
         fw = w or rng.randrange(SIZE, MAX_WIDTH + 1)
-        fh = rng.randrange(SIZE, 2 * SIZE + 4)
+        fh = h or rng.randrange(SIZE, 2 * SIZE + 4)
         data = np.random.default_rng(rng.randrange(1 << 30)).integers(0, 256, (2, fh, fw), dtype=np.uint8)
         out.append((data[0], data[1], rng.choice([1, 7, 31, 63])))
     return out
@@ -103,8 +106,7 @@ async def frames_with_flushes(dut):
     """Frames of random sizes (the smallest, SIZE x SIZE, among them), each followed by its flush rows."""
     seed = int(os.environ.get("SBM_SEED", "1"))
     rng = random.Random(seed)
-    frames = [(*random_frames(rng, 1, SIZE)[0][:2], 31)] + random_frames(rng, 3)
-    frames[0] = (frames[0][0][:SIZE], frames[0][1][:SIZE], 31)
+    frames = random_frames(rng, 1, SIZE, SIZE) + random_frames(rng, 3)
     await run_frames(dut, frames, [False] * len(frames), 0.3, seed)
 
 
