@@ -146,7 +146,12 @@ module sbm_input_ctrl #(
     reg [23:0]      q_fb;
     reg [7:0]       q_mind;
     reg [LXW-1:0]   q_lagx0;            // the frame's first column whose step completes a valid centre
-    reg             q_ok, q_same_w, sof_pend;
+    reg             q_same_w, sof_pend;
+    // the range check, one register per field (each next to its own configuration input: the fields come
+    // from registers spread over the die, and one compare of all of them had the longest route of A-norm);
+    // q_ok is their AND
+    reg             q_w_ok, q_h_ok, q_cap_ok, q_mind_ok;
+    wire            q_ok = q_w_ok && q_h_ok && q_cap_ok && q_mind_ok;
     // cfg_min_disp within the build's range (every 8-bit value is when MIN_DISP_MAX is 255)
     wire            mind_ok;
     generate
@@ -161,8 +166,10 @@ module sbm_input_ctrl #(
         q_width <= cfg_width; q_height <= cfg_height; q_cap <= cfg_cap; q_tex <= cfg_tex;
         q_uniq <= cfg_uniq; q_fb <= cfg_fb; q_mind <= cfg_mind;
         q_lagx0 <= L_LAGX0 + {{(LXW-8){1'b0}}, cfg_mind};
-        q_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W) && (cfg_height >= MIN_DIM) && (cfg_cap != 6'd0) &&
-                mind_ok;
+        q_w_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W);
+        q_h_ok <= (cfg_height >= MIN_DIM);
+        q_cap_ok <= (cfg_cap != 6'd0);
+        q_mind_ok <= mind_ok;
         q_same_w <= (cfg_width == fw) && (cfg_mind == fmind);
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
     end
