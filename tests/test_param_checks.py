@@ -32,6 +32,14 @@ BAD = [
 ]
 IDS = [",".join(f"{k}={v}" for k, v in p.items()) for p, _ in BAD]
 TOP = "stereo_bm_core"
+# configurations that take Verilator and Icarus over a minute to elaborate (NDISP 1900): their simulator
+# cases run in the full tier; Yosys checks them in make test (about 10 s)
+SLOW = {"NDISP + MIN_DISP_MAX at most 2048"}
+
+
+def cases_sim() -> list:
+    """BAD as pytest parameters, the slow configurations marked full."""
+    return [pytest.param(p, m, id=i, marks=[pytest.mark.full] if m in SLOW else []) for (p, m), i in zip(BAD, IDS, strict=True)]
 
 
 def verilator(params: dict) -> tuple[int, str]:
@@ -71,14 +79,14 @@ def yosys(params: dict, tmp_path: Path) -> tuple[int, str]:
     return r.returncode, r.stdout + r.stderr
 
 
-@pytest.mark.parametrize("params,message", BAD, ids=IDS)
+@pytest.mark.parametrize("params,message", cases_sim())
 def test_bad_parameter_stops_verilator(params, message):
     rc, out = verilator(params)
     assert rc != 0 and message in out, out[-2000:]
 
 
 @pytest.mark.icarus
-@pytest.mark.parametrize("params,message", BAD, ids=IDS)
+@pytest.mark.parametrize("params,message", cases_sim())
 def test_bad_parameter_stops_icarus(params, message, tmp_path):
     rc, out = icarus(params, tmp_path)
     assert rc != 0 and message in out, out[-2000:]
