@@ -234,7 +234,8 @@ def lr_check(disp: np.ndarray, cost: np.ndarray, x0: int, cfg: BMConfig) -> np.n
     rows, n = disp.shape
     inv = cfg.invalid
     xs = np.arange(x0, x0 + n)
-    width = x0 + n + 2 * cfg.ndisp + 2          # any claim lands in [0, width)
+    # a claim or a read lands at most -minD columns right of its centre: every slot is in [0, width)
+    width = x0 + n + max(0, -cfg.min_disp) + 1
     d = disp.astype(np.int64)
     c = cost.astype(np.int16).astype(np.int64)
     ok = d != inv

@@ -209,6 +209,7 @@ FEATURE_CASES = [
     BMConfig(ndisp=6, block=5, min_disp=-9, texture=0, uniqueness=10),
     BMConfig(ndisp=6, block=5, lr_max_diff=0, uniqueness=0),
     BMConfig(ndisp=7, block=3, lr_max_diff=1, min_disp=-2, texture=0),
+    BMConfig(ndisp=3, block=3, lr_max_diff=0, min_disp=-12, texture=0, uniqueness=0),
     BMConfig(ndisp=6, block=5, prefilter="normalized", prefilter_size=5, uniqueness=0),
     BMConfig(ndisp=5, block=5, prefilter="normalized", prefilter_size=7, cap=9, lr_max_diff=0, min_disp=2),
 ]

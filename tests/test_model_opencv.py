@@ -92,6 +92,8 @@ FEATURES = [
     BMConfig(ndisp=32, block=9, lr_max_diff=1, cap=31),
     BMConfig(ndisp=16, block=15, lr_max_diff=3, min_disp=-6, texture=0, uniqueness=0),
     BMConfig(ndisp=32, block=21, lr_max_diff=1, min_disp=10, cap=20),
+    # minDisparity below -2 NDISP: the claims land up to -minD columns right of the first checked one
+    BMConfig(ndisp=16, block=5, lr_max_diff=0, min_disp=-40, texture=0),
     BMConfig(ndisp=16, block=5, prefilter="normalized", prefilter_size=5),
     BMConfig(ndisp=32, block=9, prefilter="normalized", prefilter_size=9, cap=63, texture=100),
     BMConfig(ndisp=16, block=7, prefilter="normalized", prefilter_size=21, cap=1, uniqueness=0),
