@@ -25,6 +25,11 @@ function integer sbm_lat_pf(input integer prefilter, input integer size);
 endfunction
 localparam integer SBM_LAT_Z = 19;                         // sbm_depth: minDisparity offset, operand register,
                                                            // sbm_divider (QW 16)
+localparam integer SBM_LAT_LR_EXTRA = 5;                   // sbm_lr_check beyond its NDISP-step delay line:
+                                                           // stage A, X, two multiplexer levels, the output
+function integer sbm_lat_lr(input integer ndisp);          // sbm_lr_check
+    sbm_lat_lr = ndisp + SBM_LAT_LR_EXTRA;
+endfunction
 localparam integer SBM_LAT_DEC_REST = 16;                  // sbm_decide after its argmin tree
 function integer sbm_lat_c(input integer incremental, input integer block);   // the cost
     sbm_lat_c = (incremental != 0) ? 7 : 2 * ((block <= 2) ? 1 : $clog2(block)) + 1;

@@ -67,3 +67,10 @@ def prefilter_latency(size: int) -> int:
     text = (RTL_DIR / "sbm_pipeline.vh").read_text()
     m = re.search(r"sbm_lat_pf\s*=\s*\(prefilter == 2\)\s*\?\s*(\d+)\s*\+\s*(\d+)\s*\*\s*\$clog2\(size\)", text)
     return int(m.group(1)) + int(m.group(2)) * (size - 1).bit_length()
+
+
+@functools.cache
+def lr_check_latency(ndisp: int) -> int:
+    """sbm_lr_check's latency in enabled clocks, from sbm_pipeline.vh's sbm_lat_lr (NDISP + SBM_LAT_LR_EXTRA)."""
+    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    return ndisp + int(re.search(r"SBM_LAT_LR_EXTRA\s*=\s*(\d+)", text).group(1))

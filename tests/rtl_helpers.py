@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import random
 import shutil
 from pathlib import Path
 
@@ -52,6 +53,13 @@ def unit_cases(cases: list, ids: list[str], verilator_default: set[int]) -> list
         marks = [pytest.mark.verilator] + ([] if i in verilator_default else [pytest.mark.full])
         out.append(pytest.param("verilator", case, marks=marks, id=f"{name}-verilator"))
     return out
+
+
+def unit_seed() -> int:
+    """A unit bench's seed: SBM_SEED from the environment (to rerun a failure), else a random one; printed."""
+    seed = int(os.environ["SBM_SEED"]) if os.environ.get("SBM_SEED") else random.SystemRandom().randrange(1 << 16)
+    print(f"SBM_SEED={seed}")
+    return seed
 
 
 def need_sim(sim: str) -> None:

@@ -2,7 +2,6 @@
 (tb/benches/axil.py); the register map's generated files; the C header under cc -Wall -Werror."""
 from __future__ import annotations
 
-import random
 import shutil
 import subprocess
 
@@ -11,7 +10,7 @@ import pytest
 from cli import regmap
 from tb import ports, runner
 
-from .rtl_helpers import need_sim
+from .rtl_helpers import need_sim, unit_seed
 
 PARAMS = {"MAX_WIDTH": 128, "NDISP": 16, "BLOCK": 5, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 16}
 
@@ -29,8 +28,7 @@ def test_stereo_bm_axil(sim, params, tmp_path):
     """The wrapper's three cocotb tests. The Verilator runs are builds of their own (full tier): the xsobel
     build for the same checks, the normalized build for BUILD.PREFILTER_SIZE and frames on that prefilter."""
     need_sim(sim)
-    seed = random.SystemRandom().randrange(1 << 16)
-    print(f"SBM_SEED={seed}")
+    seed = unit_seed()
     run = runner.run(sim, params, "tb.benches.axil", {"SBM_SEED": str(seed)}, test_dir=tmp_path,
                      toplevel="stereo_bm_axil", quick=True)
     assert run.passed, f"stereo_bm_axil tests failed (SBM_SEED={seed}); log and results.xml in {tmp_path}"

@@ -1,0 +1,148 @@
+"""cocotb tests of sbm_lr_check alone against the model's left-right check (models.stereobm.lr_check, itself
+checked against OpenCV and brute force), centre for centre, with random stalls (en low).
+
+Frames of random widths, minDisparities (negative, zero, positive) and thresholds (off among them) follow one
+another as the datapath steps them: every row has its width in steps; the centres in OpenCV's check columns
+[max(maxD + 1, 0), W + min(minD, 0)) with a valid disparity take part (in_ok); the others carry random words,
+valid-looking ones included, that must pass through unchanged and claim nothing. Between frames comes a row
+of steps without claims (the core's flush row). Disparities are given relative to minDisparity, as the core's
+decision gives them. HDL parameters (NDISP, IW) come in SBM_PARAMS (tb/runner.py); the seed in SBM_SEED."""
+from __future__ import annotations
+
+import json
+import os
+import random
+from dataclasses import dataclass
+
+import cocotb
+import numpy as np
+from cocotb.clock import Clock
+from cocotb.triggers import ReadOnly, RisingEdge, Timer
+
+from models.stereobm import BMConfig, lr_check
+
+from ..ports import lr_check_latency
+
+P = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "IW": 4}'))
+NDISP = P["NDISP"]
+LAT = lr_check_latency(NDISP)               # sbm_pipeline.vh's sbm_lat_lr
+INV = -16                                    # the relative invalid disparity
+
+
+@dataclass
+class Step:
+    ok: int
+    disp: int       # relative, int16
+    cost: int       # int16
+    on: int
+    lim: int
+    want: int       # the expected output (relative, int16)
+
+
+def frame_rows(rng: np.random.Generator, w: int, h: int, ndisp: int, ties: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Relative disparities (1/16 px, -16 = invalid) and int16 costs of h rows: a piecewise-constant scene
+    with sub-pixel noise and random outliers, about 15 % invalid; costs from a few values (ties) or the whole
+    int16 range (OpenCV's wrapped SADs)."""
+    top = 16 * (ndisp - 1)
+    d = np.empty((h, w), np.int64)
+    for y in range(h):
+        edges = np.sort(rng.integers(0, w, rng.integers(1, 6)))
+        level = rng.integers(0, top + 1, len(edges) + 1)
+        row = level[np.searchsorted(edges, np.arange(w))] + rng.integers(-20, 21, w)
+        outl = rng.random(w) < 0.2
+        row[outl] = rng.integers(0, top + 1, int(outl.sum()))
+        d[y] = np.clip(row, 0, top)
+    d[rng.random((h, w)) < 0.15] = INV
+    cost = rng.integers(0, 4, (h, w)) if ties else rng.integers(-32768, 32768, (h, w))
+    return d, cost.astype(np.int64)
+
+
+def frame_steps(rng: np.random.Generator, w: int, h: int, min_disp: int, lim: int, ties: bool) -> list[Step]:
+    """A frame's steps with their expected outputs, then a row of steps without claims."""
+    cfg = BMConfig(ndisp=NDISP, min_disp=min_disp, lr_max_diff=lim)
+    lo, hi = max(cfg.max_disp + 1, 0), w + min(min_disp, 0)
+    d, cost = frame_rows(rng, w, h, NDISP, ties)
+    want = d.copy()
+    if lim >= 0 and hi > lo:
+        absd = np.where(d[:, lo:hi] == INV, cfg.invalid, d[:, lo:hi] + 16 * min_disp)
+        checked = lr_check(absd, cost[:, lo:hi], lo, cfg).astype(np.int64)
+        want[:, lo:hi] = np.where(checked == cfg.invalid, INV, checked - 16 * min_disp)
+    out = []
+    for y in range(h):
+        for x in range(w):
+            inside = lo <= x < hi
+            if inside:
+                dv = int(d[y, x])
+            else:       # outside the check's columns: any word, a valid-looking one too, passes unchanged
+                dv = int(rng.choice([INV, int(rng.integers(0, 16 * NDISP)), int(rng.integers(-32768, 32768))]))
+            out.append(Step(int(inside and dv != INV), dv, int(cost[y, x]), int(lim >= 0), max(lim, 0) & 0xFF,
+                            int(want[y, x]) if inside else dv))
+    for _ in range(NDISP + int(rng.integers(0, 8))):
+        out.append(Step(0, INV, 0, 1, 0, INV))
+    return out
+
+
+def random_frames(seed: int, n: int) -> tuple[list[Step], list[str]]:
+    rng = np.random.default_rng(seed)
+    steps: list[Step] = []
+    desc = []
+    # every run has the tightest threshold (the only one that can fire at NDISP 2), the check off, and others
+    lims = [int(v) for v in rng.permutation([0, 0, -1, 1, 2, 5, 255, 0][:max(n, 3)] + [0] * (n - 8))]
+    for i in range(n):
+        w = int(rng.integers(NDISP + 3, NDISP + 48))
+        h = int(rng.integers(2, 5))
+        min_disp = int(rng.choice([0, int(rng.integers(-NDISP - 6, 0)), int(rng.integers(1, 40))]))
+        lim = lims[i]
+        ties = bool(i % 2)
+        desc.append(f"{w}x{h} minD {min_disp} lim {lim}{' ties' if ties else ''}")
+        steps += frame_steps(rng, w, h, min_disp, lim, ties)
+    return steps, desc
+
+
+def s16(v: int) -> int:
+    return v - 65536 if v >= 32768 else v
+
+
+async def run(dut, steps: list[Step], stall: float, seed: int) -> None:
+    rng = random.Random(seed)
+    cocotb.start_soon(Clock(dut.clk, 10, unit="ns").start())
+    edge = RisingEdge(dut.clk)
+    dut.en.value = 0
+    # warm-up: 2 NDISP + LAT steps without claims clear the slots and the delay line (no reset, like the datapath)
+    steps = [Step(0, INV, 0, 0, 0, INV)] * (2 * NDISP + LAT) + steps
+    n_en = i = 0
+    errors: list[str] = []
+    invalidated = 0
+    while i < len(steps) + LAT:
+        en = rng.random() >= stall
+        dut.en.value = int(en)
+        if en:
+            s = steps[i] if i < len(steps) else Step(0, INV, 0, 0, 0, INV)
+            dut.in_ok.value, dut.in_disp.value, dut.in_cost.value = s.ok, s.disp & 0xFFFF, s.cost & 0xFFFF
+            dut.in_on.value, dut.in_lim.value = s.on, s.lim
+            i += 1
+        await edge
+        await ReadOnly()
+        if en:
+            n_en += 1
+            k = n_en - LAT                 # the step whose centre disp holds after this enabled clock
+            if 0 <= k < len(steps):
+                v = dut.disp.value
+                got, want = (s16(int(v)) if v.is_resolvable else str(v)), steps[k].want
+                invalidated += steps[k].ok and want == INV
+                if got != want and len(errors) < 8:
+                    errors.append(f"step {k}: in (ok {steps[k].ok}, disp {steps[k].disp}, cost {steps[k].cost}, "
+                                  f"on {steps[k].on}, lim {steps[k].lim}): expected {want}, got {got}")
+        await Timer(1, "ns")
+    assert not errors, f"{len(errors)}+ mismatches (seed {seed}):\n" + "\n".join(errors)
+    assert invalidated > 0, "no centre was invalidated: the frames do not exercise the check"
+    dut._log.info("%d steps checked, %d centres invalidated by the check", len(steps), invalidated)
+
+
+@cocotb.test()
+async def frames_with_stalls(dut):
+    """Frames of every kind back to back, 30 % of the clocks stalled."""
+    seed = int(os.environ.get("SBM_SEED", "1"))
+    steps, desc = random_frames(seed, 8)
+    dut._log.info("seed=%d NDISP=%d LAT=%d frames: %s (rerun: SBM_SEED=%d)", seed, NDISP, LAT, desc, seed)
+    await run(dut, steps, 0.3, seed)
