@@ -388,8 +388,6 @@ module sbm_input_ctrl #(
         q_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W]     = q_fb;
         q_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W] = q_mind;
     end
-    // the configuration word sampled at the input's start of frame, held until the datapath's (PF_R > 0)
-    always @(posedge clk) if (start) cfg_pend <= q_cfg;
     always @(posedge clk) begin
         st_step   <= step && !rst;
         p_pad     <= pad;
@@ -411,6 +409,12 @@ module sbm_input_ctrl #(
     // (the input position's column: a start steps column 0)
     reg p_in_start;
     always @(posedge clk) p_in_start <= start;
+    // the configuration word sampled at the input's start of frame, held until the datapath's (PF_R > 0); it
+    // is loaded a clock after the start, from a copy of the word, so that the start decision drives no
+    // enable of these flip-flops
+    reg [CFG_W-1:0] q_cfg_d;
+    always @(posedge clk) q_cfg_d <= q_cfg;
+    always @(posedge clk) if (p_in_start) cfg_pend <= q_cfg_d;
     assign st_xi      = p_in_start ? {XW{1'b0}} : p_xi;
     assign st_vx      = p_start ? {XW{1'b0}} : p_vx;
     assign st_pf_first = p_pf_first;

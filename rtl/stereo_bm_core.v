@@ -458,12 +458,23 @@ module stereo_bm_core #(
     localparam integer X0_I = NDISP - 1 + BLOCK / 2;
     localparam [DIM_W+8:0] X0_E = X0_I[DIM_W+8:0];
     localparam [DIM_W+8:0] MAXW_E = MAX_WIDTH[DIM_W+8:0];
-    wire [15:0]      inv_disp = {4'd0, desc_mind, 4'd0} - 16'd16;
-    wire [DIM_W+8:0] x0_sum = X0_E + {{(DIM_W+1){1'b0}}, desc_mind};
+    // The descriptor reaches the output side and the obstacle stage a clock after the input side's start
+    // decision, registered, so that the decision drives no write enable of their FIFOs across the die; the
+    // obstacle stage's settings are registered once more on their way, so that it still samples them as
+    // they were in the clock before the start was accepted.
+    reg              dsc_push;
+    reg [DIM_W-1:0]  dsc_w, dsc_h;
+    reg [7:0]        dsc_mind;
+    always @(posedge clk) begin
+        dsc_push <= desc_push && !rst_in;
+        dsc_w <= desc_w; dsc_h <= desc_h; dsc_mind <= desc_mind;
+    end
+    wire [15:0]      inv_disp = {4'd0, dsc_mind, 4'd0} - 16'd16;
+    wire [DIM_W+8:0] x0_sum = X0_E + {{(DIM_W+1){1'b0}}, dsc_mind};
     wire [DIM_W-1:0] desc_x0 = (x0_sum > MAXW_E) ? {DIM_W{1'b1}} : x0_sum[DIM_W-1:0];
     sbm_output #(.DIM_W(DIM_W), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH)) u_out (
         .clk(clk), .rst(rst_out),
-        .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_x0(desc_x0),
+        .desc_push(dsc_push), .desc_w(dsc_w), .desc_h(dsc_h), .desc_x0(desc_x0),
         .desc_inv({16'd0, inv_disp}), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(o_tdata), .m_tvalid(o_tvalid), .m_tready(o_tready),
@@ -471,11 +482,19 @@ module stereo_bm_core #(
 
     // ---- obstacles: the too-close flag on the pixels, the band and frame records (their settings are
     // sampled with the frame's own, at desc_push)
+    reg [DIM_W-1:0] ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y;
+    reg [15:0]      ob_near;
+    reg [23:0]      ob_min_pixels;
+    always @(posedge clk) begin
+        ob_width <= cfg_width; ob_near <= cfg_near; ob_min_pixels <= cfg_min_pixels;
+        ob_roi_x0 <= cfg_roi_x0; ob_roi_y0 <= cfg_roi_y0; ob_roi_x1 <= cfg_roi_x1; ob_roi_y1 <= cfg_roi_y1;
+        ob_query_x <= cfg_query_x; ob_query_y <= cfg_query_y;
+    end
     sbm_obstacles #(.DIM_W(DIM_W), .NBANDS(NBANDS), .DW(32)) u_obs (
         .clk(clk), .rst(rst_out),
-        .cfg_width(cfg_width), .cfg_near(cfg_near), .cfg_min_pixels(cfg_min_pixels),
-        .cfg_roi_x0(cfg_roi_x0), .cfg_roi_y0(cfg_roi_y0), .cfg_roi_x1(cfg_roi_x1), .cfg_roi_y1(cfg_roi_y1),
-        .cfg_query_x(cfg_query_x), .cfg_query_y(cfg_query_y), .frame_push(desc_push),
+        .cfg_width(ob_width), .cfg_near(ob_near), .cfg_min_pixels(ob_min_pixels),
+        .cfg_roi_x0(ob_roi_x0), .cfg_roi_y0(ob_roi_y0), .cfg_roi_x1(ob_roi_x1), .cfg_roi_y1(ob_roi_y1),
+        .cfg_query_x(ob_query_x), .cfg_query_y(ob_query_y), .frame_push(dsc_push),
         .s_tdata(o_tdata), .s_tvalid(o_tvalid), .s_tready(o_tready), .s_tuser(o_tuser), .s_tlast(o_tlast),
         .s_teof(o_teof),
         .m_tdata(m_axis_tdata), .m_tvalid(m_axis_tvalid), .m_tready(m_axis_tready), .m_tuser(m_axis_tuser),
