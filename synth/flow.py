@@ -37,11 +37,12 @@ CONFIGS = {
     "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},
     "B-trees": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     "divider": {"NW": 30, "DW": 17, "QW": 16, "TW": 1},   # the depth stage's divider alone
+    "lr-check": {"NDISP": 64, "IW": 6},                  # the left-right check's claim stage alone, A's NDISP
 }
 # The core configurations are synthesised inside synth/sbm_synth_top.v (two register stages on every port),
 # so that Fmax is the core's register-to-register speed, not the reach of the package pins.
 WRAPPER = Path(__file__).with_name("sbm_synth_top.v")
-TOPS = {"divider": "sbm_divider", "A-axil": "sbm_synth_axil_top"}
+TOPS = {"divider": "sbm_divider", "lr-check": "sbm_lr_check", "A-axil": "sbm_synth_axil_top"}
 # nextpnr's router per configuration when --router is not given: router2 for B, which router1 does not
 # route to the end in this flow (docs/timing-history.md); router1 elsewhere
 ROUTERS = {"B": "router2", "B-trees": "router2"}
