@@ -48,21 +48,21 @@ module sbm_lr_check #(
     localparam integer EW  = ((DW > 12) ? DW : 12) + 2;   // signed width of d +- 16 lim
     localparam [15:0]  INV = 16'hFFF0;               // -16
 
-    // ---- stage A: the centre registered, its claim's slot offset (rounded disparity) and read offsets
+    // ---- stage A: the centre registered, its claim's index (the rounded disparity, one-hot) and read offsets
     /* verilator lint_off UNUSEDSIGNAL */        // (bits 3:0 are the fraction; the top bit is 0 for d in range)
     wire [DW:0]   d_rnd = {1'b0, in_disp[DW-1:0]} + 8;
     wire [DW:0]   d_up  = {1'b0, in_disp[DW-1:0]} + 15;
     /* verilator lint_on UNUSEDSIGNAL */
     reg           ok_a;
     reg [DW-1:0]  d_a;
-    reg [15:0]    c_a;
-    reg [IW-1:0]  k_a;
+    reg [NDISP-1:0] sel_a;                        // one-hot: the index its claim lands at (none if !in_ok)
     reg [IW-1:0]  j0_a, j1_a;                       // d >> 4, (d + 15) >> 4
     reg [15:0]    disp_a;
     reg           on_a;
     reg [7:0]     lim_a;
     always @(posedge clk) if (en) begin
-        ok_a <= in_ok; d_a <= in_disp[DW-1:0]; c_a <= in_cost; k_a <= d_rnd[IW+3:4];
+        ok_a <= in_ok; d_a <= in_disp[DW-1:0];
+        sel_a <= in_ok ? ({{(NDISP-1){1'b0}}, 1'b1} << d_rnd[IW+3:4]) : {NDISP{1'b0}};
         j0_a <= in_disp[IW+3:4]; j1_a <= d_up[IW+3:4];
         disp_a <= in_disp; on_a <= in_on; lim_a <= in_lim;
     end
@@ -75,10 +75,23 @@ module sbm_lr_check #(
     reg [NDISP*16-1:0] cc;                          // the claim's cost
     /* verilator lint_on UNUSEDSIGNAL */
     reg [NDISP*DW-1:0] cd;                          // the claim's disparity
+    // stage A's cost and disparity in one copy per group of 8 indices (`keep`), so that no register drives
+    // all NDISP compares and multiplexers
+    localparam integer NCG = (NDISP + 7) / 8;
+    wire [NCG*16-1:0] c_q;
+    wire [NCG*DW-1:0] d_q;
     genvar k;
     generate
+        for (k = 0; k < NCG; k = k + 1) begin : g_copy
+            reg [15:0]   c_c;
+            reg [DW-1:0] d_c;
+            (* keep *) always @(posedge clk) if (en) begin c_c <= in_cost; d_c <= in_disp[DW-1:0]; end
+            assign c_q[k*16 +: 16] = c_c;
+            assign d_q[k*DW +: DW] = d_c;
+        end
         for (k = 0; k < NDISP; k = k + 1) begin : g_claim
-            localparam [IW-1:0] K = k;
+            wire [15:0]   c_k = c_q[(k/8)*16 +: 16];       // its group's copy of stage A's cost, disparity
+            wire [DW-1:0] d_k = d_q[(k/8)*DW +: DW];
             wire          pv;
             wire [15:0]   pc;
             wire [DW-1:0] pd;
@@ -87,11 +100,11 @@ module sbm_lr_check #(
             end else begin : g_shift
                 assign pv = cv[k-1]; assign pc = cc[(k-1)*16 +: 16]; assign pd = cd[(k-1)*DW +: DW];
             end
-            wire take = ok_a && (k_a == K) && (!pv || ($signed(c_a) < $signed(pc)));
+            wire take = sel_a[k] && (!pv || ($signed(c_k) < $signed(pc)));
             always @(posedge clk) if (en) begin
                 cv[k] <= pv || take;
-                cc[k*16 +: 16] <= take ? c_a : pc;
-                cd[k*DW +: DW] <= take ? d_a : pd;
+                cc[k*16 +: 16] <= take ? c_k : pc;
+                cd[k*DW +: DW] <= take ? d_k : pd;
             end
         end
     endgenerate
@@ -117,10 +130,27 @@ module sbm_lr_check #(
     always @(posedge clk) if (en) {ok_x, d_x, j0_x, j1_x, disp_x, on_x, lim_x} <= pay_q;
 
     // M1: within each group of 8 final slots, the one at each read offset's low bits; the bounds d +- 16 lim
-    function [DW:0] fslot(input integer j);         // {claimed, disparity} of final index j (0 past NDISP)
-        fslot = (j < NDISP) ? {fv[j], fd[j*DW +: DW]} : {(DW+1){1'b0}};
-    endfunction
-    reg [NGR*(DW+1)-1:0] m0, m1;
+    localparam integer JW = (IW > 3) ? IW : 3;
+    wire [JW-1:0] j0_xe = {{(JW-IW){1'b0}}, j0_x}, j1_xe = {{(JW-IW){1'b0}}, j1_x};   // at least the 3 low bits
+    wire [NGR*8*(DW+1)-1:0] fpad;                   // {claimed, disparity} of every final index, 0 past NDISP
+    reg  [NGR*(DW+1)-1:0]   m0, m1;
+    genvar j;
+    generate
+        for (j = 0; j < NGR * 8; j = j + 1) begin : g_fpad
+            if (j < NDISP) begin : g_slot
+                assign fpad[j*(DW+1) +: DW+1] = {fv[j], fd[j*DW +: DW]};
+            end else begin : g_none
+                assign fpad[j*(DW+1) +: DW+1] = {(DW+1){1'b0}};
+            end
+        end
+        for (j = 0; j < NGR; j = j + 1) begin : g_m1
+            wire [8*(DW+1)-1:0] grp = fpad[j*8*(DW+1) +: 8*(DW+1)];
+            always @(posedge clk) if (en) begin
+                m0[j*(DW+1) +: DW+1] <= grp[j0_xe[2:0]*(DW+1) +: DW+1];
+                m1[j*(DW+1) +: DW+1] <= grp[j1_xe[2:0]*(DW+1) +: DW+1];
+            end
+        end
+    endgenerate
     reg                  ok_m, on_m;
     /* verilator lint_off UNUSEDSIGNAL */        // (the low 3 bits chose within the groups, at M1)
     reg [JW-1:0]         j0_m, j1_m;
@@ -129,15 +159,7 @@ module sbm_lr_check #(
     reg signed [EW-1:0]  hi_m, lo_m;                // d + 16 lim, d - 16 lim
     wire signed [EW-1:0] d_xe   = $signed({{(EW-DW){1'b0}}, d_x});
     wire signed [EW-1:0] lim_xe = $signed({{(EW-12){1'b0}}, lim_x, 4'd0});
-    localparam integer JW = (IW > 3) ? IW : 3;
-    wire [JW-1:0] j0_xe = {{(JW-IW){1'b0}}, j0_x}, j1_xe = {{(JW-IW){1'b0}}, j1_x};   // at least the 3 low bits
-    integer g, e;
     always @(posedge clk) if (en) begin
-        for (g = 0; g < NGR; g = g + 1)
-            for (e = 0; e < 8; e = e + 1) begin
-                if (j0_xe[2:0] == e[2:0]) m0[g*(DW+1) +: DW+1] <= fslot(8 * g + e);
-                if (j1_xe[2:0] == e[2:0]) m1[g*(DW+1) +: DW+1] <= fslot(8 * g + e);
-            end
         ok_m <= ok_x; on_m <= on_x; j0_m <= j0_xe; j1_m <= j1_xe; disp_m <= disp_x;
         hi_m <= d_xe + lim_xe; lo_m <= d_xe - lim_xe;
     end
