@@ -34,6 +34,7 @@ CAP ?=
 TEXTURE ?=
 UNIQUENESS ?=
 MIN_DISP ?=
+LR ?=
 MAX_WIDTH ?=
 WAVES ?= 0
 OUT   ?= out/sim
@@ -60,7 +61,7 @@ opt = $(if $(2),--$(1)='$(2)')
 SIM_ARGS := --sim='$(SIM)' --out='$(OUT)' --waves='$(WAVES)' --verbose='$(VERBOSE)' \
   $(call opt,pair,$(PAIR)) $(call opt,ndisp,$(NDISP)) $(call opt,block,$(BLOCK)) \
   $(call opt,prefilter,$(PREFILTER)) $(call opt,prefilter-size,$(PREFILTER_SIZE)) $(call opt,cap,$(CAP)) $(call opt,texture,$(TEXTURE)) \
-  $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,min-disp,$(MIN_DISP)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
+  $(call opt,uniqueness,$(UNIQUENESS)) $(call opt,min-disp,$(MIN_DISP)) $(call opt,lr,$(LR)) $(call opt,max-width,$(MAX_WIDTH)) $(call opt,frames,$(FRAMES)) \
   $(call opt,crop,$(CROP)) $(call opt,mode,$(MODE)) $(call opt,cost,$(COST)) $(CAMERA_ARGS) \
   $(call opt,wave-from,$(WAVE_FROM)) $(call opt,wave-to,$(WAVE_TO)) $(call opt,wave-scope,$(WAVE_SCOPE)) \
   $(call opt,speckle,$(SPECKLE)) $(call opt,near,$(NEAR)) $(call opt,min-pixels,$(MIN_PIXELS)) \
@@ -75,7 +76,7 @@ help:
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|normalized|none"
 	@echo "  PREFILTER_SIZE=<odd 5..21, normalized only>"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MIN_DISP=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder>"
-	@echo "  FRAMES=<n>"
+	@echo "  FRAMES=<n> LR=-1 (the left-right check, disp12MaxDiff: not in the RTL yet, any other value is refused)"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
 	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
 	@echo "  WAVE_SCOPE=core|all (what a Verilator waveform holds; default core)"

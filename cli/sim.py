@@ -52,7 +52,7 @@ MAKE_VARIABLES = {"pair": "PAIR", "sim": "SIM", "ndisp": "NDISP", "block": "BLOC
                   "out": "OUT", "verbose": "VERBOSE", "camera": "CAMERA", "focal": "FOCAL", "baseline": "BASELINE",
                   "cx": "CX", "cy": "CY", "wave_from": "WAVE_FROM", "wave_to": "WAVE_TO", "wave_scope": "WAVE_SCOPE",
                   "speckle": "SPECKLE", "near": "NEAR", "min_pixels": "MIN_PIXELS", "bands": "BANDS",
-                  "query": "QUERY", "roi": "ROI", "min_disp": "MIN_DISP"}
+                  "query": "QUERY", "roi": "ROI", "min_disp": "MIN_DISP", "lr": "LR"}
 
 
 def via_make() -> bool:
@@ -112,6 +112,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--uniqueness", type=int, default=15)
     p.add_argument("--min-disp", type=int, default=0, help="minDisparity: disparities MIN_DISP .. MIN_DISP+NDISP-1 "
                    "(0..255; the core is built with MIN_DISP_MAX = 16, or 31, 63, 127, 255 for a larger one)")
+    p.add_argument("--lr", type=int, default=-1, help="disp12MaxDiff, OpenCV's left-right check (-1 = off, "
+                   "the default): not in the RTL yet, so any other value is refused")
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
                    "frame width rounded up to 256 when wider, which the run says in a line and in report.json)")
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
@@ -408,6 +410,12 @@ def validate(a: argparse.Namespace) -> SimJob:
     check_range("cap", a.cap, 1, 63, "OpenCV's preFilterCap; the cfg_cap port")
     check_range("texture", a.texture, 0, ports.port_max("texture"), "the cfg_texture port's width")
     check_range("uniqueness", a.uniqueness, 0, ports.port_max("uniqueness"), "percent; the cfg_uniqueness port's width")
+    lr = getattr(a, "lr", -1)
+    if lr != -1:
+        raise UserError(f"{setting('lr')}{lr}: the left-right check (disp12MaxDiff) is not in the RTL yet: its claim "
+                        "stage (rtl/sbm_lr_check.v) is verified alone, but the core does not compute the border "
+                        "centres it reads; the model has it (models/stereobm.py; python -m bench.bench_quality "
+                        "measures its quality on the shared pairs). LR=-1 (off) is the core's behaviour")
     min_disp = getattr(a, "min_disp", 0)
     if min_disp < 0:
         raise UserError(f"{setting('min_disp')}{min_disp}: a negative minDisparity is not in the RTL (the model, "
