@@ -22,7 +22,8 @@
 // sense (disp shows the centre presented that many enabled clocks before). Throughput: one centre per
 // enabled clock.
 // Cost: NDISP x (IW + 21) flip-flops of claims, NDISP x (IW + 5) of final slots, the centres' delay line
-// (NDISP x (3 IW + 30) bits, the last 16 words in LUT RAM), NDISP cost compares.
+// (NDISP x (3 IW + 30) bits, the last 16 words in LUT RAM), NDISP cost compares, stage A's cost and
+// disparity in one copy per 8 indices; alone at NDISP 64 (make synth CONFIG=lr-check) 4,489 LUT, 4,598 FF.
 `default_nettype none
 module sbm_lr_check #(
     parameter integer NDISP = 64,   // disparities a frame searches (minD .. minD + NDISP - 1), >= 2

@@ -39,10 +39,12 @@ class Step:
     want: int       # the expected output (relative, int16)
 
 
-def frame_rows(rng: np.random.Generator, w: int, h: int, ndisp: int, ties: bool) -> tuple[np.ndarray, np.ndarray]:
+def frame_rows(rng: np.random.Generator, w: int, h: int, ndisp: int, ties: bool,
+               ramp: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Relative disparities (1/16 px, -16 = invalid) and int16 costs of h rows: a piecewise-constant scene
     with sub-pixel noise and random outliers, about 15 % invalid; costs from a few values (ties) or the whole
-    int16 range (OpenCV's wrapped SADs)."""
+    int16 range (OpenCV's wrapped SADs). With ramp, row 0 is a saw of every rounded disparity in turn (each
+    claim index taken) and has no invalid pixel."""
     top = 16 * (ndisp - 1)
     d = np.empty((h, w), np.int64)
     for y in range(h):
@@ -53,15 +55,18 @@ def frame_rows(rng: np.random.Generator, w: int, h: int, ndisp: int, ties: bool)
         row[outl] = rng.integers(0, top + 1, int(outl.sum()))
         d[y] = np.clip(row, 0, top)
     d[rng.random((h, w)) < 0.15] = INV
+    if ramp:
+        d[0] = 16 * (np.arange(w) % ndisp) + rng.integers(-8, 8, w).clip(0, None) * (np.arange(w) % ndisp > 0)
     cost = rng.integers(0, 4, (h, w)) if ties else rng.integers(-32768, 32768, (h, w))
     return d, cost.astype(np.int64)
 
 
-def frame_steps(rng: np.random.Generator, w: int, h: int, min_disp: int, lim: int, ties: bool) -> list[Step]:
+def frame_steps(rng: np.random.Generator, w: int, h: int, min_disp: int, lim: int, ties: bool,
+                ramp: bool = False) -> list[Step]:
     """A frame's steps with their expected outputs, then a row of steps without claims."""
     cfg = BMConfig(ndisp=NDISP, min_disp=min_disp, lr_max_diff=lim)
     lo, hi = max(cfg.max_disp + 1, 0), w + min(min_disp, 0)
-    d, cost = frame_rows(rng, w, h, NDISP, ties)
+    d, cost = frame_rows(rng, w, h, NDISP, ties, ramp)
     want = d.copy()
     if lim >= 0 and hi > lo:
         absd = np.where(d[:, lo:hi] == INV, cfg.invalid, d[:, lo:hi] + 16 * min_disp)
@@ -94,8 +99,10 @@ def random_frames(seed: int, n: int) -> tuple[list[Step], list[str]]:
         min_disp = int(rng.choice([0, int(rng.integers(-NDISP - 6, 0)), int(rng.integers(1, 40))]))
         lim = lims[i]
         ties = bool(i % 2)
-        desc.append(f"{w}x{h} minD {min_disp} lim {lim}{' ties' if ties else ''}")
-        steps += frame_steps(rng, w, h, min_disp, lim, ties)
+        if i == 0:      # a ramp row over 2 NDISP + 2 checked columns: every claim index is taken
+            w, min_disp = 3 * NDISP + 2, 0
+        desc.append(f"{w}x{h} minD {min_disp} lim {lim}{' ties' if ties else ''}{' ramp' if i == 0 else ''}")
+        steps += frame_steps(rng, w, h, min_disp, lim, ties, ramp=i == 0)
     return steps, desc
 
 
