@@ -5,7 +5,9 @@ Frames of random widths, minDisparities (negative, zero, positive) and threshold
 another as the datapath steps them: every row has its width in steps; the centres in OpenCV's check columns
 [max(maxD + 1, 0), W + min(minD, 0)) with a valid disparity take part (in_ok); the others carry random words,
 valid-looking ones included, that must pass through unchanged and claim nothing. Between frames comes a row
-of steps without claims (the core's flush row). Disparities are given relative to minDisparity, as the core's
+of steps without claims (the core's flush row), except where a frame merges into the one before (the same
+width and minDisparity, another threshold), as merged frames do in the core. The first frame's first row
+claims every index in turn. Disparities are given relative to minDisparity, as the core's
 decision gives them. HDL parameters (NDISP, IW) come in SBM_PARAMS (tb/runner.py); the seed in SBM_SEED."""
 from __future__ import annotations
 
@@ -42,14 +44,16 @@ class Step:
 def frame_rows(rng: np.random.Generator, w: int, h: int, ndisp: int, ties: bool,
                ramp: bool = False) -> tuple[np.ndarray, np.ndarray]:
     """Relative disparities (1/16 px, -16 = invalid) and int16 costs of h rows: a piecewise-constant scene
-    with sub-pixel noise and random outliers, about 15 % invalid; costs from a few values (ties) or the whole
+    (surfaces up to 12 px apart) with sub-pixel noise and random outliers, about 15 % invalid; costs from a few values (ties) or the whole
     int16 range (OpenCV's wrapped SADs). With ramp, row 0 is a saw of every rounded disparity in turn (each
     claim index taken) and has no invalid pixel."""
     top = 16 * (ndisp - 1)
     d = np.empty((h, w), np.int64)
     for y in range(h):
+        # surfaces up to 12 px apart around one depth, so that occlusions (two centres claiming one slot)
+        # fall inside the row, where the tie rule and the threshold decide
         edges = np.sort(rng.integers(0, w, rng.integers(1, 6)))
-        level = rng.integers(0, top + 1, len(edges) + 1)
+        level = np.clip(int(rng.integers(0, top + 1)) + rng.integers(-192, 193, len(edges) + 1), 0, top)
         row = level[np.searchsorted(edges, np.arange(w))] + rng.integers(-20, 21, w)
         outl = rng.random(w) < 0.2
         row[outl] = rng.integers(0, top + 1, int(outl.sum()))
@@ -62,8 +66,9 @@ def frame_rows(rng: np.random.Generator, w: int, h: int, ndisp: int, ties: bool,
 
 
 def frame_steps(rng: np.random.Generator, w: int, h: int, min_disp: int, lim: int, ties: bool,
-                ramp: bool = False) -> list[Step]:
-    """A frame's steps with their expected outputs, then a row of steps without claims."""
+                ramp: bool = False, gap: bool = True) -> list[Step]:
+    """A frame's steps with their expected outputs, then (gap) a row of steps without claims; without the gap
+    the next frame follows at once, as a merged frame does in the core (the same width and minDisparity)."""
     cfg = BMConfig(ndisp=NDISP, min_disp=min_disp, lr_max_diff=lim)
     lo, hi = max(cfg.max_disp + 1, 0), w + min(min_disp, 0)
     d, cost = frame_rows(rng, w, h, NDISP, ties, ramp)
@@ -82,7 +87,7 @@ def frame_steps(rng: np.random.Generator, w: int, h: int, min_disp: int, lim: in
                 dv = int(rng.choice([INV, int(rng.integers(0, 16 * NDISP)), int(rng.integers(-32768, 32768))]))
             out.append(Step(int(inside and dv != INV), dv, int(cost[y, x]), int(lim >= 0), max(lim, 0) & 0xFF,
                             int(want[y, x]) if inside else dv))
-    for _ in range(NDISP + int(rng.integers(0, 8))):
+    for _ in range(NDISP + int(rng.integers(0, 8)) if gap else 0):
         out.append(Step(0, INV, 0, 1, 0, INV))
     return out
 
@@ -93,16 +98,26 @@ def random_frames(seed: int, n: int) -> tuple[list[Step], list[str]]:
     desc = []
     # every run has the tightest threshold (the only one that can fire at NDISP 2), the check off, and others
     lims = [int(v) for v in rng.permutation([0, 0, -1, 1, 2, 5, 255, 0][:max(n, 3)] + [0] * (n - 8))]
+    for i in (3, 6):    # a merged frame's threshold differs from the frame before's
+        if i < n and lims[i] == lims[i - 1]:
+            lims[i] = -1 if lims[i - 1] != -1 else 1
+    shapes = []
     for i in range(n):
-        w = int(rng.integers(NDISP + 3, NDISP + 48))
+        w = int(rng.integers(NDISP + 3, 2 * NDISP + 48))
         h = int(rng.integers(2, 5))
-        min_disp = int(rng.choice([0, int(rng.integers(-NDISP - 6, 0)), int(rng.integers(1, 40))]))
-        lim = lims[i]
-        ties = bool(i % 2)
+        # a positive minDisparity below W - NDISP - 1, so that the frame has columns to check
+        min_disp = int(rng.choice([0, int(rng.integers(-NDISP - 6, 0)), int(rng.integers(1, max(2, w - NDISP - 2)))]))
         if i == 0:      # a ramp row over 2 NDISP + 2 checked columns: every claim index is taken
             w, min_disp = 3 * NDISP + 2, 0
-        desc.append(f"{w}x{h} minD {min_disp} lim {lim}{' ties' if ties else ''}{' ramp' if i == 0 else ''}")
-        steps += frame_steps(rng, w, h, min_disp, lim, ties, ramp=i == 0)
+        elif i in (3, 6):   # merged into the frame before: its width and minDisparity, another threshold
+            w, min_disp = shapes[-1][0], shapes[-1][2]
+        shapes.append((w, h, min_disp))
+    for i, (w, h, min_disp) in enumerate(shapes):
+        lim, ties = lims[i], bool(i % 2)
+        merged_next = i + 1 in (3, 6) and i + 1 < n
+        desc.append(f"{w}x{h} minD {min_disp} lim {lim}{' ties' if ties else ''}{' ramp' if i == 0 else ''}"
+                    f"{' (the next merged)' if merged_next else ''}")
+        steps += frame_steps(rng, w, h, min_disp, lim, ties, ramp=i == 0, gap=not merged_next)
     return steps, desc
 
 
@@ -150,6 +165,6 @@ async def run(dut, steps: list[Step], stall: float, seed: int) -> None:
 async def frames_with_stalls(dut):
     """Frames of every kind back to back, 30 % of the clocks stalled."""
     seed = int(os.environ.get("SBM_SEED", "1"))
-    steps, desc = random_frames(seed, 8)
+    steps, desc = random_frames(seed, 10)
     dut._log.info("seed=%d NDISP=%d LAT=%d frames: %s (rerun: SBM_SEED=%d)", seed, NDISP, LAT, desc, seed)
     await run(dut, steps, 0.3, seed)
