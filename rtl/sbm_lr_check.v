@@ -22,8 +22,8 @@
 // sense (disp shows the centre presented that many enabled clocks before). Throughput: one centre per
 // enabled clock.
 // Cost: NDISP x (IW + 21) flip-flops of claims, NDISP x (IW + 5) of final slots, the centres' delay line
-// (NDISP x (3 IW + 30) bits, the last 16 words in LUT RAM), NDISP cost compares, stage A's cost and
-// disparity in one copy per 8 indices; alone at NDISP 64 (make synth CONFIG=lr-check) 4,489 LUT, 4,598 FF.
+// (NDISP x (IW + 26) bits, the last 16 words in LUT RAM), NDISP cost compares, stage A's cost and
+// disparity in one copy per 8 indices; alone at NDISP 64 (make synth CONFIG=lr-check) 4,464 LUT, 4,571 FF.
 `default_nettype none
 module sbm_lr_check #(
     parameter integer NDISP = 64,   // disparities a frame searches (minD .. minD + NDISP - 1), >= 2
@@ -55,21 +55,20 @@ module sbm_lr_check #(
     wire [DW:0]   d_up  = {1'b0, in_disp[DW-1:0]} + 15;
     /* verilator lint_on UNUSEDSIGNAL */
     reg           ok_a;
-    reg [DW-1:0]  d_a;
     reg [NDISP-1:0] sel_a;                        // one-hot: the index its claim lands at (none if !in_ok)
-    reg [IW-1:0]  j0_a, j1_a;                       // d >> 4, (d + 15) >> 4
+    reg [IW-1:0]  j1_a;                           // (d + 15) >> 4 (d >> 4 is a part of disp_a)
     reg [15:0]    disp_a;
     reg           on_a;
     reg [7:0]     lim_a;
     always @(posedge clk) if (en) begin
-        ok_a <= in_ok; d_a <= in_disp[DW-1:0];
+        ok_a <= in_ok;
         sel_a <= in_ok ? ({{(NDISP-1){1'b0}}, 1'b1} << d_rnd[IW+3:4]) : {NDISP{1'b0}};
-        j0_a <= in_disp[IW+3:4]; j1_a <= d_up[IW+3:4];
+        j1_a <= d_up[IW+3:4];
         disp_a <= in_disp; on_a <= in_on; lim_a <= in_lim;
     end
 
     // ---- pass 1: the claim region. Each step moves every slot one index on (a fresh, unclaimed slot at
-    // index 0) and lets stage A's centre claim index k_a if the slot arriving there is unclaimed or costs
+    // index 0) and lets stage A's centre claim its index (sel_a) if the slot arriving there is unclaimed or costs
     // more (strictly: on equal costs the earlier centre keeps it).
     reg [NDISP-1:0]    cv;                          // claimed
     /* verilator lint_off UNUSEDSIGNAL */        // (the last slot's cost: a final slot keeps none)
@@ -119,16 +118,17 @@ module sbm_lr_check #(
     end
 
     // ---- pass 2: the centre checked, NDISP steps after stage A (the delay line), registered (X)
-    localparam integer PW = 1 + DW + 2 * IW + 16 + 1 + 8;
+    localparam integer PW = 1 + IW + 16 + 1 + 8;
     wire [PW-1:0] pay_q;
     sbm_lut_delay #(.WIDTH(PW), .LAT(NDISP)) u_dl (
-        .clk(clk), .en(en), .d({ok_a, d_a, j0_a, j1_a, disp_a, on_a, lim_a}), .q(pay_q));
+        .clk(clk), .en(en), .d({ok_a, j1_a, disp_a, on_a, lim_a}), .q(pay_q));
     reg           ok_x, on_x;
-    reg [DW-1:0]  d_x;
-    reg [IW-1:0]  j0_x, j1_x;
+    reg [IW-1:0]  j1_x;
     reg [15:0]    disp_x;
     reg [7:0]     lim_x;
-    always @(posedge clk) if (en) {ok_x, d_x, j0_x, j1_x, disp_x, on_x, lim_x} <= pay_q;
+    always @(posedge clk) if (en) {ok_x, j1_x, disp_x, on_x, lim_x} <= pay_q;
+    wire [DW-1:0] d_x  = disp_x[DW-1:0];           // the relative disparity
+    wire [IW-1:0] j0_x = disp_x[IW+3:4];            // d >> 4
 
     // M1: within each group of 8 final slots, the one at each read offset's low bits; the bounds d +- 16 lim
     localparam integer JW = (IW > 3) ? IW : 3;

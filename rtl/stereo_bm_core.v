@@ -481,7 +481,7 @@ module stereo_bm_core #(
         .m_tuser(o_tuser), .m_tlast(o_tlast), .m_teof(o_teof), .busy(out_busy));
 
     // ---- obstacles: the too-close flag on the pixels, the band and frame records (their settings are
-    // sampled with the frame's own, at desc_push)
+    // sampled with the frame's own: registered here, taken at the registered descriptor push, dsc_push)
     reg [DIM_W-1:0] ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y;
     reg [15:0]      ob_near;
     reg [23:0]      ob_min_pixels;

@@ -16,9 +16,15 @@ CFG_FIELDS = {"cap": "CAP", "texture": "TEX", "uniqueness": "UNIQ", "fb": "FB", 
 
 
 @functools.cache
+def pipeline_vh() -> str:
+    """The text of rtl/sbm_pipeline.vh, the pipeline's contract (latencies, configuration fields)."""
+    return (RTL_DIR / "sbm_pipeline.vh").read_text()
+
+
+@functools.cache
 def cfg_bits() -> dict[str, int]:
     """Setting name -> port width in bits (cap, texture, uniqueness, fb, min_disp)."""
-    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    text = pipeline_vh()
     widths = {m.group(1): int(m.group(2)) for m in re.finditer(r"SBM_CFG_(\w+)_W\s*=\s*(\d+)", text)}
     return {name: widths[field] for name, field in CFG_FIELDS.items()}
 
@@ -64,7 +70,7 @@ def prefilter_of(params: dict) -> tuple[str, int]:
 @functools.cache
 def prefilter_latency(size: int) -> int:
     """The normalized prefilter's latency in enabled clocks, from sbm_pipeline.vh's sbm_lat_pf (PREFILTER = 2)."""
-    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    text = pipeline_vh()
     m = re.search(r"sbm_lat_pf\s*=\s*\(prefilter == 2\)\s*\?\s*(\d+)\s*\+\s*(\d+)\s*\*\s*\$clog2\(size\)", text)
     return int(m.group(1)) + int(m.group(2)) * (size - 1).bit_length()
 
@@ -72,5 +78,5 @@ def prefilter_latency(size: int) -> int:
 @functools.cache
 def lr_check_latency(ndisp: int) -> int:
     """sbm_lr_check's latency in enabled clocks, from sbm_pipeline.vh's sbm_lat_lr (NDISP + SBM_LAT_LR_EXTRA)."""
-    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    text = pipeline_vh()
     return ndisp + int(re.search(r"SBM_LAT_LR_EXTRA\s*=\s*(\d+)", text).group(1))

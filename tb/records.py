@@ -18,7 +18,7 @@ from models.obstacles import NONE, BandRecord, FrameRecord
 
 from . import fcov
 from .pause import PauseGen, never
-from .ports import RTL_DIR
+from .ports import pipeline_vh
 
 NONE16 = 0xFFFF
 
@@ -26,7 +26,7 @@ NONE16 = 0xFFFF
 @functools.cache
 def fields() -> dict[str, tuple[int, int]]:
     """Field name (MIN, X, ..., KIND) -> (lsb, width)."""
-    text = (RTL_DIR / "sbm_pipeline.vh").read_text()
+    text = pipeline_vh()
     lo = {m.group(1): int(m.group(2)) for m in re.finditer(r"SBM_REC_(\w+)_LO\s*=\s*(\d+)", text)}
     w = {m.group(1): int(m.group(2)) for m in re.finditer(r"SBM_REC_(\w+)_W\s*=\s*(\d+)", text)}
     return {name: (lo[name], w[name]) for name in lo}

@@ -97,7 +97,7 @@ def random_frames(seed: int, n: int) -> tuple[list[Step], list[str]]:
     steps: list[Step] = []
     desc = []
     # every run has the tightest threshold (the only one that can fire at NDISP 2), the check off, and others
-    lims = [int(v) for v in rng.permutation([0, 0, -1, 1, 2, 5, 255, 0][:max(n, 3)] + [0] * (n - 8))]
+    lims = [int(v) for v in rng.permutation(([0, 0, -1, 1, 2, 5, 255] + [0] * n)[:n])]
     for i in (3, 6):    # a merged frame's threshold differs from the frame before's
         if i < n and lims[i] == lims[i - 1]:
             lims[i] = -1 if lims[i - 1] != -1 else 1
