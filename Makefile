@@ -76,7 +76,7 @@ help:
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|normalized|none"
 	@echo "  PREFILTER_SIZE=<odd 5..21, normalized only>"
 	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MIN_DISP=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder>"
-	@echo "  FRAMES=<n> LR=-1 (the left-right check, disp12MaxDiff: not in the RTL yet, any other value is refused)"
+	@echo "  FRAMES=<n> LR=<-1..255> (disp12MaxDiff, OpenCV's left-right check: -1 off, else built in, LR_CHECK=1)"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
 	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
 	@echo "  WAVE_SCOPE=core|all (what a Verilator waveform holds; default core)"
@@ -198,6 +198,7 @@ test-full: $(STAMP) check-sims
 lint: $(STAMP)
 	$(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module stereo_bm_core rtl/*.v
 	$(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module stereo_bm_core -GINCREMENTAL=0 rtl/*.v
+	$(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module stereo_bm_core -GLR_CHECK=1 rtl/*.v
 	@for m in $(basename $(notdir $(wildcard rtl/*.v))); do \
 	  $(VENV)/bin/verilator --lint-only -Wall -Irtl --top-module $$m rtl/*.v || exit 1; done
 	$(VENV)/bin/ruff check models tb cli synth tests bench

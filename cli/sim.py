@@ -112,8 +112,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--uniqueness", type=int, default=15)
     p.add_argument("--min-disp", type=int, default=0, help="minDisparity: disparities MIN_DISP .. MIN_DISP+NDISP-1 "
                    "(0..255; the core is built with MIN_DISP_MAX = 16, or 31, 63, 127, 255 for a larger one)")
-    p.add_argument("--lr", type=int, default=-1, help="disp12MaxDiff, OpenCV's left-right check (-1 = off, "
-                   "the default): not in the RTL yet, so any other value is refused")
+    p.add_argument("--lr", type=int, default=-1, help="disp12MaxDiff, OpenCV's left-right check: -1 = off (the "
+                   "default), 0..255 builds the core with it (LR_CHECK=1; the incremental cost, xsobel or none)")
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
                    "frame width rounded up to 256 when wider, which the run says in a line and in report.json)")
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
@@ -200,7 +200,8 @@ class SimJob:
         return {"MAX_WIDTH": self.max_width, "NDISP": self.cfg.ndisp, "BLOCK": self.cfg.block,
                 **ports.prefilter_params(self.cfg.prefilter, self.cfg.prefilter_size),
                 "INCREMENTAL": int(self.cost == "incremental"), "NBANDS": self.obstacles.nbands,
-                "MIN_DISP_MAX": min_disp_max_for(self.cfg.min_disp)}
+                "MIN_DISP_MAX": min_disp_max_for(self.cfg.min_disp),
+                **({"LR_CHECK": 1} if self.cfg.lr_max_diff >= 0 else {})}
 
 
 @dataclass
@@ -410,12 +411,7 @@ def validate(a: argparse.Namespace) -> SimJob:
     check_range("cap", a.cap, 1, 63, "OpenCV's preFilterCap; the cfg_cap port")
     check_range("texture", a.texture, 0, ports.port_max("texture"), "the cfg_texture port's width")
     check_range("uniqueness", a.uniqueness, 0, ports.port_max("uniqueness"), "percent; the cfg_uniqueness port's width")
-    lr = getattr(a, "lr", -1)
-    if lr != -1:
-        raise UserError(f"{setting('lr')}{lr}: the left-right check (disp12MaxDiff) is not in the RTL yet: its claim "
-                        "stage (rtl/sbm_lr_check.v) is verified alone, but the core does not compute the border "
-                        "centres it reads; the model has it (models/stereobm.py; python -m bench.bench_quality "
-                        "measures its quality on the shared pairs). LR=-1 (off) is the core's behaviour")
+    lr = check_lr(a, ndisp)
     min_disp = getattr(a, "min_disp", 0)
     if min_disp < 0:
         raise UserError(f"{setting('min_disp')}{min_disp}: a negative minDisparity is not in the RTL (the model, "
@@ -426,7 +422,7 @@ def validate(a: argparse.Namespace) -> SimJob:
                         f"MIN_DISP+NDISP-1 must stay below {MAX_NDISP_PLUS_MIN_DISP} (the int16 output in 1/16 px)")
     prefilter_size = check_prefilter_size(a)
     cfg = BMConfig(ndisp=ndisp, block=a.block, prefilter=a.prefilter, cap=a.cap, texture=a.texture,
-                   uniqueness=a.uniqueness, min_disp=min_disp, prefilter_size=prefilter_size)
+                   uniqueness=a.uniqueness, min_disp=min_disp, prefilter_size=prefilter_size, lr_max_diff=lr)
     check_geometry(cfg, w, h, a.ndisp is not None)
     try:
         _ = cam.fb
@@ -456,6 +452,25 @@ def validate(a: argparse.Namespace) -> SimJob:
                   Path(a.out).resolve(), bool(getattr(a, "verbose", 0)), width_note, parse_corrupt(a.corrupt_output),
                   parse_corrupt(a.fault, "--fault"), window, lanes, list(getattr(a, "argv", [])), a.wave_scope,
                   speckle, obstacles)
+
+
+def check_lr(a: argparse.Namespace, ndisp: int) -> int:
+    """LR (disp12MaxDiff) against the core's ports and the builds the left-right check exists in."""
+    lr = getattr(a, "lr", -1)
+    if lr == -1:
+        return lr
+    check_range("lr", lr, -1, 255, "disp12MaxDiff: -1 = the left-right check off, 0..255 the cfg_lr_max port "
+                "(a limit of NDISP or more never invalidates a pixel)")
+    if a.cost != "incremental":
+        raise UserError(f"{setting('lr')}{lr} with {setting('cost')}{a.cost}: the left-right check is built on "
+                        "the incremental cost only (its border centres come from the column sums)")
+    if a.prefilter == "normalized":
+        raise UserError(f"{setting('lr')}{lr} with {setting('prefilter')}normalized: the left-right check is not "
+                        "built with the normalized prefilter yet (xsobel or none)")
+    if ndisp <= a.block // 2:
+        raise UserError(f"{setting('lr')}{lr}: the left-right check needs NDISP > BLOCK/2 "
+                        f"(here {ndisp} and {a.block})")
+    return lr
 
 
 def validate_obstacles(a: argparse.Namespace, w: int, h: int) -> ObstacleArgs:
@@ -494,7 +509,7 @@ def prepare(job: SimJob) -> Prepared:
     o = job.obstacles
     h, w = job.pair.left.shape
     spec = FrameSpec(job.pair.left, job.pair.right, expected, job.cfg.cap, job.cfg.texture, job.cfg.uniqueness,
-                     job.cam.fb, min_disp=job.cfg.min_disp)
+                     job.cam.fb, min_disp=job.cfg.min_disp, lr_max_diff=job.cfg.lr_max_diff)
     near = o.near if o.near is not None else auto_near(spec.expected_depth())
     spec = dataclasses.replace(spec, near=near, min_pixels=o.min_pixels, roi=o.roi,
                                query=o.query if o.query is not None else (w // 2, h // 2))
@@ -790,7 +805,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"pair {job.pair.name}: {w} x {h}; {job.sim}; ndisp {cfg.ndisp}, block {cfg.block}, {cfg.prefilter}"
           + (f" {cfg.prefilter_size}" if cfg.prefilter == "normalized" else "") + ", "
           f"cap {cfg.cap}, texture {cfg.texture}, uniqueness {cfg.uniqueness}"
-          + (f", minDisparity {cfg.min_disp}" if cfg.min_disp else "") + f"; {job.frames} frame(s)")
+          + (f", minDisparity {cfg.min_disp}" if cfg.min_disp else "")
+          + (f", left-right check disp12MaxDiff {cfg.lr_max_diff}" if cfg.lr_max_diff >= 0 else "")
+          + f"; {job.frames} frame(s)")
     for note in (job.width_note, icarus_note(job)):
         if note:
             print(note)

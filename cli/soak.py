@@ -51,11 +51,14 @@ def positive(text: str) -> int:
     return v
 
 
-def fuzz_params(prefilter: str, incremental: int) -> dict:
+def fuzz_params(prefilter: str, incremental: int, lr_check: int = 0) -> dict:
     cfg = BMConfig(ndisp=16, block=5, prefilter=prefilter, prefilter_size=FUZZ_PREFILTER_SIZE)
-    return {"MAX_WIDTH": FUZZ_MAX_WIDTH, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
-            **prefilter_params(prefilter, cfg.prefilter_size), "SUBPIXEL": 1, "INCREMENTAL": incremental,
-            "MIN_DISP_MAX": FUZZ_MIN_DISP_MAX}
+    params = {"MAX_WIDTH": FUZZ_MAX_WIDTH, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
+              **prefilter_params(prefilter, cfg.prefilter_size), "SUBPIXEL": 1, "INCREMENTAL": incremental,
+              "MIN_DISP_MAX": FUZZ_MIN_DISP_MAX}
+    if lr_check:
+        params["LR_CHECK"] = 1
+    return params
 
 
 def run_soak(sim: str, seeds: str, episodes: int, b2b: int, keep: str, shrink: int, params: dict,

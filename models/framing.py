@@ -46,6 +46,7 @@ class FrameSettings:
     uniqueness: int = 15
     fb: int = 160_000
     min_disp: int = 0
+    lr_max_diff: int = -1        # disp12MaxDiff (cfg_lr_on, cfg_lr_max); -1 = the left-right check off
 
 
 @dataclass(frozen=True)
@@ -56,6 +57,7 @@ class CoreLimits:
     max_width: int
     min_disp_max: int = 0
     prefilter_size: int = 0      # the normalized prefilter's size when it is built, else 0
+    lr_check: bool = False       # the left-right check is built in (LR_CHECK = 1)
 
     @property
     def min_dim(self) -> int:
@@ -66,7 +68,7 @@ class CoreLimits:
         """Whether a start of frame with these settings starts a frame (else the cfg fault)."""
         lo = self.min_dim
         return (lo <= s.width <= self.max_width and s.height >= lo and s.cap != 0
-                and 0 <= s.min_disp <= self.min_disp_max)
+                and 0 <= s.min_disp <= self.min_disp_max and (s.lr_max_diff < 0 or self.lr_check))
 
 
 @dataclass(frozen=True)

@@ -261,6 +261,31 @@ def lr_check(disp: np.ndarray, cost: np.ndarray, x0: int, cfg: BMConfig) -> np.n
     return out
 
 
+def check_columns(cfg: BMConfig, width: int) -> tuple[int, int]:
+    """The columns [lo, hi) whose pixels the left-right check reads: all that OpenCV computes, border ones
+    included, ``[max(maxD + 1, 0), W + min(minD, 0))``."""
+    return max(cfg.max_disp + 1, 0), width + min(cfg.min_disp, 0)
+
+
+def decided(lp: np.ndarray, rp: np.ndarray, cfg: BMConfig, x_lo: int, x_hi: int) -> tuple[np.ndarray, np.ndarray]:
+    """The disparities (before the left-right check) and the winning SADs of the centres in rows [r, H - r),
+    columns [x_lo, x_hi) of two prefiltered images."""
+    sad = sad_volume(lp, rp, cfg, x_lo, x_hi)
+    return decide(sad, texture_sums(lp, cfg, x_lo, x_hi), cfg), sad.min(axis=0)
+
+
+def decided_centres(left: np.ndarray, right: np.ndarray, cfg: BMConfig) -> tuple[np.ndarray, np.ndarray, int]:
+    """What the left-right check reads: the disparities and winning SADs of the centres of
+    ``check_columns`` in rows [r, H - r), and the first column (empty arrays when there are none)."""
+    check_images(left, right, cfg)
+    h, w = left.shape
+    r = cfg.radius
+    lo, hi = check_columns(cfg, w)
+    if hi <= lo or h - r <= r:
+        return np.empty((0, 0), np.int16), np.empty((0, 0), np.int32), lo
+    return (*decided(prefilter(left, cfg), prefilter(right, cfg), cfg, lo, hi), lo)
+
+
 def block_match(left: np.ndarray, right: np.ndarray, cfg: BMConfig) -> np.ndarray:
     """Disparity map (int16, 1/16 px, invalid = ``cfg.invalid``) of two 8-bit gray images of the same size.
 
@@ -276,15 +301,10 @@ def block_match(left: np.ndarray, right: np.ndarray, cfg: BMConfig) -> np.ndarra
     if x_hi <= x_lo or h - r <= r:
         return out
     lp, rp = prefilter(left, cfg), prefilter(right, cfg)
+    c_lo, c_hi = check_columns(cfg, w) if cfg.lr_max_diff >= 0 else (x_lo, x_hi)
+    disp, cost = decided(lp, rp, cfg, c_lo, c_hi)
     if cfg.lr_max_diff >= 0:
-        # the check reads the pixels OpenCV computes in [maxD + 1, W + min(minD, 0)), border ones included
-        c_lo, c_hi = max(cfg.max_disp + 1, 0), w + min(cfg.min_disp, 0)
-    else:
-        c_lo, c_hi = x_lo, x_hi
-    sad = sad_volume(lp, rp, cfg, c_lo, c_hi)
-    disp = decide(sad, texture_sums(lp, cfg, c_lo, c_hi), cfg)
-    if cfg.lr_max_diff >= 0:
-        disp = lr_check(disp, sad.min(axis=0), c_lo, cfg)
+        disp = lr_check(disp, cost, c_lo, cfg)
     out[r : h - r, x_lo:x_hi] = disp[:, x_lo - c_lo : x_hi - c_lo]
     return out
 

@@ -9,6 +9,13 @@
 //               S_d += C_d(x) - C_d(x - BLOCK), the last BLOCK column sums in a small LUT-RAM ring
 //   sad[d] = S_d, tex = the same sums over |Lp - cap| of the left view.
 // Column sums of columns x < d (no right pixel) enter the window sum as 0, so nothing undefined ever does.
+// Borders (BR = BLOCK/2, the left-right check's border centres, as OpenCV's matcher reads them): the caller
+// hands the right view BR - 1 columns ahead of the left (rnew_in, rold_in at position x + BR - 1 with the
+// left's column x), and each lane keeps the right pixel it compares in a register of its own: it follows
+// the row while trk (maxD < x < W + minD), captures the pixel of column maxD at cpt (x = maxD - BR + 1: the
+// columns left of maxD read the right view's column maxD - d) and holds it otherwise (past W + minD the
+// right view's window stops at column W - 1 - d). No lane is masked then: every column a border centre
+// reads has its right pixel. BR = 0: the lanes read the right view's shift register as it moves.
 // The step at address xa carries column xa - 1 (column W - 1 at xa = 0, after the row's last address).
 // Enables: en is 2 * NG + 1 copies of one enable (sbm_pipeline.vh, sbm_en_cost_*), NG = ceil(NDISP / LG): en[g] clocks stages 1-3 of lanes
 // g*LG .. g*LG+LG-1 (their registers, their share of the column-sum RAM and its addresses), en[NG + 1 + g]
@@ -35,7 +42,8 @@ module sbm_cost_inc #(
     parameter integer CW        = 11,   // column-sum width
     parameter integer SW        = 14,   // window-sum width
     parameter integer TW        = 13,   // texture-sum width
-    parameter integer LG        = 8     // lanes per enable copy
+    parameter integer LG        = 8,    // lanes per enable copy
+    parameter integer BR        = 0     // border radius: 0, or BLOCK/2 with the left-right check (above)
 ) (
     input  wire                clk,
     input  wire [2 * ((NDISP + LG - 1) / LG):0] en,   // copies of the step enable (see above)
@@ -47,6 +55,8 @@ module sbm_cost_inc #(
     input  wire [PW-1:0]       lold_in,
     input  wire [PW-1:0]       rold_in,
     input  wire [5:0]          cap_in,
+    input  wire                trk_nx_in,  // BR > 0: trk and cpt (above) of the column that follows lnew_in's
+    input  wire                cpt_nx_in,  // (one enabled clock ahead of it)
     output wire [NDISP*SW-1:0] sad,
     output wire [TW-1:0]       tex
 );
@@ -77,7 +87,7 @@ module sbm_cost_inc #(
     // first group) and once for the shared registers (copy NQ); `keep` stops the synthesis merging them
     wire [(NQ+1)*XW-1:0] xe_q;
     wire [(NQ+1)*PW-1:0] ln_q, lo_q;
-    wire [NQ:0]          in_q, sb_q;
+    wire [NQ:0]          in_q, sb_q, tk_q, cp_q;
     reg  [PW-1:0]        rnew_d, rold_d;
     reg  [5:0]           cap_d;
     genvar q;
@@ -90,11 +100,25 @@ module sbm_cost_inc #(
             (* keep *) always @(posedge clk) if (e) begin
                 xe_c <= xe_in; ln_c <= lnew_in; lo_c <= lold_in; in_c <= init_in; sb_c <= sub_in;
             end
+            if (BR > 0) begin : g_lrf
+                reg tk_c, cp_c;
+                (* keep *) always @(posedge clk) if (e) begin tk_c <= trk_nx_in; cp_c <= cpt_nx_in; end
+                assign tk_q[q] = tk_c;
+                assign cp_q[q] = cp_c;
+            end else begin : g_no_lrf
+                assign tk_q[q] = 1'b0;
+                assign cp_q[q] = 1'b0;
+            end
             assign xe_q[q*XW +: XW] = xe_c;
             assign ln_q[q*PW +: PW] = ln_c;
             assign lo_q[q*PW +: PW] = lo_c;
             assign in_q[q] = in_c;
             assign sb_q[q] = sb_c;
+        end
+        if (BR == 0) begin : g_no_borders
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire unused_lrf = trk_nx_in ^ cpt_nx_in ^ (^tk_q) ^ (^cp_q);
+            /* verilator lint_on UNUSEDSIGNAL */
         end
     endgenerate
     always @(posedge clk) if (ec) begin
@@ -116,17 +140,27 @@ module sbm_cost_inc #(
     end
 
     // ---- stage 1: absolute differences of the new and the old row, every disparity
-    reg [PW-1:0] rn_sr [1:NDISP-1];     // right view, columns x-1 .. x-(NDISP-1), new and old row
-    reg [PW-1:0] ro_sr [1:NDISP-1];
+    // the right view's shift register: index k holds rnew / rold of k steps before (BR = 0: columns
+    // x-1 .. x-(NDISP-1)); with borders it reaches the taps the lanes' registers load from (d + BR - 2)
+    localparam integer NT = (NDISP + BR - 3 > NDISP - 1) ? NDISP + BR - 3 : NDISP - 1;
+    reg [PW-1:0] rn_sr [1:NT];          // new and old row
+    reg [PW-1:0] ro_sr [1:NT];
     integer k;
     always @(posedge clk) if (en[sbm_en_cost_front(0)]) begin
         rn_sr[1] <= rnew; ro_sr[1] <= rold;
     end
     always @(posedge clk)
-        for (k = 2; k < NDISP; k = k + 1)
-            if (en[sbm_en_cost_front(k / LG)]) begin
+        for (k = 2; k <= NT; k = k + 1)
+            if (en[sbm_en_cost_front((k < NDISP ? k : NDISP - 1) / LG)]) begin
                 rn_sr[k] <= rn_sr[k-1]; ro_sr[k] <= ro_sr[k-1];
             end
+    // tap j of the register as the lanes load it: rnew_d (j = -1, stage D), rnew (0), rn_sr[j]
+    function [PW-1:0] tap_n(input integer j);
+        tap_n = (j < 0) ? rnew_d : (j == 0) ? rnew : rn_sr[(j < 1) ? 1 : j];
+    endfunction
+    function [PW-1:0] tap_o(input integer j);
+        tap_o = (j < 0) ? rold_d : (j == 0) ? rold : ro_sr[(j < 1) ? 1 : j];
+    endfunction
 
     reg [5:0]          tdn1, tdo1;
     reg                init1;
@@ -182,7 +216,9 @@ module sbm_cost_inc #(
     // ---- the lanes, LG to a group: stage 1's differences, stage 2's change, stage 3's new column sums
     // (written back at the next enabled clock into the group's own RAM), their mask
     wire [NDISP*CW-1:0] csm3;           // masked new column sums
+    /* verilator lint_off UNUSEDSIGNAL */   // (BR > 0: every lane has its right pixel)
     wire [NDISP-1:0]    has_right3;     // lanes with a right pixel at this column (d <= column)
+    /* verilator lint_on UNUSEDSIGNAL */
     generate
         for (g = 0; g < NG; g = g + 1) begin : g_grp
             localparam integer D0 = g * LG;
@@ -197,6 +233,19 @@ module sbm_cost_inc #(
             // and its copy of init: i0_c, i1_c (as init, init1), hs_c (as hsub2), f3_c (as first3)
             reg [XW-1:0] rb_c, ra_c, ra2_c, a1_c, a2_c, wa_c;
             reg          i0_c, i1_c, hs_c, f3_c;
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire         tk_g, cp_g;    // (BR > 0) the group's copies of trk and cpt
+            /* verilator lint_on UNUSEDSIGNAL */
+            if (BR > 0) begin : g_lrf_g
+                reg tk_r, cp_r;
+                (* keep *) always @(posedge clk) if (eg) tk_r <= tk_q[Q];
+                (* keep *) always @(posedge clk) if (eg) cp_r <= cp_q[Q];
+                assign tk_g = tk_r;
+                assign cp_g = cp_r;
+            end else begin : g_no_lrf_g
+                assign tk_g = 1'b0;
+                assign cp_g = 1'b0;
+            end
             (* keep *) always @(posedge clk) if (eg) ln_c <= ln_q[Q*PW +: PW];
             (* keep *) always @(posedge clk) if (eg) lo_c <= lo_q[Q*PW +: PW];
             (* keep *) always @(posedge clk) if (eg) sb_c <= sb_q[Q];
@@ -222,8 +271,24 @@ module sbm_cost_inc #(
             integer m;
             for (d = 0; d < NL; d = d + 1) begin : g_ad
                 localparam integer DD = D0 + d;
-                wire [PW-1:0] rn = (DD == 0) ? rnew : rn_sr[(DD == 0) ? 1 : DD];
-                wire [PW-1:0] ro = (DD == 0) ? rold : ro_sr[(DD == 0) ? 1 : DD];
+                wire [PW-1:0] rn, ro;
+                if (BR == 0) begin : g_move
+                    assign rn = (DD == 0) ? rnew : rn_sr[(DD == 0) ? 1 : DD];
+                    assign ro = (DD == 0) ? rold : ro_sr[(DD == 0) ? 1 : DD];
+                end else begin : g_lane_reg
+                    // the lane's right pixels (above): loaded with stage 0, for the column it then holds
+                    reg [PW-1:0] rl_n, rl_o;
+                    initial begin rl_n = {PW{1'b0}}; rl_o = {PW{1'b0}}; end
+                    always @(posedge clk) if (eg) begin
+                        if (tk_g) begin
+                            rl_n <= tap_n(DD + BR - 2); rl_o <= tap_o(DD + BR - 2);
+                        end else if (cp_g) begin
+                            rl_n <= tap_n(DD - 1); rl_o <= tap_o(DD - 1);
+                        end
+                    end
+                    assign rn = rl_n;
+                    assign ro = rl_o;
+                end
                 always @(posedge clk) if (eg) begin
                     adn1[d*PW +: PW] <= absdiff(ln_c, rn);
                     ado1[d*PW +: PW] <= sb_c ? absdiff(lo_c, ro) : {PW{1'b0}};
@@ -245,7 +310,7 @@ module sbm_cost_inc #(
             for (d = 0; d < NL; d = d + 1) begin : g_mask
                 localparam integer DD = D0 + d;
                 reg hr;
-                if (DD == 0) begin : g_first
+                if (DD == 0 || BR > 0) begin : g_first
                     always @(posedge clk) if (eg) hr <= 1'b1;
                 end else begin : g_next
                     always @(posedge clk) if (eg) hr <= c1_c ? 1'b0 : has_right3[DD - 1];

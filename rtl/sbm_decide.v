@@ -9,7 +9,7 @@
 //              computed as sign * floor(|p - n| * 128 / (max(p, n) - c)) by an 8-stage restoring divider;
 //              out = (best * 256 + q + 15) >> 4; otherwise out = 16 * best
 //   invalid    -16
-// Output: int16 disparity in 1/16 pixel. Latency: sbm_pipeline.vh's sbm_lat_d: LA + 16 enabled clocks,
+// Output: int16 disparity in 1/16 pixel, and beside it the winning SAD (the left-right check's claims). Latency: sbm_pipeline.vh's sbm_lat_d: LA + 16 enabled clocks,
 // LA = sbm_lat_argmin, the argmin tree's (a second register on each level above the lane groups, its first
 // level in two clocks).
 `default_nettype none
@@ -33,7 +33,8 @@ module sbm_decide #(
     input  wire [TW-1:0]      tex,            // with sad
     input  wire [15:0]        cfg_tex,        // LA + 2 enabled clocks after sad (with the tree's result, at
     input  wire [7:0]         cfg_uniq,       // D1's input): the caller's delay line carries them that far
-    output reg  [15:0]        disp
+    output reg  [15:0]        disp,
+    output wire [15:0]        cost            // with disp: the winner's SAD as OpenCV's int16 (its low 16 bits)
 );
 `include "sbm_pipeline.vh"
     localparam integer LA = sbm_lat_argmin(NDISP);     // sbm_argmin, HOP = 1, SPLIT = 1
@@ -150,6 +151,13 @@ module sbm_decide #(
     sbm_delay #(.WIDTH(IW + 5 + 2 * SW), .LAT(3)) u_dside (
         .clk(clk), .en(ec), .d({best1a, inside1a, texfail1a, uon1a, neg1a, bzero1a, a1a, b1a}),
         .q({best2, inside2, texfail2, uon2, neg2, bzero2, a2, b2}));
+
+    // the winner's SAD to the output, beside the disparity: D2a's, 3 + 8 + 1 enabled clocks (the side band's
+    // line, the divider's stages, the output register); unused and removed without the left-right check
+    localparam integer CSW = (SW < 16) ? SW : 16;
+    wire [CSW-1:0] cost_d;
+    sbm_delay #(.WIDTH(CSW), .LAT(12)) u_dcost (.clk(clk), .en(ed), .d(minsad1a[CSW-1:0]), .q(cost_d));
+    assign cost = {{(16-CSW){1'b0}}, cost_d};
 
     // ---- D2b: ph * DIV100_M and pl * DIV100_M
     reg [PH+30:0]      pph1m;               // ph * DIV100_M

@@ -13,11 +13,15 @@
 // the same width and minDisparity, the new frame's first row doubles as the old frame's flush row (no stall
 // between back-to-back frames); otherwise it runs the flush row itself (input held) and drains the pipeline.
 // The valid columns start at minD + NDISP - 1 + BLOCK/2, minD being the frame's minDisparity.
+// With the left-right check (LR_CHECK = 1) a row is W + TAIL positions, TAIL = BLOCK/2: the positions past
+// the width take no input (padding steps) and complete the border centres [W - BLOCK/2, W) that the check
+// reads; the row's valid centres then all complete inside the row (position W completes column W - r - 1)
+// and position 0 completes column W - 1 of the row before.
 //
 // Framing faults (each sets a sticky bit of err, cleared by err_clear or reset):
 //   err[0] cfg     configuration out of range at start of frame (width not in BLOCK+1..MAX_WIDTH, height
-//                  < BLOCK+1, cap = 0, minDisparity > MIN_DISP_MAX): the frame is consumed and dropped, no
-//                  output frame
+//                  < BLOCK+1, cap = 0, minDisparity > MIN_DISP_MAX, the left-right check on in a build
+//                  without it): the frame is consumed and dropped, no output frame
 //   err[1] short   tlast before the configured width: the rest of the line is padded with zero pixels
 //   err[2] long    no tlast at the configured width: pixels are dropped up to and including the next tlast
 //                  (on a frame's last line too, after the frame has flushed and the block is idle)
@@ -39,7 +43,10 @@ module sbm_input_ctrl #(
     parameter integer TOP_ROW    = BLOCK,  // st_top when the step's row is this (the prefiltered top row is 0)
     parameter integer PF_R       = 0,      // the prefilter's look-ahead in rows and columns beyond the window's
                                            // (sbm_prefilter_norm: PREFILTER_SIZE / 2; 0 for xsobel and none)
-    parameter integer CFG_W      = 62      // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
+    parameter integer CFG_W      = 71,     // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
+    parameter integer LR_CHECK   = 0       // 1: the left-right check is built in: every row runs BLOCK/2 more
+                                           // steps past its width (the border centres the check reads);
+                                           // 0: a frame asking for the check is a configuration fault
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -57,6 +64,8 @@ module sbm_input_ctrl #(
     input  wire [7:0]       cfg_uniq,
     input  wire [23:0]      cfg_fb,
     input  wire [7:0]       cfg_mind,   // minDisparity, 0 .. MIN_DISP_MAX
+    input  wire             cfg_lr_on,  // the left-right check (LR_CHECK = 1 builds only)
+    input  wire [7:0]       cfg_lr_max, // its disp12MaxDiff
     // flow control from the back end
     input  wire             space,      // result FIFO not full
     input  wire             push,       // a valid centre's result left the pipeline
@@ -80,6 +89,16 @@ module sbm_input_ctrl #(
     output wire             st_old,     // the step's centre belongs to the frame before (merged frames)
     output wire             st_pf_first, // the step's raw row is a frame's row 0 (sbm_prefilter_norm)
     output wire             st_pf_last,  // the step's raw row is a frame's last row
+    // LR_CHECK = 1: the step's centre takes part in the left-right check (columns [maxD + 1, W) of a valid
+    // row); the step's column (c = xi - 1, or W + TAIL - 1 at xi = 0) is column W - 1 (st_cend: xsobel's
+    // constant column), lies past the frame (st_hold: the cost holds the left view's column W - 1), makes
+    // the cost's right view follow the row (st_trk: maxD < c < W + minD) or capture the columns of the left
+    // border (st_cpt: c = maxD - BLOCK/2 + 1); all 0 when LR_CHECK = 0
+    output wire             st_lr,
+    output wire             st_cend,
+    output wire             st_hold,
+    output wire             st_trk,
+    output wire             st_cpt,
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
@@ -95,6 +114,7 @@ module sbm_input_ctrl #(
         `SBM_REQUIRE(g_bad_cfg_w, CFG_W == SBM_CFG_W, "sbm_input_ctrl: CFG_W must be sbm_pipeline.vh's SBM_CFG_W")
     endgenerate
     localparam integer R   = BLOCK / 2;
+    localparam integer TAIL = (LR_CHECK != 0) ? R : 0;   // steps per row past the frame's width
     localparam integer LAG = R + 1;
     localparam integer X0  = NDISP - 1 + R;
     localparam integer YW  = DIM_W + 1;     // extended rows up to H + 2
@@ -108,6 +128,12 @@ module sbm_input_ctrl #(
     localparam [DIM_W-1:0] MAX_W    = MAX_WIDTH[DIM_W-1:0];
     localparam [7:0]       WAIT_MAX = FLUSH_WAIT[7:0];
     localparam [LXW-1:0]   L_LAGX0  = LAGX0_I[LXW-1:0];
+    localparam integer TAIL_M1_I = TAIL - 1;
+    localparam integer NDISP1_I  = NDISP + 1;
+    localparam [XW-1:0]    X_TAIL_M1 = TAIL_M1_I[XW-1:0];   // (all ones without a tail: fw - 1)
+    localparam [LXW-1:0]   L_R      = R[LXW-1:0];
+    localparam [LXW-1:0]   L_NDISP1 = NDISP1_I[LXW-1:0];
+    localparam [7:0]       R8       = R[7:0];
     localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
     localparam [CWD-1:0]   C_TOP    = TOP_ROW[CWD-1:0];
     localparam integer TOP_M1_I   = TOP_ROW - 1;
@@ -126,6 +152,12 @@ module sbm_input_ctrl #(
     reg [YW-1:0]    yi;
     reg [DIM_W-1:0] fw, fh;
     reg [7:0]       fmind;              // the frame's minDisparity
+    reg [XW-1:0]    fws_m1;             // the row's last position: fw + TAIL - 1
+    reg             tail;               // the position is past the frame's width (TAIL > 0)
+    reg [LXW-1:0]   lagl;               // vx >= lagl: the next position's centre takes part in the check
+    reg             fw_lr_ok;           // column W - 1 takes part (W >= maxD + 2)
+    reg [LXW-1:0]   c_trk_lo, c_trk_hi, c_cpt;   // the cost's column flags as positions (st_trk, st_cpt)
+    reg             c_trk0;             // st_trk at position 0 (column W + TAIL - 1)
     reg [LXW-1:0]   lagx_m1;            // its first valid centre's column + LAG - 1 (the column compare)
     reg             fh_prev_odd;        // the height of the frame before is odd
     reg             merged, discard, tail_done;
@@ -150,8 +182,10 @@ module sbm_input_ctrl #(
     // the range check, one register per field (each next to its own configuration input: the fields come
     // from registers spread over the die, and one compare of all of them had the longest route of A-norm);
     // q_ok is their AND
-    reg             q_w_ok, q_h_ok, q_cap_ok, q_mind_ok;
-    wire            q_ok = q_w_ok && q_h_ok && q_cap_ok && q_mind_ok;
+    reg             q_w_ok, q_h_ok, q_cap_ok, q_mind_ok, q_lr_ok;
+    wire            q_ok = q_w_ok && q_h_ok && q_cap_ok && q_mind_ok && q_lr_ok;
+    reg             q_lr_on;
+    reg [7:0]       q_lr_max;
     // cfg_min_disp within the build's range (every 8-bit value is when MIN_DISP_MAX is 255)
     wire            mind_ok;
     generate
@@ -170,6 +204,8 @@ module sbm_input_ctrl #(
         q_h_ok <= (cfg_height >= MIN_DIM);
         q_cap_ok <= (cfg_cap != 6'd0);
         q_mind_ok <= mind_ok;
+        q_lr_ok <= (LR_CHECK != 0) || !cfg_lr_on;
+        q_lr_on <= cfg_lr_on; q_lr_max <= cfg_lr_max;
         q_same_w <= (cfg_width == fw) && (cfg_mind == fmind);
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
     end
@@ -215,7 +251,11 @@ module sbm_input_ctrl #(
                     s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_idle = 1'b1;
                 end
             end
-            S_RUN: if (s_tvalid) begin
+            S_RUN: if (tail) begin
+                // past the width: a padding step; the rest of a long line is dropped meanwhile
+                step = space;
+                if (s_tvalid && !s_tuser && discard) begin s_tready = 1'b1; clr_discard = s_tlast; end
+            end else if (s_tvalid) begin
                 if (s_tuser) begin
                     err_set_sof = 1'b1;               // held (tready low) until the frame is padded out
                 end else if (discard) begin
@@ -319,7 +359,7 @@ module sbm_input_ctrl #(
                     if (step) begin
                         if (v_start_idle || v_start_merge) begin
                             vx_r <= {{(XW-1){1'b0}}, 1'b1}; vy_r <= {YW{1'b0}};
-                        end else if (vx_r == fw_m1) begin
+                        end else if (vx_r == fws_m1) begin
                             vx_r <= {XW{1'b0}}; vy_r <= vy_r + 1'b1;
                         end else begin
                             vx_r <= vx_r + 1'b1;
@@ -333,7 +373,7 @@ module sbm_input_ctrl #(
         end
     endgenerate
     wire           v_start = v_start_idle || v_start_merge;
-    wire           v_last_col = !v_start && (vx == fw_m1);
+    wire           v_last_col = !v_start && (vx == fws_m1);
 
     wire           old_nxt = v_merged && (vy == 0);            // old at the next position of a running frame
     wire [YW-1:0]  fh_y    = {1'b0, v_fh};
@@ -344,16 +384,25 @@ module sbm_input_ctrl #(
     wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (vy == Y_TOP), bt_col,
                               bt_col && (old_nxt ? v_fh_prev_odd : v_fh[0])};
     wire           bt_row  = !old_nxt && (vy == v_fh_m1);
-    wire [3:0]     f_row   = {fw_ok && row_ok, !old_nxt && (vy == Y_TOP_M1), bt_row, bt_row && v_fh[0]};
+    // (position 0 completes a valid centre only without a tail: with one, it completes column W - 1)
+    wire [3:0]     f_row   = {(TAIL == 0) && fw_ok && row_ok, !old_nxt && (vy == Y_TOP_M1), bt_row, bt_row && v_fh[0]};
     wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, v_fh};
     wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, v_fh[0]};   // position (1, 0), centre row fh before
-    wire merge_valid = fw_ok && (fh_e > C_LAGR);                  // centre (0, fh): the wrap rule at x = 0
+    wire merge_valid = (TAIL == 0) && fw_ok && (fh_e > C_LAGR);   // centre (0, fh): the wrap rule at x = 0
+    // The left-right check's flag (lrf), one step ahead in the same way: centre x + 1 - LAG in [maxD + 1, W)
+    // (position x + 1 >= lagl; every position of a row is below W + LAG), and at position 0 column W - 1 of
+    // the row before.
+    reg            lrf;
+    wire           f_col_lr = ({{(LXW-XW){1'b0}}, vx} >= lagl) && row_ok;
+    wire           f_row_lr = fw_lr_ok && row_ok;
+    wire           merge_lr = fw_lr_ok && (fh_e > C_LAGR);
     always @(posedge clk) begin
         if (rst) begin
-            flags <= 4'd0; old <= 1'b0;
+            flags <= 4'd0; old <= 1'b0; lrf <= 1'b0;
         end else if (step) begin
             flags <= (v_start_idle || v_pre_nxt) ? 4'd0 : v_start_merge ? f_merge : v_last_col ? f_row : f_col;
             old   <= (v_start_idle || v_pre_nxt) ? 1'b0 : v_start_merge ? 1'b1 : old_nxt;
+            lrf   <= (v_start_idle || v_pre_nxt || v_start_merge) ? 1'b0 : v_last_col ? f_row_lr : f_col_lr;
         end
     end
 
@@ -368,6 +417,7 @@ module sbm_input_ctrl #(
     // when frames are merged). A frame's first step (0, 0) has k = -1: for a merged frame, k = h - 1 of the
     // frame before, which drops a row only if that frame has more than BLOCK + 1 rows (fh_tall).
     wire xi_zero = (vx == {XW{1'b0}});
+    wire xi_zero_in = (xi == {XW{1'b0}});
     wire init_xy = xi_zero ? (vy == 2) : (vy == 1);
     wire sub_xy  = xi_zero ? (vy <= 1 || vy > Y_BLOCK1) : (vy == 0 || vy > Y_BLOCK);
 
@@ -379,6 +429,7 @@ module sbm_input_ctrl #(
     reg [15:0]    p_pix;
     reg [3:0]     p_flags, p_fmerge;
     reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall, p_pf_first, p_pf_last;
+    reg           p_lrf, p_merge_lr, p_cend, p_hold, p_trk, p_cpt;
     reg [CFG_W-1:0] p_cfg_new, q_cfg, cfg_pend;
     always @* begin
         q_cfg = {CFG_W{1'b0}};
@@ -387,6 +438,8 @@ module sbm_input_ctrl #(
         q_cfg[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W] = q_uniq;
         q_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W]     = q_fb;
         q_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W] = q_mind;
+        q_cfg[SBM_CFG_LRON_LO +: SBM_CFG_LRON_W] = q_lr_on;
+        q_cfg[SBM_CFG_LRMAX_LO +: SBM_CFG_LRMAX_W] = q_lr_max;
     end
     always @(posedge clk) begin
         st_step   <= step && !rst;
@@ -405,6 +458,14 @@ module sbm_input_ctrl #(
         p_sub_xy  <= sub_xy;
         p_fh_tall <= v_fh_tall;
         p_cfg_new <= (PF_R == 0) ? q_cfg : cfg_pend;
+        // the left-right check's flags (LR_CHECK = 1); a start steps position 0
+        p_lrf      <= lrf;
+        p_merge_lr <= merge_lr;
+        p_cend     <= (TAIL > 0) && !start && ({{(LXW-XW){1'b0}}, xi} == {{(LXW-DIM_W){1'b0}}, fw});
+        p_hold     <= (TAIL > 0) && (start || xi_zero_in || ({{(LXW-XW){1'b0}}, xi} > {{(LXW-DIM_W){1'b0}}, fw}));
+        p_trk      <= (TAIL > 0) && ((start || xi_zero_in) ? c_trk0 :
+                                     ({{(LXW-XW){1'b0}}, xi} >= c_trk_lo && {{(LXW-XW){1'b0}}, xi} < c_trk_hi));
+        p_cpt      <= (TAIL > 0) && !start && ({{(LXW-XW){1'b0}}, xi} == c_cpt);
     end
     // (the input position's column: a start steps column 0)
     reg p_in_start;
@@ -427,6 +488,11 @@ module sbm_input_ctrl #(
     assign st_start   = p_start;
     assign st_first   = p_first;
     assign st_old     = p_old;
+    assign st_lr      = p_first ? 1'b0 : p_start ? p_merge_lr : p_lrf;
+    assign st_cend    = p_cend;
+    assign st_hold    = p_hold;
+    assign st_trk     = p_trk;
+    assign st_cpt     = p_cpt;
 
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
@@ -439,9 +505,11 @@ module sbm_input_ctrl #(
 
     // ---- position after this step
     // (a frame that starts has q_width, q_height >= BLOCK + 1: its first step is neither)
-    wire run_last_col = (xi == fw_m1);
+    wire run_last_col = (xi == fw_m1);          // the row's last input column
+    wire run_row_end  = (xi == fws_m1);         // the row's last position (the last column without a tail)
     wire run_last_row = (yi == fh_m1);
     wire last_col = !start && run_last_col;
+    wire row_end  = !start && run_row_end;
     wire last_row = !start && run_last_row;
     wire input_step = step && !pad;
 
@@ -449,7 +517,8 @@ module sbm_input_ctrl #(
         if (rst) begin
             state <= S_IDLE; xi <= 0; yi <= 0; merged <= 1'b0; discard <= 1'b0; tail_done <= 1'b0;
             timer <= 0; timed_out <= 1'b0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
-            fw <= 0; fh <= 0; fh_prev_odd <= 1'b0; fmind <= 0; lagx_m1 <= 0;
+            fw <= 0; fh <= 0; fh_prev_odd <= 1'b0; fmind <= 0; lagx_m1 <= 0; fws_m1 <= 0; tail <= 1'b0;
+            lagl <= 0; fw_lr_ok <= 1'b0; c_trk_lo <= 0; c_trk_hi <= 0; c_cpt <= 0; c_trk0 <= 1'b0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
         end else begin
             inc <= step && valid_now;
@@ -480,6 +549,13 @@ module sbm_input_ctrl #(
                 fw_ok <= ({{(LXW-DIM_W){1'b0}}, q_width} >= q_lagx0);
                 fmind <= q_mind;
                 lagx_m1 <= q_lagx0 - 1'b1;
+                fws_m1 <= q_width[XW-1:0] + X_TAIL_M1;
+                lagl <= q_lagx0 - L_R;
+                fw_lr_ok <= ({{(LXW-DIM_W){1'b0}}, q_width} >= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind});
+                c_trk_lo <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind};
+                c_trk_hi <= {{(LXW-DIM_W){1'b0}}, q_width} + {{(LXW-8){1'b0}}, q_mind} + 1'b1;
+                c_cpt <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind} - L_R;
+                c_trk0 <= (q_mind >= R8);
                 fh_tall <= ({1'b0, q_height} > Y_BLOCK1);
                 merged <= start_merge;
                 discard <= 1'b0;
@@ -491,16 +567,18 @@ module sbm_input_ctrl #(
                 if (start) begin
                     xi <= {{(XW-1){1'b0}}, 1'b1};
                     yi <= {YW{1'b0}};
-                end else if (run_last_col) begin
+                end else if (run_row_end) begin
                     xi <= 0;
                     yi <= yi + 1'b1;
                 end else begin
                     xi <= xi + 1'b1;
                 end
+                // the tail starts after the last input column (a start steps column 0: no tail)
+                tail <= (TAIL > 0) && !start && !run_row_end && (run_last_col || tail);
                 if (state == S_FLUSH && xi_zero && vy == v_fh_p1) tail_done <= 1'b1;
                 // where the frame goes next
                 if (state != S_FLUSH) begin
-                    if (last_col && last_row) begin
+                    if (row_end && last_row) begin
                         state <= S_END; timer <= 0; timed_out <= (WAIT_MAX == 8'd0);
                         if (input_step && !s_tlast) discard <= 1'b1;
                     end else if (input_step && s_tlast && !last_col) begin

@@ -30,6 +30,12 @@ localparam integer SBM_LAT_LR_EXTRA = 5;                   // sbm_lr_check beyon
 function integer sbm_lat_lr(input integer ndisp);          // sbm_lr_check
     sbm_lat_lr = ndisp + SBM_LAT_LR_EXTRA;
 endfunction
+// With the left-right check built in (LR_CHECK = 1), the cost reads the right view BLOCK/2 - 1 columns
+// ahead of the left (the left view, its column address and flags wait that long in front of the cost), and
+// the check follows the decision.
+function integer sbm_lat_lr_lead(input integer lr, input integer block);
+    sbm_lat_lr_lead = (lr != 0) ? block / 2 - 1 : 0;
+endfunction
 localparam integer SBM_LAT_DEC_REST = 16;                  // sbm_decide after its argmin tree
 function integer sbm_lat_c(input integer incremental, input integer block);   // the cost
     sbm_lat_c = (incremental != 0) ? 7 : 2 * ((block <= 2) ? 1 : $clog2(block)) + 1;
@@ -94,9 +100,11 @@ function integer sbm_en_dec_uniq(input integer ndisp, input integer g);
 endfunction
 
 // ---- the core's enable leaves (en_v): four singles, the cost's, the decision's, then the delay lines
-// that run beside the datapath (f*B: SBM_NFB copies, texture and uniqueness: SBM_NCF, the valid flag: SBM_NVL)
+// that run beside the datapath (f*B: SBM_NFB copies, texture and uniqueness: SBM_NCF, the valid flag: SBM_NVL),
+// and the left-right check's (SBM_NLR)
 localparam integer SBM_EN_CORE = 0, SBM_EN_WIN = 1, SBM_EN_ROW = 2, SBM_EN_DEP = 3, SBM_EN_COST = 4;
 localparam integer SBM_NFB = 8, SBM_NCF = 6, SBM_NVL = 4;
+localparam integer SBM_NLR = 1;                            // sbm_lr_check's (LR_CHECK = 1)
 function integer sbm_en_dec(input integer ndisp);
     sbm_en_dec = SBM_EN_COST + sbm_en_cost_n(ndisp);
 endfunction
@@ -109,8 +117,11 @@ endfunction
 function integer sbm_en_val(input integer ndisp);
     sbm_en_val = sbm_en_cfg(ndisp) + SBM_NCF;
 endfunction
+function integer sbm_en_lr(input integer ndisp);
+    sbm_en_lr = sbm_en_val(ndisp) + SBM_NVL;
+endfunction
 function integer sbm_nen(input integer ndisp);
-    sbm_nen = sbm_en_val(ndisp) + SBM_NVL;
+    sbm_nen = sbm_en_lr(ndisp) + SBM_NLR;
 endfunction
 // The lane group whose range of the enable tree's first level a leaf loads from, or -1 for the rest:
 // the cost's two copies of each group, the decision's argmin groups and nodes above them, its uniqueness
@@ -129,13 +140,15 @@ function integer sbm_en_group(input integer ndisp, input integer i);
     end
 endfunction
 
-// ---- the configuration word a frame carries: {minDisparity, cap, texture, uniqueness, f*B}
+// ---- the configuration word a frame carries: {left-right check, minDisparity, cap, texture, uniqueness, f*B}
 localparam integer SBM_CFG_FB_LO   = 0,  SBM_CFG_FB_W   = 24;
 localparam integer SBM_CFG_UNIQ_LO = 24, SBM_CFG_UNIQ_W = 8;
 localparam integer SBM_CFG_TEX_LO  = 32, SBM_CFG_TEX_W  = 16;
 localparam integer SBM_CFG_CAP_LO  = 48, SBM_CFG_CAP_W  = 6;
 localparam integer SBM_CFG_MIND_LO = 54, SBM_CFG_MIND_W = 8;         // minDisparity, 0 .. MIN_DISP_MAX
-localparam integer SBM_CFG_W       = 62;
+localparam integer SBM_CFG_LRON_LO = 62, SBM_CFG_LRON_W = 1;         // the left-right check is on
+localparam integer SBM_CFG_LRMAX_LO = 63, SBM_CFG_LRMAX_W = 8;       // its disp12MaxDiff, 0 .. 255
+localparam integer SBM_CFG_W       = 71;
 
 // ---- the obstacle records (sbm_obstacles, one 128-bit beat each; tb/records.py reads these): a band record
 // per band, then the frame record (tlast). SBM_REC_KIND says which. Counts are zero-extended to 32 bits.

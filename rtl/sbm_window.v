@@ -9,7 +9,8 @@
 // written back before it is read again), plus a 3-column history register.
 // PREFILTER = 1 (xsobel): clamp(horizontal Sobel, -cap, cap) + cap in [0, 2*cap], with OpenCV's borders as
 // flagged by the step generator: top = row -1 reads row 1, bot = row H reads row H-2, botc = the last row
-// is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1) are the constant cap.
+// is the constant cap (odd height); columns 0 and W-1 (steps at xi = 0, 1, and the step flagged st_cend:
+// column W - 1 of a row with steps past its width) are the constant cap.
 // PREFILTER = 0 (none): the raw 8-bit pixels; PREFILTER = 2 (normalized): the pixels as they come, already
 // prefiltered (sbm_prefilter_norm, in front of the window).
 //
@@ -31,6 +32,7 @@ module sbm_window #(
     input  wire                st_top,
     input  wire                st_bot,
     input  wire                st_botc,
+    input  wire                st_cend,  // the step carries column W - 1 (a row with steps past its width)
     input  wire [5:0]          st_cap,
     output reg  [BLOCK*PW-1:0] lp,
     output reg  [BLOCK*PW-1:0] rp
@@ -41,11 +43,12 @@ module sbm_window #(
     // ---- stage 1: the step, and the read of the older rows at its column
     reg [XW-1:0] xi1;
     reg [15:0]   pix1;
-    reg          top1, bot1, botc1;
+    reg          top1, bot1, botc1, cend1;
     reg [5:0]    cap1;
     wire [WW-1:0] rdata;
     always @(posedge clk) if (en) begin
         xi1 <= st_xi; pix1 <= st_pix; top1 <= st_top; bot1 <= st_bot; botc1 <= st_botc; cap1 <= st_cap;
+        cend1 <= st_cend;
     end
 
     wire [ROWS*16-1:0] stack = {rdata, pix1};     // stack[k] = raw row yi - k
@@ -64,7 +67,7 @@ module sbm_window #(
     always @(posedge clk) if (en) begin
         h0 <= stack; h1 <= h0; h2 <= h1; xi2 <= xi1;
         top2 <= top1; bot2 <= bot1; botc2 <= botc1; cap2 <= cap1;
-        colc2 <= (xi1 < 2);
+        colc2 <= (xi1 < 2) || cend1;
     end
 
     // ---- stage 3: each raw row's horizontal difference, column x+1 - column x-1 (xsobel), or the raw

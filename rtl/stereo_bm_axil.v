@@ -37,7 +37,8 @@ module stereo_bm_axil #(
     parameter integer FLUSH_WAIT = 16,
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS     = 8,
-    parameter integer MIN_DISP_MAX = 0
+    parameter integer MIN_DISP_MAX = 0,
+    parameter integer LR_CHECK   = 0
 ) (
     input  wire        clk,
     input  wire        rst,
@@ -87,7 +88,7 @@ module stereo_bm_axil #(
     localparam integer PF_SIZE = (PREFILTER == 2) ? PREFILTER_SIZE : 0;   // BUILD.PREFILTER_SIZE
 
     // ---- the settings
-    reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_mind, r_irq_en;
+    reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_mind, r_lr, r_irq_en;
     reg [31:0] r_near, r_minpix, r_roi_x, r_roi_y, r_query, r_band_sel;
     wire       rec_drop;
     wire [4:0] status_err;
@@ -98,7 +99,8 @@ module stereo_bm_axil #(
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .PREFILTER_SIZE(PREFILTER_SIZE), .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) u_core (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX),
+                     .LR_CHECK(LR_CHECK)) u_core (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
@@ -117,7 +119,9 @@ module stereo_bm_axil #(
         .cfg_cap(r_cap[SBM_REG_CAP_VALUE_LSB +: SBM_REG_CAP_VALUE_W]),
         .cfg_texture(r_texture[SBM_REG_TEXTURE_VALUE_LSB +: SBM_REG_TEXTURE_VALUE_W]),
         .cfg_uniqueness(r_uniq[SBM_REG_UNIQUENESS_VALUE_LSB +: SBM_REG_UNIQUENESS_VALUE_W]),
-        .cfg_min_disp(r_mind[SBM_REG_MIN_DISP_VALUE_LSB +: SBM_REG_MIN_DISP_VALUE_W]),
+        .cfg_min_disp(r_mind[SBM_REG_MIN_DISP_VALUE_LSB +: SBM_REG_MIN_DISP_VALUE_W]), 
+        .cfg_lr_on(r_lr[SBM_REG_LR_CHECK_ON_LSB]),
+        .cfg_lr_max(r_lr[SBM_REG_LR_CHECK_MAX_DIFF_LSB +: SBM_REG_LR_CHECK_MAX_DIFF_W]),
         .cfg_fb(r_fb[SBM_REG_FB_VALUE_LSB +: SBM_REG_FB_VALUE_W]),
         .err_clear(err_clear), .status_err(status_err), .busy(busy));
 
@@ -201,8 +205,8 @@ module stereo_bm_axil #(
     // The write address is decoded in the accepting clock (wr; AXI holds the address until the handshake) and
     // registered, so the handshake clock's writes and clears start from these flip-flops, not from the
     // address compare.
-    localparam integer NWS = 16;
-    localparam integer WS_WIDTH = 0, WS_HEIGHT = 1, WS_CAP = 2, WS_TEXTURE = 3, WS_UNIQUENESS = 4, WS_FB = 5, WS_IRQ_ENABLE = 6, WS_NEAR = 7, WS_MIN_PIXELS = 8, WS_ROI_X = 9, WS_ROI_Y = 10, WS_QUERY = 11, WS_OBS_BAND_SEL = 12, WS_FAULTS = 13, WS_IRQ_STATUS = 14, WS_MIN_DISP = 15;
+    localparam integer NWS = 17;
+    localparam integer WS_WIDTH = 0, WS_HEIGHT = 1, WS_CAP = 2, WS_TEXTURE = 3, WS_UNIQUENESS = 4, WS_FB = 5, WS_IRQ_ENABLE = 6, WS_NEAR = 7, WS_MIN_PIXELS = 8, WS_ROI_X = 9, WS_ROI_Y = 10, WS_QUERY = 11, WS_OBS_BAND_SEL = 12, WS_FAULTS = 13, WS_IRQ_STATUS = 14, WS_MIN_DISP = 15, WS_LR = 16;
     reg [NWS-1:0] ws;
     always @(posedge clk) begin
         ws[WS_WIDTH] <= waddr == SBM_REG_WIDTH;
@@ -221,6 +225,7 @@ module stereo_bm_axil #(
         ws[WS_FAULTS] <= waddr == SBM_REG_FAULTS;
         ws[WS_IRQ_STATUS] <= waddr == SBM_REG_IRQ_STATUS;
         ws[WS_MIN_DISP] <= waddr == SBM_REG_MIN_DISP;
+        ws[WS_LR] <= waddr == SBM_REG_LR_CHECK;
     end
     function [31:0] merge(input [31:0] old, input [31:0] data, input [3:0] strb, input [31:0] reset_mask);
         integer b;
@@ -237,6 +242,8 @@ module stereo_bm_axil #(
     localparam [31:0] M_UNIQ = ((1 << SBM_REG_UNIQUENESS_VALUE_W) - 1) << SBM_REG_UNIQUENESS_VALUE_LSB;
     localparam [31:0] M_FB = ((1 << SBM_REG_FB_VALUE_W) - 1) << SBM_REG_FB_VALUE_LSB;
     localparam [31:0] M_MIND = ((1 << SBM_REG_MIN_DISP_VALUE_W) - 1) << SBM_REG_MIN_DISP_VALUE_LSB;
+    localparam [31:0] M_LR = (((1 << SBM_REG_LR_CHECK_MAX_DIFF_W) - 1) << SBM_REG_LR_CHECK_MAX_DIFF_LSB)
+                           | (1 << SBM_REG_LR_CHECK_ON_LSB);
     localparam [31:0] M_IRQ = (1 << SBM_REG_IRQ_ENABLE_FRAME_LSB) | (1 << SBM_REG_IRQ_ENABLE_FAULT_LSB)
                             | (1 << SBM_REG_IRQ_ENABLE_RECORDS_LSB);
     localparam [31:0] M_NEAR = ((1 << SBM_REG_NEAR_VALUE_W) - 1) << SBM_REG_NEAR_VALUE_LSB;
@@ -281,6 +288,7 @@ module stereo_bm_axil #(
             r_width <= SBM_REG_WIDTH_RESET; r_height <= SBM_REG_HEIGHT_RESET; r_cap <= SBM_REG_CAP_RESET;
             r_texture <= SBM_REG_TEXTURE_RESET; r_uniq <= SBM_REG_UNIQUENESS_RESET; r_fb <= SBM_REG_FB_RESET;
             r_mind <= SBM_REG_MIN_DISP_RESET;
+            r_lr <= SBM_REG_LR_CHECK_RESET;
             r_irq_en <= SBM_REG_IRQ_ENABLE_RESET;
             r_near <= SBM_REG_NEAR_RESET; r_minpix <= SBM_REG_MIN_PIXELS_RESET; r_roi_x <= SBM_REG_ROI_X_RESET;
             r_roi_y <= SBM_REG_ROI_Y_RESET; r_query <= SBM_REG_QUERY_RESET; r_band_sel <= SBM_REG_OBS_BAND_SEL_RESET;
@@ -297,6 +305,7 @@ module stereo_bm_axil #(
                 if (ws[WS_UNIQUENESS]) r_uniq    <= merge(r_uniq, s_axil_wdata, s_axil_wstrb, M_UNIQ);
                 if (ws[WS_FB]) r_fb      <= merge(r_fb, s_axil_wdata, s_axil_wstrb, M_FB);
                 if (ws[WS_MIN_DISP]) r_mind  <= merge(r_mind, s_axil_wdata, s_axil_wstrb, M_MIND);
+                if (ws[WS_LR])       r_lr    <= merge(r_lr, s_axil_wdata, s_axil_wstrb, M_LR);
                 if (ws[WS_IRQ_ENABLE]) r_irq_en  <= merge(r_irq_en, s_axil_wdata, s_axil_wstrb, M_IRQ);
                 if (ws[WS_NEAR]) r_near    <= merge(r_near, s_axil_wdata, s_axil_wstrb, M_NEAR);
                 if (ws[WS_MIN_PIXELS]) r_minpix  <= merge(r_minpix, s_axil_wdata, s_axil_wstrb, M_MINPIX);
@@ -329,6 +338,7 @@ module stereo_bm_axil #(
                 rvalue[SBM_REG_BUILD_NBANDS_LSB +: SBM_REG_BUILD_NBANDS_W] = NBANDS[SBM_REG_BUILD_NBANDS_W-1:0];
                 rvalue[SBM_REG_BUILD_PREFILTER_SIZE_LSB +: SBM_REG_BUILD_PREFILTER_SIZE_W] =
                     PF_SIZE[SBM_REG_BUILD_PREFILTER_SIZE_W-1:0];
+                rvalue[SBM_REG_BUILD_LR_CHECK_LSB] = LR_CHECK != 0;
             end
             SBM_REG_BUILD_WIDTH: begin
                 rvalue[SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB +: SBM_REG_BUILD_WIDTH_MAX_WIDTH_W] =
@@ -342,6 +352,7 @@ module stereo_bm_axil #(
             SBM_REG_TEXTURE:    rvalue = r_texture;
             SBM_REG_UNIQUENESS: rvalue = r_uniq;
             SBM_REG_MIN_DISP: rvalue = r_mind;
+            SBM_REG_LR_CHECK: rvalue = r_lr;
             SBM_REG_FB:         rvalue = r_fb;
             SBM_REG_STATUS:     rvalue[SBM_REG_STATUS_BUSY_LSB] = busy;
             SBM_REG_FAULTS:     rvalue[SBM_REG_FAULTS_CFG_LSB +: 5] = faults;

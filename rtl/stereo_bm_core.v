@@ -51,7 +51,9 @@ module stereo_bm_core #(
     parameter integer FIFO_DEPTH = 32,    // result FIFO (power of two)
     parameter integer FLUSH_WAIT = 16,    // cycles to wait for a next frame to overlap the flush with
     parameter integer INCREMENTAL = 1,    // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
-    parameter integer NBANDS     = 8      // obstacle column bands (sbm_obstacles), a power of two 1 .. 16
+    parameter integer NBANDS     = 8,     // obstacle column bands (sbm_obstacles), a power of two 1 .. 16
+    parameter integer LR_CHECK   = 0      // 1 = OpenCV's left-right check built in (cfg_lr_on, cfg_lr_max;
+                                          // INCREMENTAL = 1, PREFILTER 0 or 1, NDISP > BLOCK/2)
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -78,6 +80,9 @@ module stereo_bm_core #(
     input  wire [7:0]       cfg_uniqueness, // uniqueness ratio in percent, 0 = off
     input  wire [23:0]      cfg_fb,         // focal length (px) x baseline (depth unit), for depth
     input  wire [7:0]       cfg_min_disp,   // minDisparity, 0 .. MIN_DISP_MAX (more: a configuration error)
+    input  wire             cfg_lr_on,      // the left-right check (disp12MaxDiff >= 0); LR_CHECK = 0 builds: a
+                                            // configuration error
+    input  wire [7:0]       cfg_lr_max,     // its disp12MaxDiff, 0 .. 255
     input  wire [15:0]      cfg_near,       // obstacles: the "too close" depth (depth unit)
     input  wire [23:0]      cfg_min_pixels, // obstacles: pixels nearer than cfg_near that block a band
     input  wire [DIM_W-1:0] cfg_roi_x0,     // obstacles: the region of interest [x0, x1) x [y0, y1)
@@ -92,7 +97,11 @@ module stereo_bm_core #(
     output wire             busy
 );
 `include "sbm_pipeline.vh"
-    localparam integer XW     = (MAX_WIDTH <= 2) ? 1 : $clog2(MAX_WIDTH);
+    // With the left-right check every row runs TAIL = BLOCK/2 steps past its width (sbm_input_ctrl): the
+    // line memories hold LINE = MAX_WIDTH + TAIL columns.
+    localparam integer TAIL   = (LR_CHECK != 0) ? BLOCK / 2 : 0;
+    localparam integer LINE   = MAX_WIDTH + TAIL;
+    localparam integer XW     = (LINE <= 2) ? 1 : $clog2(LINE);
     localparam integer PW     = (PREFILTER != 0) ? 7 : 8;
     localparam integer PMAX   = (PREFILTER != 0) ? 126 : 255;
     localparam integer CW     = $clog2(BLOCK * PMAX + 1);
@@ -106,9 +115,15 @@ module stereo_bm_core #(
     localparam integer LAT_W  = LAT_PF + SBM_LAT_W;
     localparam integer LAT_C  = sbm_lat_c(INCREMENTAL, BLOCK);
     localparam integer LAT_D  = sbm_lat_d(NDISP);
-    localparam integer LAT_PIPE = LAT_PF + sbm_lat_pipe(INCREMENTAL, BLOCK, NDISP);
+    // the cost reads the right view LEAD columns ahead (sbm_cost_inc's borders): the left view, its column
+    // and flags wait LEAD steps in front of it; the check (LAT_LR) follows the decision
+    localparam integer LEAD   = sbm_lat_lr_lead(LR_CHECK, BLOCK);
+    localparam integer LAT_LR = (LR_CHECK != 0) ? sbm_lat_lr(NDISP) : 0;
+    localparam integer LAT_CL = LAT_C + LEAD;          // the cost as the core sees it
+    localparam integer LAT_PIPE = LAT_PF + sbm_lat_pipe(INCREMENTAL, BLOCK, NDISP) + LEAD + LAT_LR;
     localparam integer FAW    = $clog2(FIFO_DEPTH);
-    localparam [7:0]   LAT_PIPE_8 = LAT_PIPE[7:0];
+    localparam integer WMW    = $clog2(LAT_PIPE + 2) + 1;   // the warm-up counter's width
+    localparam [WMW-1:0] LAT_PIPE_WM = LAT_PIPE[WMW-1:0];
     localparam integer DESC_DEPTH = 2;           // frame descriptors between the input and output sides
 
     // ---- parameter checks: a configuration outside these ranges stops the elaboration with the message
@@ -135,6 +150,8 @@ module stereo_bm_core #(
                      "stereo_bm_core: FIFO_DEPTH must be a power of two, 8 .. 4096")
         `SBM_REQUIRE(g_bad_flush_wait, FLUSH_WAIT >= 1 && FLUSH_WAIT <= 255,
                      "stereo_bm_core: FLUSH_WAIT must be 1 .. 255")
+        `SBM_REQUIRE(g_bad_lr_check, LR_CHECK == 0 || (LR_CHECK == 1 && INCREMENTAL == 1 && PREFILTER != 2 &&
+                     NDISP > BLOCK / 2), "stereo_bm_core: LR_CHECK must be 0 or 1, and 1 needs INCREMENTAL = 1, PREFILTER 0 or 1 and NDISP > BLOCK/2")
     endgenerate
 
     // ---- reset: synchronous, registered here once for each part of the core (the input side, the datapath
@@ -153,25 +170,29 @@ module stereo_bm_core #(
     wire [15:0]      st_pix;
     wire [SBM_CFG_W-1:0] st_cfg_new;
     wire             st_start, st_first, st_old, st_pf_first, st_pf_last;
+    wire             st_lr, st_cend, st_hold, st_trk, st_cpt;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire [7:0]       desc_mind;
     wire             in_busy, out_busy, obs_busy;
 
+    // (IFW: the in-flight count holds every valid centre of the pipeline)
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
-        .MIN_DISP_MAX(MIN_DISP_MAX), .FLUSH_WAIT(FLUSH_WAIT), .IFW(8), .DESC_DEPTH(DESC_DEPTH), .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK),
-        .PF_R(PF_R), .CFG_W(SBM_CFG_W)
+        .MIN_DISP_MAX(MIN_DISP_MAX), .FLUSH_WAIT(FLUSH_WAIT), .IFW($clog2(LAT_PIPE + 16) + 1), .DESC_DEPTH(DESC_DEPTH),
+        .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK), .PF_R(PF_R), .CFG_W(SBM_CFG_W), .LR_CHECK(LR_CHECK)
     ) u_in (
         .clk(clk), .rst(rst_in),
         .s_tdata(s_axis_tdata), .s_tvalid(s_axis_tvalid), .s_tready(s_axis_tready),
         .s_tuser(s_axis_tuser), .s_tlast(s_axis_tlast),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap),
         .cfg_tex(cfg_texture), .cfg_uniq(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_mind(cfg_min_disp),
+        .cfg_lr_on(cfg_lr_on), .cfg_lr_max(cfg_lr_max),
         .space(space), .push(push), .desc_pop(desc_pop),
         .st_step(st_step), .st_xi(st_xi), .st_vx(st_vx), .st_pix(st_pix), .st_top(st_top), .st_bot(st_bot), .st_botc(st_botc),
         .st_valid(st_valid), .st_init(st_init), .st_sub(st_sub), .st_cfg_new(st_cfg_new),
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
         .st_pf_first(st_pf_first), .st_pf_last(st_pf_last),
+        .st_lr(st_lr), .st_cend(st_cend), .st_hold(st_hold), .st_trk(st_trk), .st_cpt(st_cpt),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_mind(desc_mind),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -186,6 +207,7 @@ module stereo_bm_core #(
     reg [15:0]       r_pix, d_pix;
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old, r_start, r_pff, r_pfl;
     reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub, d_pff, d_pfl;
+    reg              r_lr, r_cend, r_hold, r_trk, r_cpt, d_lr, d_cend, d_hold, d_trk, d_cpt;
     reg [SBM_CFG_W-1:0] r_cfg_new, d_cfg;
     wire [5:0]       d_cap;
     wire [15:0]      d_tex;
@@ -199,6 +221,8 @@ module stereo_bm_core #(
         d_xi <= r_xi; d_pix <= r_pix; d_top <= r_top; d_bot <= r_bot; d_botc <= r_botc;
         d_valid <= r_valid; d_init <= r_init; d_sub <= r_sub; d_pff <= r_pff; d_pfl <= r_pfl;
         d_cfg <= r_cfg;
+        r_lr <= st_lr; r_cend <= st_cend; r_hold <= st_hold; r_trk <= st_trk; r_cpt <= st_cpt;
+        d_lr <= r_lr; d_cend <= r_cend; d_hold <= r_hold; d_trk <= r_trk; d_cpt <= r_cpt;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
@@ -264,18 +288,21 @@ module stereo_bm_core #(
     reg  [SBM_CFG_W-1:0] cfg_c, cfg_p;
     wire [SBM_CFG_W-1:0] r_cfg;
     initial begin cfg_c = {SBM_CFG_W{1'b0}}; cfg_p = {SBM_CFG_W{1'b0}}; end
-    // field fi of the word: f*B, uniqueness, texture, cap, minDisparity
+    // field fi of the word: f*B, uniqueness, texture, cap, minDisparity, the left-right check (on and
+    // disp12MaxDiff, side by side; its bank bits are unused and removed without LR_CHECK)
     function integer cfg_lo(input integer fi);
         cfg_lo = (fi == 0) ? SBM_CFG_FB_LO : (fi == 1) ? SBM_CFG_UNIQ_LO : (fi == 2) ? SBM_CFG_TEX_LO
-                                       : (fi == 3) ? SBM_CFG_CAP_LO : SBM_CFG_MIND_LO;
+               : (fi == 3) ? SBM_CFG_CAP_LO : (fi == 4) ? SBM_CFG_MIND_LO : SBM_CFG_LRON_LO;
     endfunction
     function integer cfg_fw(input integer fi);
         cfg_fw = (fi == 0) ? SBM_CFG_FB_W : (fi == 1) ? SBM_CFG_UNIQ_W : (fi == 2) ? SBM_CFG_TEX_W
-                                      : (fi == 3) ? SBM_CFG_CAP_W : SBM_CFG_MIND_W;
+               : (fi == 3) ? SBM_CFG_CAP_W : (fi == 4) ? SBM_CFG_MIND_W : SBM_CFG_LRON_W + SBM_CFG_LRMAX_W;
     endfunction
     genvar fi;
     generate
-        for (fi = 0; fi < 5; fi = fi + 1) begin : g_cfg
+        `SBM_REQUIRE(g_bad_cfg_lr, SBM_CFG_LRMAX_LO == SBM_CFG_LRON_LO + SBM_CFG_LRON_W,
+                     "stereo_bm_core: the left-right check's fields must be adjacent in the configuration word")
+        for (fi = 0; fi < 6; fi = fi + 1) begin : g_cfg
             localparam integer LO = cfg_lo(fi), FW = cfg_fw(fi);
             reg ld;
             (* keep *) always @(posedge clk) ld <= st_step && !rst_dp && st_start;
@@ -289,6 +316,8 @@ module stereo_bm_core #(
     assign d_tex  = d_cfg[SBM_CFG_TEX_LO +: SBM_CFG_TEX_W];
     assign d_uniq = d_cfg[SBM_CFG_UNIQ_LO +: SBM_CFG_UNIQ_W];
     assign d_fb   = d_cfg[SBM_CFG_FB_LO +: SBM_CFG_FB_W];
+    wire       d_lr_on  = d_cfg[SBM_CFG_LRON_LO +: SBM_CFG_LRON_W];
+    wire [7:0] d_lr_max = d_cfg[SBM_CFG_LRMAX_LO +: SBM_CFG_LRMAX_W];
     /* verilator lint_off UNUSEDSIGNAL */
     wire [7:0] d_mind_unused = d_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];   // read from the bank (below)
     /* verilator lint_on UNUSEDSIGNAL */
@@ -307,7 +336,7 @@ module stereo_bm_core #(
 
     // ---- datapath: every stage advances on en
     wire [5:0] cap_w;
-    sbm_delay #(.WIDTH(6), .LAT(LAT_W)) u_dcap (.clk(clk), .en(en), .d(d_cap), .q(cap_w));
+    sbm_delay #(.WIDTH(6), .LAT(LAT_W + LEAD)) u_dcap (.clk(clk), .en(en), .d(d_cap), .q(cap_w));
 
     // The window's input: the step's raw pixels and column, or (PREFILTER = 2) the normalized prefilter's
     // pixels, PF_R rows and columns back, with the datapath position's column (d_vx) delayed to match: from
@@ -342,9 +371,9 @@ module stereo_bm_core #(
     generate
         if (INCREMENTAL == 0) begin : g_trees
             wire [BLOCK*PW-1:0] lw, rw, lp, rp;
-            sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
+            sbm_window #(.MAX_WIDTH(LINE), .XW(XW), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PW(PW)) u_win (
                 .clk(clk), .en(en_win), .st_xi(w_xi), .st_pix(w_pix),
-                .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
+                .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cend(d_cend), .st_cap(d_cap),
                 .lp(lw), .rp(rw));
             sbm_mind_shift #(.WIDTH(BLOCK * PW), .MAXD(MIN_DISP_MAX)) u_shift (
                 .clk(clk), .en(en_win), .mind(mind_w), .l(lw), .r(rw), .q_l(lp), .q_r(rp));
@@ -352,51 +381,95 @@ module stereo_bm_core #(
                 .clk(clk), .en(en_cost[NG]), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
             /* verilator lint_off UNUSEDSIGNAL */
             // the incremental cost's inputs and its lane groups' enables
-            wire unused_inc = d_init ^ d_sub ^ en_row ^ (^c_xi) ^ (^en_cost[NG-1:0]) ^ (^en_cost[2*NG:NG+1]);
+            wire unused_inc = d_init ^ d_sub ^ en_row ^ (^c_xi) ^ (^en_cost[NG-1:0]) ^ (^en_cost[2*NG:NG+1]) ^
+                              d_hold ^ d_trk ^ d_cpt;
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_inc
             // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
             wire [PW-1:0] lw, rw, lnew, rnew, lold, rold;
-            sbm_window #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
+            sbm_window #(.MAX_WIDTH(LINE), .XW(XW), .BLOCK(1), .PREFILTER(PREFILTER), .PW(PW)) u_win (
                 .clk(clk), .en(en_win), .st_xi(w_xi), .st_pix(w_pix),
-                .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cap(d_cap),
+                .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cend(d_cend), .st_cap(d_cap),
                 .lp(lw), .rp(rw));
             sbm_mind_shift #(.WIDTH(PW), .MAXD(MIN_DISP_MAX)) u_shift (
                 .clk(clk), .en(en_win), .mind(mind_w), .l(lw), .r(rw), .q_l(lnew), .q_r(rnew));
             // the column address four steps ahead of the window's output (the row history's read, through
             // its two address register levels), two steps ahead (its write, the cost's column address)
-            wire [XW-1:0] xa_r, xa_pre;
-            wire          init_w, sub_w;
+            wire [XW-1:0] xa_r, xa_pre, xa_c;
+            wire          init_w, sub_w, hold_w, trk_nx, cpt_nx;
             sbm_delay #(.WIDTH(XW), .LAT(LAT_W - 4)) u_dxr (.clk(clk), .en(en_row), .d(c_xi), .q(xa_r));
             sbm_delay #(.WIDTH(XW), .LAT(2)) u_dxa (.clk(clk), .en(en_row), .d(xa_r), .q(xa_pre));
-            sbm_delay #(.WIDTH(2), .LAT(LAT_W)) u_dfl (
-                .clk(clk), .en(en_row), .d({d_init, d_sub}), .q({init_w, sub_w}));
-            sbm_rowhist #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .BLOCK(BLOCK), .PW(PW), .AREG(2)) u_rows (
+            sbm_delay #(.WIDTH(3), .LAT(LAT_W + LEAD)) u_dfl (
+                .clk(clk), .en(en_row), .d({d_init, d_sub, d_hold}), .q({init_w, sub_w, hold_w}));
+            sbm_rowhist #(.MAX_WIDTH(LINE), .XW(XW), .BLOCK(BLOCK), .PW(PW), .AREG(2)) u_rows (
                 .clk(clk), .en(en_row), .raddr(xa_r), .waddr(xa_pre), .lnew(lnew), .rnew(rnew),
                 .lold(lold), .rold(rold));
-            sbm_cost_inc #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
-                           .CW(CW), .SW(SW), .TW(TW), .LG(LG)) u_cost (
-                .clk(clk), .en(en_cost), .xe_in(xa_pre), .init_in(init_w), .sub_in(sub_w),
-                .lnew_in(lnew), .rnew_in(rnew), .lold_in(lold), .rold_in(rold), .cap_in(cap_w),
-                .sad(sad), .tex(tex));
+            // With the left-right check the cost reads the right view LEAD columns ahead of the left: the
+            // left view, its column address and flags wait LEAD steps (the row history keeps the columns
+            // together), and past the frame's width the left view holds its column W - 1 (hold_w), as
+            // OpenCV's clamped window reads it; the right view's flags come one step ahead (sbm_cost_inc).
+            wire [PW-1:0] lnew_c, lold_c;
+            if (LR_CHECK != 0) begin : g_lead
+                wire [PW-1:0] lnew_l, lold_l;
+                reg  [PW-1:0] ln_h, lo_h;        // the last column inside the frame
+                sbm_delay #(.WIDTH(2 * PW), .LAT(LEAD)) u_dleft (
+                    .clk(clk), .en(en_row), .d({lnew, lold}), .q({lnew_l, lold_l}));
+                sbm_delay #(.WIDTH(XW), .LAT(LEAD)) u_dxc (.clk(clk), .en(en_row), .d(xa_pre), .q(xa_c));
+                sbm_delay #(.WIDTH(2), .LAT(LAT_W + LEAD - 1)) u_dfr (
+                    .clk(clk), .en(en_row), .d({d_trk, d_cpt}), .q({trk_nx, cpt_nx}));
+                assign lnew_c = hold_w ? ln_h : lnew_l;
+                assign lold_c = hold_w ? lo_h : lold_l;
+                always @(posedge clk) if (en_row) begin ln_h <= lnew_c; lo_h <= lold_c; end
+            end else begin : g_no_lead
+                assign lnew_c = lnew; assign lold_c = lold; assign xa_c = xa_pre;
+                assign trk_nx = 1'b0; assign cpt_nx = 1'b0;
+                /* verilator lint_off UNUSEDSIGNAL */
+                wire unused_lead = hold_w ^ d_trk ^ d_cpt;
+                /* verilator lint_on UNUSEDSIGNAL */
+            end
+            sbm_cost_inc #(.MAX_WIDTH(LINE), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
+                           .CW(CW), .SW(SW), .TW(TW), .LG(LG), .BR(TAIL)) u_cost (
+                .clk(clk), .en(en_cost), .xe_in(xa_c), .init_in(init_w), .sub_in(sub_w),
+                .lnew_in(lnew_c), .rnew_in(rnew), .lold_in(lold_c), .rold_in(rold), .cap_in(cap_w),
+                .trk_nx_in(trk_nx), .cpt_nx_in(cpt_nx), .sad(sad), .tex(tex));
         end
     endgenerate
 
     wire [15:0] tex_c;
     wire [7:0]  uniq_c;
     // the texture and uniqueness thresholds to the decision's D1 (sbm_decide: LA + 2 steps after the SADs)
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LA + 2), .NEN(NCF)) u_dcfg (
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_CL + LA + 2), .NEN(NCF)) u_dcfg (
         .clk(clk), .en(en_cfg), .d({d_tex, d_uniq}), .q({tex_c, uniq_c}));
-    // f*B to the depth stage, LAT_W + LAT_C + LAT_D steps on NFB enable copies (the line runs from the input
-    // side to the depth stage, 24 bits wide and about 35 stages long on B)
+    // f*B to the depth stage, LAT_W + LAT_CL + LAT_D (+ LAT_LR) steps on NFB enable copies (the line runs
+    // from the input side to the depth stage, 24 bits wide and about 35 stages long on B)
     wire [23:0] fb_d;
-    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_C + LAT_D), .NEN(NFB)) u_dfb (
+    sbm_delay #(.WIDTH(24), .LAT(LAT_W + LAT_CL + LAT_D + LAT_LR), .NEN(NFB)) u_dfb (
         .clk(clk), .en(en_fb), .d(d_fb), .q(fb_d));
 
-    wire [15:0] disp;
+    wire [15:0] disp_dec, cost_dec, disp;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),
                  .LG(LG)) u_dec (
-        .clk(clk), .en(en_dec), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp));
+        .clk(clk), .en(en_dec), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp_dec),
+        .cost(cost_dec));
+
+    // ---- the left-right check (LR_CHECK = 1) on the decided centres, before minDisparity's offset: the
+    // centres of the check's columns (st_lr) with a valid disparity take part, with their frame's setting
+    generate
+        if (LR_CHECK != 0) begin : g_lr
+            wire       lr_part, lr_on;
+            wire [7:0] lr_max;
+            sbm_delay #(.WIDTH(10), .LAT(LAT_W + LAT_CL + LAT_D), .NEN(NCF)) u_dlr (
+                .clk(clk), .en(en_cfg), .d({d_lr, d_lr_on, d_lr_max}), .q({lr_part, lr_on, lr_max}));
+            sbm_lr_check #(.NDISP(NDISP), .IW(IW)) u_lr (
+                .clk(clk), .en(en_v[sbm_en_lr(NDISP)]), .in_ok(lr_part && disp_dec != 16'hFFF0),
+                .in_disp(disp_dec), .in_cost(cost_dec), .in_on(lr_on), .in_lim(lr_max), .disp(disp));
+        end else begin : g_no_lr
+            assign disp = disp_dec;
+            /* verilator lint_off UNUSEDSIGNAL */
+            wire unused_lr = d_lr ^ d_lr_on ^ (^d_lr_max) ^ (^cost_dec) ^ en_v[sbm_en_lr(NDISP)];
+            /* verilator lint_on UNUSEDSIGNAL */
+        end
+    endgenerate
 
     wire [31:0] result;
     sbm_depth u_depth (.clk(clk), .en(en_dep), .disp(disp), .mind(mind_d), .fb(fb_d), .result(result));
@@ -407,15 +480,15 @@ module stereo_bm_core #(
 
     // valid_out must not be X after reset (Icarus): the delay line is cleared by running it. The push into
     // the result FIFO is registered with its data (the pipeline's end and the FIFO may sit far apart).
-    reg [7:0]  warm;
+    reg [WMW-1:0] warm;
     reg        warm_ok, push_r;
     reg [31:0] result_r;
     always @(posedge clk) begin
         if (rst_dp) begin
             warm <= 0; warm_ok <= 1'b0; push_r <= 1'b0;
         end else begin
-            if (en && warm != 8'hFF) warm <= warm + 1'b1;
-            warm_ok <= (warm > LAT_PIPE_8);
+            if (en && !warm_ok) warm <= warm + 1'b1;
+            warm_ok <= warm_ok || (warm > LAT_PIPE_WM);
             push_r  <= en && valid_out && warm_ok;
         end
         result_r <= result;

@@ -19,6 +19,7 @@ localparam integer SBM_REG_BUILD_SUBPIXEL_LSB = 18, SBM_REG_BUILD_SUBPIXEL_W = 1
 localparam integer SBM_REG_BUILD_INCREMENTAL_LSB = 19, SBM_REG_BUILD_INCREMENTAL_W = 1;   // cost architecture: 1 = column sums, 0 = adder trees
 localparam integer SBM_REG_BUILD_NBANDS_LSB = 20, SBM_REG_BUILD_NBANDS_W = 5;   // obstacle column bands
 localparam integer SBM_REG_BUILD_PREFILTER_SIZE_LSB = 25, SBM_REG_BUILD_PREFILTER_SIZE_W = 5;   // the normalized prefilter's size (preFilterSize); 0 = xsobel or none
+localparam integer SBM_REG_BUILD_LR_CHECK_LSB = 30, SBM_REG_BUILD_LR_CHECK_W = 1;   // 1 = OpenCV's left-right check is built in (register LR_CHECK)
 // BUILD_WIDTH (ro): the compiled line width
 localparam [11:0] SBM_REG_BUILD_WIDTH = 12'h008;
 localparam [31:0] SBM_REG_BUILD_WIDTH_RESET = 32'h00000000;
@@ -52,6 +53,11 @@ localparam integer SBM_REG_FB_VALUE_LSB = 0, SBM_REG_FB_VALUE_W = 24;   // pixel
 localparam [11:0] SBM_REG_MIN_DISP = 12'h028;
 localparam [31:0] SBM_REG_MIN_DISP_RESET = 32'h00000000;
 localparam integer SBM_REG_MIN_DISP_VALUE_LSB = 0, SBM_REG_MIN_DISP_VALUE_W = 8;   // 0 .. BUILD_WIDTH.MIN_DISP_MAX; more is a configuration fault
+// LR_CHECK (rw): OpenCV's left-right check (cfg_lr_on, cfg_lr_max; disp12MaxDiff, -1 = off)
+localparam [11:0] SBM_REG_LR_CHECK = 12'h02c;
+localparam [31:0] SBM_REG_LR_CHECK_RESET = 32'h00000000;
+localparam integer SBM_REG_LR_CHECK_MAX_DIFF_LSB = 0, SBM_REG_LR_CHECK_MAX_DIFF_W = 8;   // disp12MaxDiff, 0 .. 255 (a limit of NDISP or more never invalidates a pixel)
+localparam integer SBM_REG_LR_CHECK_ON_LSB = 8, SBM_REG_LR_CHECK_ON_W = 1;   // 1 = the check on; in a build without it (BUILD.LR_CHECK = 0) a configuration fault
 // STATUS (ro): the core's state
 localparam [11:0] SBM_REG_STATUS = 12'h030;
 localparam [31:0] SBM_REG_STATUS_RESET = 32'h00000000;

@@ -14,6 +14,13 @@ from .axis_video import AxisVideoSink, AxisVideoSource
 from .checker import FrameChecker
 
 
+def drive_lr(dut, lr_max_diff: int) -> None:
+    """The left-right check's ports from OpenCV's disp12MaxDiff: cfg_lr_on = (it >= 0), cfg_lr_max = it,
+    saturated at the port's 255 (a limit of NDISP or more never invalidates a pixel)."""
+    dut.cfg_lr_on.value = int(lr_max_diff >= 0)
+    dut.cfg_lr_max.value = min(max(lr_max_diff, 0), 255)
+
+
 def pack_pair(left: np.ndarray, right: np.ndarray) -> np.ndarray:
     """Beat values {right, left} of a frame."""
     return (right.astype(np.int64) << 8) | left.astype(np.int64)
@@ -51,10 +58,11 @@ class StereoCoreTB:
             cocotb.start_soon(self.records.run())
 
     def set_config(self, width: int, height: int, cap: int, texture: int, uniqueness: int,
-                   fb: int = 160_000, min_disp: int = 0) -> None:
+                   fb: int = 160_000, min_disp: int = 0, lr_max_diff: int = -1) -> None:
         d = self.dut
         d.cfg_fb.value = fb
         d.cfg_min_disp.value = min_disp
+        drive_lr(d, lr_max_diff)
         d.cfg_width.value = width
         d.cfg_height.value = height
         d.cfg_cap.value = cap

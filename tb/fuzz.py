@@ -29,10 +29,11 @@ class FuzzTarget:
     fifo_depth: int = 32
     min_disp_max: int = 0
     prefilter_size: int = 0      # the normalized prefilter's size when it is built, else 0
+    lr_check: bool = False       # the left-right check is built in
 
     @property
     def limits(self) -> CoreLimits:
-        return CoreLimits(self.block, self.max_width, self.min_disp_max, self.prefilter_size)
+        return CoreLimits(self.block, self.max_width, self.min_disp_max, self.prefilter_size, self.lr_check)
 
     @property
     def min_dim(self) -> int:
@@ -50,7 +51,7 @@ class Send:
     def __str__(self) -> str:
         s = self.settings
         return (f"send {len(self.beats)} beats [{self.label}] cfg {s.width}x{s.height} cap={s.cap} "
-                f"tex={s.texture} uniq={s.uniqueness} fb={s.fb} min_disp={s.min_disp}")
+                f"tex={s.texture} uniq={s.uniqueness} fb={s.fb} min_disp={s.min_disp} lr={s.lr_max_diff}")
 
 
 @dataclass
@@ -173,6 +174,8 @@ class EpisodeDrawer:
         m = self.t.min_disp_max
         if m > 0:   # drawn only for a core with a minDisparity range (the episodes of others stay as they were)
             s = replace(s, min_disp=r.choice([0, 0, m, r.randrange(1, m + 1)]))
+        if self.t.lr_check:   # the left-right check: off, 0, 1, a few pixels, the port's largest
+            s = replace(s, lr_max_diff=r.choice([-1, 0, 1, r.randrange(2, 8), 255]))
         return s
 
     def image(self, s: FrameSettings) -> tuple[np.ndarray, np.ndarray]:
@@ -319,7 +322,8 @@ class EpisodeDrawer:
     def bad_send(self) -> Send:
         r, t = self.rng, self.t
         good = self.settings()
-        bad_kind = r.choice(["wide", "narrow", "low", "cap0"] + (["min_disp"] if t.min_disp_max < 255 else []))
+        bad_kind = r.choice(["wide", "narrow", "low", "cap0"] + (["min_disp"] if t.min_disp_max < 255 else [])
+                            + ([] if t.lr_check else ["lr_on"]))
         if bad_kind == "wide":
             bad = FrameSettings(r.randrange(t.max_width + 1, min(1 << t.dim_w, t.max_width + 40)), good.height)
         elif bad_kind == "narrow":
@@ -328,6 +332,8 @@ class EpisodeDrawer:
             bad = FrameSettings(good.width, r.randrange(0, t.min_dim))
         elif bad_kind == "cap0":
             bad = FrameSettings(good.width, good.height, cap=0)
+        elif bad_kind == "lr_on":
+            bad = replace(good, lr_max_diff=r.randrange(0, 256))
         else:
             bad = replace(good, min_disp=r.randrange(t.min_disp_max + 1, 256))
         bw, bh = max(1, min(bad.width, t.max_width + 40)), max(1, min(bad.height, 12))

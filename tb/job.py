@@ -25,6 +25,7 @@ class FrameSpec:
     uniqueness: int = 15
     fb: int = DEFAULT_FB            # focal length x baseline, for the depth output
     min_disp: int = 0               # minDisparity (cfg_min_disp); the expected map was computed with it
+    lr_max_diff: int = -1           # disp12MaxDiff (cfg_lr_on, cfg_lr_max; -1 = the check off), as above
     # the obstacle settings (models/obstacles.py): too-close depth, pixels that block a band, the region of
     # interest (x0, y0, x1, y1; None = the frame) and the query point
     near: int = 1000
@@ -78,7 +79,7 @@ def write_job(path: Path, frames: list[FrameSpec], settings: JobSettings) -> Non
         arrays[f"right_{i}"] = f.right
         arrays[f"expected_{i}"] = f.expected
         meta.append({"cap": f.cap, "texture": f.texture, "uniqueness": f.uniqueness, "fb": f.fb,
-                     "min_disp": f.min_disp,
+                     "min_disp": f.min_disp, "lr_max_diff": f.lr_max_diff,
                      "near": f.near, "min_pixels": f.min_pixels, "roi": f.roi, "query": f.query})
     arrays["meta"] = np.array(json.dumps({"frames": meta, "settings": asdict(settings)}))
     np.savez(path, **arrays)

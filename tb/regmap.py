@@ -24,7 +24,7 @@ class Register(NamedTuple):
 VERSION = (1, 0)
 REGISTERS: dict[str, Register] = {
     "ID": Register(0x00, "ro", 0x00000000, {"MINOR": Field(0, 8, 0), "MAJOR": Field(8, 8, 0), "MAGIC": Field(16, 16, 0)}),
-    "BUILD": Register(0x04, "ro", 0x00000000, {"NDISP": Field(0, 12, 0), "BLOCK": Field(12, 5, 0), "PREFILTER": Field(17, 1, 0), "SUBPIXEL": Field(18, 1, 0), "INCREMENTAL": Field(19, 1, 0), "NBANDS": Field(20, 5, 0), "PREFILTER_SIZE": Field(25, 5, 0)}),
+    "BUILD": Register(0x04, "ro", 0x00000000, {"NDISP": Field(0, 12, 0), "BLOCK": Field(12, 5, 0), "PREFILTER": Field(17, 1, 0), "SUBPIXEL": Field(18, 1, 0), "INCREMENTAL": Field(19, 1, 0), "NBANDS": Field(20, 5, 0), "PREFILTER_SIZE": Field(25, 5, 0), "LR_CHECK": Field(30, 1, 0)}),
     "BUILD_WIDTH": Register(0x08, "ro", 0x00000000, {"MAX_WIDTH": Field(0, 16, 0), "MIN_DISP_MAX": Field(16, 8, 0)}),
     "WIDTH": Register(0x10, "rw", 0x00000000, {"VALUE": Field(0, 12, 0)}),
     "HEIGHT": Register(0x14, "rw", 0x00000000, {"VALUE": Field(0, 12, 0)}),
@@ -33,6 +33,7 @@ REGISTERS: dict[str, Register] = {
     "UNIQUENESS": Register(0x20, "rw", 0x0000000f, {"VALUE": Field(0, 8, 15)}),
     "FB": Register(0x24, "rw", 0x00027100, {"VALUE": Field(0, 24, 160000)}),
     "MIN_DISP": Register(0x28, "rw", 0x00000000, {"VALUE": Field(0, 8, 0)}),
+    "LR_CHECK": Register(0x2c, "rw", 0x00000000, {"MAX_DIFF": Field(0, 8, 0), "ON": Field(8, 1, 0)}),
     "STATUS": Register(0x30, "ro", 0x00000000, {"BUSY": Field(0, 1, 0)}),
     "FAULTS": Register(0x34, "w1c", 0x00000000, {"CFG": Field(0, 1, 0), "SHORT": Field(1, 1, 0), "LONG": Field(2, 1, 0), "SOF": Field(3, 1, 0), "ORPHAN": Field(4, 1, 0)}),
     "IRQ_ENABLE": Register(0x38, "rw", 0x00000000, {"FRAME": Field(0, 1, 0), "FAULT": Field(1, 1, 0), "RECORDS": Field(2, 1, 0)}),

@@ -86,11 +86,12 @@ def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True, incr
 
 def frame(pair: StereoPair, cfg: BMConfig, fb: int = DEFAULT_FB) -> FrameSpec:
     return FrameSpec(pair.left, pair.right, block_match(pair.left, pair.right, cfg), cfg.cap, cfg.texture,
-                     cfg.uniqueness, fb, min_disp=cfg.min_disp)
+                     cfg.uniqueness, fb, min_disp=cfg.min_disp, lr_max_diff=cfg.lr_max_diff)
 
 
 def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
-               source_pause: str = "none", sink_pause: str = "none", seed: int = 1, mode: str = "beat") -> dict:
+               source_pause: str = "none", sink_pause: str = "none", seed: int = 1, mode: str = "beat",
+               env: dict[str, str] | None = None) -> dict:
     """Stream the frames back to back through the RTL; fail with the scoreboard's report on a mismatch.
     mode "beat": every beat driven from Python (tb.benches.core); "stream": the HDL stream harness
     (tb.benches.stream, same scoring, no Python on each clock)."""
@@ -101,7 +102,8 @@ def run_frames(sim: str, params: dict, frames: list[FrameSpec], tmp_path: Path,
                                        extra={"nbands": params.get("NBANDS", nbands_default())}))
     beats = sum(f.left.size for f in frames)
     waves = os.environ.get("SBM_TEST_WAVES") == "1"       # pytest --waves (tests/conftest.py)
-    run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result)}, mode, beats=beats,
+    run = runner.run_job(sim, params, {"SBM_JOB": str(job), "SBM_RESULT": str(result), **(env or {})}, mode,
+                         beats=beats,
                          test_dir=tmp_path, quick=mode == "beat" or beats < QUICK_BUILD_BEATS, waves=waves)
     if run.waves:
         print(f"waveform: {run.waves}")

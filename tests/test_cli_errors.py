@@ -94,7 +94,12 @@ SIM_CASES = {
     "uniqueness_too_large": (None, ["--uniqueness", "256"], True, "UNIQUENESS=256 is out of range: 0..255"),
     "uniqueness_negative": (None, ["--uniqueness=-1"], True, "UNIQUENESS=-1 is out of range"),
     "min_disp_negative": (None, ["--min-disp=-4"], True, "MIN_DISP=-4: a negative minDisparity is not in the RTL"),
-    "lr_check_not_in_rtl": (None, ["--lr", "1"], True, "LR=1: the left-right check (disp12MaxDiff) is not in the RTL yet"),
+    "lr_too_large": (None, ["--lr", "256"], True, "LR=256 is out of range: -1..255"),
+    "lr_below_off": (None, ["--lr=-2"], True, "LR=-2 is out of range: -1..255"),
+    "lr_with_trees": (None, ["--lr", "1", "--cost", "trees"], True, "the left-right check is built on the "
+                      "incremental cost only"),
+    "lr_with_normalized": (None, ["--lr", "1", "--prefilter", "normalized"], True, "the left-right check is not "
+                           "built with the normalized prefilter yet"),
     "prefilter_size_without_normalized": (None, ["--prefilter-size", "7"], True,
                                           "PREFILTER_SIZE=7: the size belongs to the normalized prefilter"),
     "prefilter_size_even": (None, ["--prefilter", "normalized", "--prefilter-size", "8"], True,

@@ -17,16 +17,20 @@ PARAMS = {"MAX_WIDTH": 128, "NDISP": 16, "BLOCK": 5, "PREFILTER": 1, "INCREMENTA
 
 # the normalized prefilter's build: BUILD.PREFILTER_SIZE, and frames through the wrapper on that prefilter
 NORMALIZED = {**PARAMS, "PREFILTER": 2, "PREFILTER_SIZE": 7}
+# the left-right check's build: BUILD.LR_CHECK, the LR_CHECK register changing between frames
+LR = {**PARAMS, "LR_CHECK": 1}
 
 
 @pytest.mark.parametrize("sim,params", [
     pytest.param("icarus", PARAMS, marks=pytest.mark.icarus, id="icarus"),
     pytest.param("verilator", PARAMS, marks=[pytest.mark.verilator, pytest.mark.full], id="verilator"),
     pytest.param("verilator", NORMALIZED, marks=[pytest.mark.verilator, pytest.mark.full], id="normalized-verilator"),
+    pytest.param("verilator", LR, marks=pytest.mark.verilator, id="lr-check-verilator"),
 ])
 def test_stereo_bm_axil(sim, params, tmp_path):
-    """The wrapper's three cocotb tests. The Verilator runs are builds of their own (full tier): the xsobel
-    build for the same checks, the normalized build for BUILD.PREFILTER_SIZE and frames on that prefilter."""
+    """The wrapper's cocotb tests. The Verilator runs are builds of their own: the xsobel build for the same
+    checks and the normalized build for BUILD.PREFILTER_SIZE and frames on that prefilter (full tier), the
+    left-right check's for BUILD.LR_CHECK and frames whose LR_CHECK register differs."""
     need_sim(sim)
     seed = unit_seed()
     run = runner.run(sim, params, "tb.benches.axil", {"SBM_SEED": str(seed)}, test_dir=tmp_path,

@@ -15,7 +15,8 @@ from .rtl_helpers import need_sim
 
 ALL_FLAGS = ERR_CFG | ERR_SHORT | ERR_LONG | ERR_SOF | ERR_ORPHAN
 
-# (simulator, prefilter, incremental, seeds, episodes per seed); the builds are the framing tests' own
+# (simulator, prefilter, incremental, seeds, episodes per seed[, left-right check]); the builds are the
+# framing tests' own
 CASES = [
     pytest.param("verilator", "xsobel", 1, "1-8", 10, marks=pytest.mark.verilator, id="xsobel-incremental-verilator"),
     pytest.param("verilator", "none", 0, "101-104", 10, marks=pytest.mark.verilator, id="none-verilator"),
@@ -24,15 +25,20 @@ CASES = [
                  id="normalized-incremental-verilator"),
     pytest.param("icarus", "xsobel", 1, "301-305", 10, marks=[pytest.mark.icarus, pytest.mark.full],
                  id="xsobel-incremental-icarus"),
+    pytest.param("verilator", "xsobel", 1, "501-508", 10, 1, marks=pytest.mark.verilator,
+                 id="xsobel-lr-check-verilator"),
+    pytest.param("icarus", "none", 1, "601-602", 4, 1, marks=pytest.mark.icarus, id="none-lr-check-icarus"),
 ]
 
 
-@pytest.mark.parametrize("sim,prefilter,incremental,seeds,episodes", CASES)
-def test_fuzz_seeds(sim, prefilter, incremental, seeds, episodes, tmp_path):
+@pytest.mark.parametrize("sim,prefilter,incremental,seeds,episodes,lr_check",
+                         [c if len(c.values) == 6 else pytest.param(*c.values, 0, marks=c.marks, id=c.id)
+                          for c in CASES])
+def test_fuzz_seeds(sim, prefilter, incremental, seeds, episodes, lr_check, tmp_path):
     need_sim(sim)
     report_path = tmp_path / "report.json"
     print(f"fuzz seeds={seeds} episodes={episodes} (reproduce: make soak SIM={sim} SEEDS={seeds} EPISODES={episodes})")
-    run = runner.run(sim, fuzz_params(prefilter, incremental), "tb.benches.fuzz",
+    run = runner.run(sim, fuzz_params(prefilter, incremental, lr_check), "tb.benches.fuzz",
                      {"SBM_FUZZ_SEEDS": seeds, "SBM_FUZZ_EPISODES": str(episodes),
                       "SBM_FUZZ_REPORT": str(report_path)}, test_dir=tmp_path, quick=True)
     assert report_path.exists(), f"no fuzz report; log in {tmp_path}"

@@ -81,8 +81,15 @@ class AxilTB:
 
     async def settings(self, w: int, h: int, cfg: BMConfig, fb: int) -> None:
         for name, value in (("WIDTH", w), ("HEIGHT", h), ("CAP", cfg.cap), ("TEXTURE", cfg.texture),
-                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb), ("MIN_DISP", cfg.min_disp)):
+                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb), ("MIN_DISP", cfg.min_disp),
+                            ("LR_CHECK", lr_register(cfg.lr_max_diff))):
             await self.write(name, value)
+
+
+def lr_register(lr_max_diff: int) -> int:
+    """The LR_CHECK register's value for OpenCV's disp12MaxDiff (-1 = off)."""
+    f = REGISTERS["LR_CHECK"].fields
+    return 0 if lr_max_diff < 0 else (1 << f["ON"].lsb) | (min(lr_max_diff, 255) << f["MAX_DIFF"].lsb)
 
 
 def frame(seed: int, w: int, h: int, cfg: BMConfig, fb: int):
@@ -108,7 +115,8 @@ async def registers_reset_access_and_strobes(dut):
     build = await tb.read("BUILD")
     want = {"NDISP": PARAMS["NDISP"], "BLOCK": PARAMS["BLOCK"], "PREFILTER": int(PREFILTER[0] != "none"),
             "SUBPIXEL": PARAMS.get("SUBPIXEL", 1), "INCREMENTAL": PARAMS.get("INCREMENTAL", 1),
-            "NBANDS": PARAMS.get("NBANDS", 8), "PREFILTER_SIZE": PREFILTER[1] if PREFILTER[0] == "normalized" else 0}
+            "NBANDS": PARAMS.get("NBANDS", 8), "PREFILTER_SIZE": PREFILTER[1] if PREFILTER[0] == "normalized" else 0,
+            "LR_CHECK": PARAMS.get("LR_CHECK", 0)}
     assert {k: field("BUILD", k, build) for k in want} == want, hex(build)
     build_width = await tb.read("BUILD_WIDTH")
     assert field("BUILD_WIDTH", "MAX_WIDTH", build_width) == PARAMS["MAX_WIDTH"]
@@ -151,10 +159,12 @@ async def frames_with_register_traffic_and_the_interrupt(dut):
     rng = random.Random(SEED)
     r = PARAMS["BLOCK"] // 2
     w0 = PARAMS["NDISP"] + 2 * r + 6
-    plan = [(w0 + 9, PARAMS["BLOCK"] + 4, base_cfg(), 160_000),
+    lr = PARAMS.get("LR_CHECK", 0) != 0         # a build with the left-right check: its setting changes too
+    plan = [(w0 + 9, PARAMS["BLOCK"] + 4, base_cfg(lr_max_diff=1 if lr else -1), 160_000),
             (w0, PARAMS["BLOCK"] + 2, base_cfg(cap=17, texture=0, uniqueness=40), 90_000),
             (w0 + 4, PARAMS["BLOCK"] + 3,
-             base_cfg(cap=63, texture=300, uniqueness=0, min_disp=min(5, PARAMS.get("MIN_DISP_MAX", 0))), 1_000_000)]
+             base_cfg(cap=63, texture=300, uniqueness=0, min_disp=min(5, PARAMS.get("MIN_DISP_MAX", 0)),
+                      lr_max_diff=0 if lr else -1), 1_000_000)]
     frames = [frame(SEED + i, w, h, cfg, fb) for i, (w, h, cfg, fb) in enumerate(plan)]
     tb = AxilTB(dut, [f[2] for f in frames])
     await tb.reset()

@@ -61,16 +61,17 @@ def hold_sink(tb: StereoCoreTB, on: bool) -> dict:
 
 
 async def run_case(dut, segments, expected, size_only=(), expect_err=0, gap_cycles=0, inputs=None):
-    """segments: list of (width, height, beats) or (width, height, beats, min_disp) sent back to back with cfg
-    set to (width, height) and minDisparity (default 0); inputs: the frames' FrameSpecs, for the functional
-    coverage's samples."""
+    """segments: list of (width, height, beats) or (width, height, beats, min_disp[, lr_max_diff]) sent back to
+    back with cfg set to (width, height), minDisparity (default 0) and disp12MaxDiff (default -1, off); inputs:
+    the frames' FrameSpecs, for the functional coverage's samples."""
     tb = StereoCoreTB(dut, expected, seed=1)
     tb.checker.size_only = set(size_only)
     tb.checker.inputs = inputs
     tb.set_config(segments[0][0], segments[0][1], CFG.cap, CFG.texture, CFG.uniqueness)
     await tb.reset()
-    for w, h, bs, *mind in segments:
-        tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness, min_disp=mind[0] if mind else 0)
+    for w, h, bs, *more in segments:
+        tb.set_config(w, h, CFG.cap, CFG.texture, CFG.uniqueness, min_disp=more[0] if more else 0,
+                      lr_max_diff=more[1] if len(more) > 1 else -1)
         await tb.source.send(bs)
         if gap_cycles:
             await ClockCycles(dut.clk, gap_cycles)
@@ -264,6 +265,23 @@ async def min_disparity_out_of_range(dut):
     a, b = make_frame(20, w, min_disp=top), make_frame(21, w)
     await run_case(dut, [(w, H, flat(beats(*bad)), top + 1), (w, H, flat(beats(*a[:2])), top),
                          (w, H, flat(beats(*b[:2])), 0)], [a[2], b[2]], expect_err=ERR_CFG)
+
+
+@cocotb.test()
+async def left_right_check_in_a_build_without_it(dut):
+    """A frame asking for the left-right check (cfg_lr_on) of a build without it (LR_CHECK = 0) is a
+    configuration fault, the frame dropped; the frame after it, with the check off, computes. (A build with
+    the check computes both, the first one checked.)"""
+    rng = np.random.default_rng(23)
+    asks = rng.integers(0, 256, (2, H, W), dtype=np.uint8)
+    b = make_frame(22)
+    if PARAMS.get("LR_CHECK", 0):
+        disp = block_match(asks[0], asks[1], replace(CFG, lr_max_diff=1))
+        checked = pack(disp, depth_from_disparity(disp, DEFAULT_FB, invalid=CFG.invalid))
+        await run_case(dut, [(W, H, flat(beats(*asks)), 0, 1), (W, H, flat(beats(*b[:2])))], [checked, b[2]])
+    else:
+        await run_case(dut, [(W, H, flat(beats(*asks)), 0, 1), (W, H, flat(beats(*b[:2])))], [b[2]],
+                       expect_err=ERR_CFG)
 
 
 @cocotb.test()

@@ -30,6 +30,7 @@ from models.stereobm import BMConfig, block_match
 
 from .. import fcov, pause, records
 from ..axis_video import AxisVideoSink, AxisVideoSource, Beat, ReceivedFrame
+from ..bench import drive_lr
 from ..fuzz import (
     Drain,
     EpisodeDrawer,
@@ -54,7 +55,8 @@ PREFILTER, PREFILTER_SIZE = prefilter_of(PARAMS)
 TARGET = FuzzTarget(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], max_width=PARAMS["MAX_WIDTH"],
                     dim_w=PARAMS.get("DIM_W", 12), flush_wait=PARAMS.get("FLUSH_WAIT", 16),
                     fifo_depth=PARAMS.get("FIFO_DEPTH", 32), min_disp_max=PARAMS.get("MIN_DISP_MAX", 0),
-                    prefilter_size=PREFILTER_SIZE if PREFILTER == "normalized" else 0)
+                    prefilter_size=PREFILTER_SIZE if PREFILTER == "normalized" else 0,
+                    lr_check=bool(PARAMS.get("LR_CHECK", 0)))
 PERIOD_NS = 10
 
 
@@ -203,13 +205,14 @@ class FuzzBench:
         d.cfg_width.value, d.cfg_height.value, d.cfg_cap.value = s.width, s.height, s.cap
         d.cfg_texture.value, d.cfg_uniqueness.value, d.cfg_fb.value = s.texture, s.uniqueness, s.fb
         d.cfg_min_disp.value = s.min_disp
+        drive_lr(d, s.lr_max_diff)
 
     def expected_beats(self, f: OutFrame) -> np.ndarray:
         key = id(f)
         if key not in self._expected_cache:
             s = f.settings
             cfg = dataclasses.replace(self.cfg, cap=s.cap, texture=s.texture, uniqueness=s.uniqueness,
-                                      min_disp=s.min_disp)
+                                      min_disp=s.min_disp, lr_max_diff=s.lr_max_diff)
             disp = block_match(f.left, f.right, cfg)
             self._expected_cache[key] = pack(disp, depth_from_disparity(disp, s.fb, invalid=cfg.invalid)).reshape(-1)
         return self._expected_cache[key]

@@ -97,9 +97,10 @@ def split_frames(rows: np.ndarray) -> tuple[list[ReceivedFrame], int]:
 def check_job(frames: list[FrameSpec], source_pause: str, sink_pause: str, period_ns: float) -> None:
     f0 = frames[0]
     for i, f in enumerate(frames):
-        same = (f.left.shape, f.cap, f.texture, f.uniqueness, f.fb, f.min_disp, f.near, f.min_pixels, f.roi,
-                f.query) == (f0.left.shape, f0.cap, f0.texture, f0.uniqueness, f0.fb, f0.min_disp, f0.near,
-                             f0.min_pixels, f0.roi, f0.query)
+        same = (f.left.shape, f.cap, f.texture, f.uniqueness, f.fb, f.min_disp, f.lr_max_diff, f.near,
+                f.min_pixels, f.roi, f.query) == (f0.left.shape, f0.cap, f0.texture, f0.uniqueness, f0.fb,
+                                                  f0.min_disp, f0.lr_max_diff, f0.near, f0.min_pixels, f0.roi,
+                                                  f0.query)
         if not same:
             raise ValueError(f"stream mode: frame {i} differs from frame 0 in size or configuration; "
                              "use the beat-level test (tb.benches.core) for mixed jobs")
@@ -130,6 +131,7 @@ async def stream_job(dut):
                         ("cfg_query_y", f0.query[1]),
                         ("cfg_width", w), ("cfg_height", h), ("cfg_cap", f0.cap), ("cfg_texture", f0.texture),
                         ("cfg_uniqueness", f0.uniqueness), ("cfg_fb", f0.fb), ("cfg_min_disp", f0.min_disp),
+                        ("cfg_lr_on", int(f0.lr_max_diff >= 0)), ("cfg_lr_max", min(max(f0.lr_max_diff, 0), 255)),
                         ("n_in", len(words)),
                         ("n_out", len(words)), ("seed", settings.seed & 0xFFFF_FFFF),
                         ("src_hold", HOLD[settings.source_pause]), ("snk_hold", HOLD[settings.sink_pause]),

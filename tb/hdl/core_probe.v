@@ -18,6 +18,7 @@ module core_probe #(
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS     = 8,
     parameter integer MIN_DISP_MAX = 0,
+    parameter integer LR_CHECK   = 0,
     parameter integer EXP_AW     = 21
 ) (
     input  wire             clk,
@@ -45,6 +46,8 @@ module core_probe #(
     input  wire [7:0]       cfg_uniqueness,
     input  wire [23:0]      cfg_fb,
     input  wire [7:0]       cfg_min_disp,
+    input  wire             cfg_lr_on,
+    input  wire [7:0]       cfg_lr_max,
     input  wire [15:0]      cfg_near,
     input  wire [23:0]      cfg_min_pixels,
     input  wire [DIM_W-1:0] cfg_roi_x0,
@@ -62,7 +65,7 @@ module core_probe #(
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .PREFILTER_SIZE(PREFILTER_SIZE),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX)) dut (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX), .LR_CHECK(LR_CHECK)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
@@ -74,11 +77,12 @@ module core_probe #(
         .cfg_roi_x1(cfg_roi_x1), .cfg_roi_y1(cfg_roi_y1), .cfg_query_x(cfg_query_x), .cfg_query_y(cfg_query_y),
         .rec_drop(rec_drop),
         .cfg_width(cfg_width), .cfg_height(cfg_height), .cfg_cap(cfg_cap), .cfg_texture(cfg_texture),
-        .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_min_disp(cfg_min_disp), .err_clear(err_clear), .status_err(status_err),
+        .cfg_uniqueness(cfg_uniqueness), .cfg_fb(cfg_fb), .cfg_min_disp(cfg_min_disp), .cfg_lr_on(cfg_lr_on), .cfg_lr_max(cfg_lr_max),
+        .err_clear(err_clear), .status_err(status_err),
         .busy(busy));
 
     sbm_probe #(.EXP_AW(EXP_AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PREFILTER_SIZE(PREFILTER_SIZE),
-                .INCREMENTAL(INCREMENTAL)) probe (
+                .INCREMENTAL(INCREMENTAL), .LR_CHECK(LR_CHECK)) probe (
         .clk(clk), .rst(rst),
         .s_valid(s_axis_tvalid), .s_ready(s_axis_tready), .s_user(s_axis_tuser), .s_last(s_axis_tlast),
         .m_data_core(core_data), .m_valid(m_axis_tvalid), .m_ready(m_axis_tready), .m_user(m_axis_tuser),

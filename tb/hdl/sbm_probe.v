@@ -28,6 +28,7 @@ module sbm_probe #(
     parameter integer PREFILTER = 1,
     parameter integer PREFILTER_SIZE = 9,   // (PREFILTER = 2: the normalized prefilter's stages)
     parameter integer INCREMENTAL = 1,
+    parameter integer LR_CHECK = 0,     // the left-right check built in: the cost's lead and the check's stage
     parameter integer SW = $clog2(BLOCK * BLOCK * ((PREFILTER != 0) ? 126 : 255) + 1)   // SAD bits (the core's)
 ) (
     input  wire        clk,
@@ -134,10 +135,11 @@ module sbm_probe #(
     localparam integer R = BLOCK / 2;
     localparam integer X0 = NDISP - 1 + R;
     localparam integer LAT_W = sbm_lat_pf(PREFILTER, PREFILTER_SIZE) + SBM_LAT_W;
-    localparam integer LAT_C = sbm_lat_c(INCREMENTAL, BLOCK);
+    localparam integer LAT_C = sbm_lat_c(INCREMENTAL, BLOCK) + sbm_lat_lr_lead(LR_CHECK, BLOCK);
     localparam integer LAT_D = sbm_lat_d(NDISP);
+    localparam integer LAT_L = (LR_CHECK != 0) ? sbm_lat_lr(NDISP) : 0;
     localparam integer LAT_Z = SBM_LAT_Z;
-    localparam integer DEPTH = LAT_W + LAT_C + LAT_D + LAT_Z;
+    localparam integer DEPTH = LAT_W + LAT_C + LAT_D + LAT_L + LAT_Z;
     reg [15:0] c_x, c_y, c_w, next_w;
     reg        pend;                    // a frame started whose first valid centre has not come yet
     wire       first = pend && !st_old; // a valid step of the new frame (st_old: of the frame before)
@@ -169,7 +171,9 @@ module sbm_probe #(
     // the delay lines as one ring of the last DEPTH step centres (one write per step, not a shift)
     localparam integer PW = $clog2(DEPTH + 1);
     localparam integer D_W_I = LAT_W, D_C_I = LAT_W + LAT_C, D_D_I = LAT_W + LAT_C + LAT_D, D_Z_I = DEPTH;
+    localparam integer D_L_I = D_D_I + LAT_L;
     localparam [PW-1:0] D_W = D_W_I[PW-1:0], D_C = D_C_I[PW-1:0], D_D = D_D_I[PW-1:0], D_Z = D_Z_I[PW-1:0];
+    localparam [PW-1:0] D_L = D_L_I[PW-1:0];
     reg [31:0]   ring [0:(1 << PW) - 1];
     reg [PW-1:0] wp;
     integer k;
@@ -181,17 +185,19 @@ module sbm_probe #(
             wp <= wp + 1'b1;
         end
     // ring[wp - k] holds the centre k enabled edges into the datapath; the read addresses, wrapped in PW bits (an index expression of its own would not be)
-    wire [PW-1:0] i_w = wp - D_W, i_c = wp - D_C, i_d = wp - D_D, i_z = wp - D_Z;
+    wire [PW-1:0] i_w = wp - D_W, i_c = wp - D_C, i_d = wp - D_D, i_l = wp - D_L, i_z = wp - D_Z;
     wire [31:0] at_step   = s2;
     wire [31:0] at_window = ring[i_w];    // the centre LAT_W steps ago: the window stage's output
     wire [31:0] at_cost   = ring[i_c];
     wire [31:0] at_decide = ring[i_d];
+    wire [31:0] at_check  = ring[i_l];    // the left-right check's output (the decision's without it)
     wire [31:0] at_depth  = ring[i_z];
     /* verilator lint_off UNUSEDSIGNAL */
     wire [15:0] stage_step_x = at_step[15:0],     stage_step_y = at_step[31:16];
     wire [15:0] stage_window_x = at_window[15:0], stage_window_y = at_window[31:16];
     wire [15:0] stage_cost_x = at_cost[15:0],     stage_cost_y = at_cost[31:16];
     wire [15:0] stage_decide_x = at_decide[15:0], stage_decide_y = at_decide[31:16];
+    wire [15:0] stage_check_x = at_check[15:0],   stage_check_y = at_check[31:16];
     wire [15:0] stage_depth_x = at_depth[15:0],   stage_depth_y = at_depth[31:16];
     /* verilator lint_on UNUSEDSIGNAL */
 endmodule
