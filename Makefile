@@ -137,7 +137,7 @@ EPISODES ?=
 B2B ?=
 KEEP ?=
 SOAK_ARGS = --sim='$(SIM)' $(call opt,seeds,$(SEEDS)) $(call opt,episodes,$(EPISODES)) $(call opt,b2b,$(B2B)) \
-  $(call opt,keep,$(KEEP)) $(call opt,prefilter,$(PREFILTER))
+  $(call opt,keep,$(KEEP)) $(call opt,prefilter,$(PREFILTER)) $(call opt,lr-check,$(LR_CHECK))
 soak: $(STAMP)
 	$(VENV)/bin/python -m cli.soak $(SOAK_ARGS)
 

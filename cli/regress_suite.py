@@ -15,7 +15,7 @@ A suite file is TOML::
                                           # pair), or "synthetic:<seed>:<W>x<H>[:<max disparity>]"
     ndisp = 16                            # optional (the pair's suggested range rounded up to 16)
     block = 9                             # and the other make sim settings: prefilter, cost, mode, sim, crop,
-                                          # frames, cap, texture, uniqueness, min_disp, max_width, waves (1: the
+                                          # frames, cap, texture, uniqueness, min_disp, lr, max_width, waves (1: the
                                           # entry's waveform in its folder), wave_scope; fault = "F,X,Y"
                                           # plants the probe's test-only fault (tb/hdl/sbm_probe.v)
     throughput = true                     # optional: fail when the input takes < 0.99 pixels per clock
@@ -40,7 +40,7 @@ from models.pairs import PROJECT_ROOT, shared_pair_names
 
 SUITES_DIR = PROJECT_ROOT / "regress"
 SETTINGS = ("ndisp", "block", "prefilter", "prefilter_size", "cost", "mode", "sim", "crop", "frames", "cap", "texture", "uniqueness",
-            "min_disp", "max_width", "waves", "wave_scope", "corrupt_output", "fault", "speckle")
+            "min_disp", "lr", "max_width", "waves", "wave_scope", "corrupt_output", "fault", "speckle")
 ENTRY_KEYS = {"pair", "name", "throughput", *SETTINGS}
 SYNTHETIC = re.compile(r"synthetic:(\d+):(\d+)x(\d+)(?::(\d+))?$")
 # simulated pixels per second, roughly, for a shard's balance (docs/performance.md has the measured rates)
@@ -79,7 +79,7 @@ def entry_name(pair: str, settings: dict) -> str:
     base = Path(pair).name if ("/" in pair and "#" not in pair) else pair.replace("/", "_")
     base = base.replace(":", "-").replace("#", "-")
     parts = [base] + [f"{k}{settings[k]}" for k in ("ndisp", "block", "crop", "cost", "mode", "prefilter", "prefilter_size", "frames",
-                                                     "cap", "texture", "uniqueness", "min_disp", "max_width")
+                                                     "cap", "texture", "uniqueness", "min_disp", "lr", "max_width")
                       if k in settings]
     parts.append(settings.get("sim", "verilator"))
     return re.sub(r"[^A-Za-z0-9._=-]+", "_", "-".join(str(p) for p in parts))

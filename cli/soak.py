@@ -103,13 +103,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--shrink", type=positive, default=60, help="replays the shrinker may spend (0 = off)")
     ap.add_argument("--prefilter", default="xsobel", choices=["xsobel", "normalized", "none"])
     ap.add_argument("--incremental", type=int, default=1, choices=[0, 1])
+    ap.add_argument("--lr-check", type=int, default=0, choices=[0, 1],
+                    help="1 = the core built with the left-right check (LR_CHECK = 1, the incremental cost): the "
+                         "episodes draw disp12MaxDiff too")
     ap.add_argument("--out", type=Path, default=DEFAULT_OUT)
     a = ap.parse_args(argv)
     if a.keep and not all(p.strip().isdigit() for p in a.keep.split(",")):
         ap.error(f"--keep takes step indices such as 3,7,12, got {a.keep!r}")
     a.out = a.out.resolve()        # the simulator runs in its own folder: the report's path must be absolute
     sims = ["verilator", "icarus"] if a.sim == "both" else [a.sim]
-    params = fuzz_params(a.prefilter, a.incremental)
+    if a.lr_check and not a.incremental:
+        ap.error("--lr-check 1 needs --incremental 1 (the left-right check is built on the incremental cost)")
+    if a.lr_check and a.prefilter == "normalized":
+        ap.error("--lr-check 1 needs --prefilter xsobel or none (not built with the normalized prefilter yet)")
+    params = fuzz_params(a.prefilter, a.incremental, a.lr_check)
     ok = True
     lines = []
     for sim in sims:

@@ -77,7 +77,8 @@ class FrameChecker:
         self.flags.append(np.array(frame.nears, dtype=np.int64).reshape(h, w) if frame.nears is not None else None)
         if fcov.ENABLED and self.inputs is not None and k < len(self.inputs):
             f = self.inputs[k]
-            fcov.sample_model_frame(f.left, f.right, f.cap, f.texture, f.uniqueness, f.fb, exp, f.min_disp)
+            fcov.sample_model_frame(f.left, f.right, f.cap, f.texture, f.uniqueness, f.fb, exp, f.min_disp,
+                                    f.lr_max_diff)
         if k in self.size_only:
             self.reports.append(FrameReport(k, (h, w), True, 0))
             return

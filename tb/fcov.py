@@ -30,6 +30,7 @@ CAP_BINS = ["1", "2..62", "63"]
 ON_BINS = ["0 (off)", "on"]
 FB_BINS = ["small (< 2^10)", "medium", "large (>= 2^20)", "saturating (2^24-1)"]
 MIN_DISP_BINS = ["0", "inside the range", "the build's largest (MIN_DISP_MAX)"]
+LR_BINS = ["off", "0", "1..254", "255 (the port's largest)"]         # disp12MaxDiff (LR_CHECK = 1 builds)
 OUTPUT_BINS = ["valid", "invalid: border", "invalid: texture", "invalid: uniqueness", "argmin tie",
                "disparity 0 (low end, no refinement)", "refined next to the low end (best = 1)",
                "refined next to the high end (best = NDISP-2)", "disparity NDISP-1 (high end, no refinement)",
@@ -80,6 +81,12 @@ def min_disp_class(min_disp: int, min_disp_max: int) -> str:
     if min_disp == 0:
         return MIN_DISP_BINS[0]
     return MIN_DISP_BINS[2] if min_disp == min_disp_max else MIN_DISP_BINS[1]
+
+
+def lr_class(lr_max_diff: int) -> str:
+    if lr_max_diff < 0:
+        return LR_BINS[0]
+    return LR_BINS[1] if lr_max_diff == 0 else LR_BINS[3] if lr_max_diff >= 255 else LR_BINS[2]
 
 
 def fb_class(fb: int) -> str:
@@ -135,6 +142,7 @@ class FrameSample:
     classes: set[str] = field(default_factory=set)
     min_disp: int = 0
     min_disp_max: int = 0
+    lr_max_diff: int = -1
 
 
 def _cp():
@@ -154,6 +162,7 @@ def _cp():
         CoverPoint("sbm.setting.fb", xf=lambda s: fb_class(s.fb), bins=FB_BINS),
         CoverPoint("sbm.setting.min_disp", xf=lambda s: min_disp_class(s.min_disp, s.min_disp_max),
                    bins=MIN_DISP_BINS),
+        CoverPoint("sbm.setting.lr", xf=lambda s: lr_class(s.lr_max_diff), bins=LR_BINS),
         CoverPoint("sbm.output.class", xf=lambda s: s.classes, bins=OUTPUT_BINS, rel=member, inj=False),
         CoverCross("sbm.cross.cap_x_fb", items=["sbm.setting.cap", "sbm.setting.fb"]),
         CoverCross("sbm.cross.texture_x_uniqueness", items=["sbm.setting.texture", "sbm.setting.uniqueness"]),
@@ -232,7 +241,7 @@ def sample_obstacles(classes: set[str]) -> None:
 
 
 def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: int, uniqueness: int, fb: int,
-                       expected: np.ndarray, min_disp: int = 0) -> None:
+                       expected: np.ndarray, min_disp: int = 0, lr_max_diff: int = -1) -> None:
     """A frame the scoreboard scored (expected: its model output beats, H x W): its size, the build, its
     settings and its output classes."""
     from models.stereobm import BMConfig
@@ -246,11 +255,11 @@ def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: i
     prefilter, size = prefilter_of(p)
     cfg = BMConfig(ndisp=p["NDISP"], block=p["BLOCK"], prefilter=prefilter, prefilter_size=size,
                    cap=cap, texture=texture, uniqueness=uniqueness, subpixel=bool(p.get("SUBPIXEL", 1)),
-                   min_disp=min_disp)
+                   min_disp=min_disp, lr_max_diff=lr_max_diff)
     h, w = left.shape
     sample_frame(FrameSample(w, h, cfg.ndisp, cfg.block, p.get("MAX_WIDTH", 640), p.get("DIM_W", 12), cap,
                              texture, uniqueness, fb, output_classes(left, right, cfg, disp, depth), min_disp,
-                             p.get("MIN_DISP_MAX", 0)))
+                             p.get("MIN_DISP_MAX", 0), lr_max_diff))
 
 
 # ---- output classes from the model's intermediate results

@@ -239,7 +239,7 @@ class FuzzBench:
             if fcov.ENABLED and n == e.pixels:
                 s = e.settings
                 fcov.sample_model_frame(e.left, e.right, s.cap, s.texture, s.uniqueness, s.fb,
-                                        exp.reshape(s.height, w), s.min_disp)
+                                        exp.reshape(s.height, w), s.min_disp, s.lr_max_diff)
             bad = np.flatnonzero(np.array(got.data, dtype=np.int64) != exp)
             if len(bad):
                 i = int(bad[0])
