@@ -113,7 +113,7 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--min-disp", type=int, default=0, help="minDisparity: disparities MIN_DISP .. MIN_DISP+NDISP-1 "
                    "(0..255; the core is built with MIN_DISP_MAX = 16, or 31, 63, 127, 255 for a larger one)")
     p.add_argument("--lr", type=int, default=-1, help="disp12MaxDiff, OpenCV's left-right check: -1 = off (the "
-                   "default), 0..255 builds the core with it (LR_CHECK=1; the incremental cost, xsobel or none)")
+                   "default), 0..255 builds the core with it (LR_CHECK=1, on the incremental cost)")
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
                    "frame width rounded up to 256 when wider, which the run says in a line and in report.json)")
     p.add_argument("--frames", type=int, default=1, help="stream the pair this many times back to back")
@@ -464,9 +464,6 @@ def check_lr(a: argparse.Namespace, ndisp: int) -> int:
     if a.cost != "incremental":
         raise UserError(f"{setting('lr')}{lr} with {setting('cost')}{a.cost}: the left-right check is built on "
                         "the incremental cost only (its border centres come from the column sums)")
-    if a.prefilter == "normalized":
-        raise UserError(f"{setting('lr')}{lr} with {setting('prefilter')}normalized: the left-right check is not "
-                        "built with the normalized prefilter yet (xsobel or none)")
     if ndisp <= a.block // 2:
         raise UserError(f"{setting('lr')}{lr}: the left-right check needs NDISP > BLOCK/2 "
                         f"(here {ndisp} and {a.block})")

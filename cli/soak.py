@@ -114,8 +114,6 @@ def main(argv: list[str] | None = None) -> int:
     sims = ["verilator", "icarus"] if a.sim == "both" else [a.sim]
     if a.lr_check and not a.incremental:
         ap.error("--lr-check 1 needs --incremental 1 (the left-right check is built on the incremental cost)")
-    if a.lr_check and a.prefilter == "normalized":
-        ap.error("--lr-check 1 needs --prefilter xsobel or none (not built with the normalized prefilter yet)")
     params = fuzz_params(a.prefilter, a.incremental, a.lr_check)
     ok = True
     lines = []

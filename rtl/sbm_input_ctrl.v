@@ -99,6 +99,8 @@ module sbm_input_ctrl #(
     output wire             st_hold,
     output wire             st_trk,
     output wire             st_cpt,
+    output wire             st_tail,    // the step's input position is past its row's width (sbm_prefilter_norm)
+    output wire             st_tail0,   // the first such position (column W)
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
@@ -114,7 +116,9 @@ module sbm_input_ctrl #(
         `SBM_REQUIRE(g_bad_cfg_w, CFG_W == SBM_CFG_W, "sbm_input_ctrl: CFG_W must be sbm_pipeline.vh's SBM_CFG_W")
     endgenerate
     localparam integer R   = BLOCK / 2;
-    localparam integer TAIL = (LR_CHECK != 0) ? R : 0;   // steps per row past the frame's width
+    // steps per row past the frame's width: BLOCK/2 for the border centres, and at least the prefilter's
+    // look-ahead (its window's columns past W - 1 are those steps')
+    localparam integer TAIL = (LR_CHECK == 0) ? 0 : (PF_R > R) ? PF_R : R;
     localparam integer LAG = R + 1;
     localparam integer X0  = NDISP - 1 + R;
     localparam integer YW  = DIM_W + 1;     // extended rows up to H + 2
@@ -133,7 +137,7 @@ module sbm_input_ctrl #(
     localparam [XW-1:0]    X_TAIL_M1 = TAIL_M1_I[XW-1:0];   // (all ones without a tail: fw - 1)
     localparam [LXW-1:0]   L_R      = R[LXW-1:0];
     localparam [LXW-1:0]   L_NDISP1 = NDISP1_I[LXW-1:0];
-    localparam [7:0]       R8       = R[7:0];
+    localparam [7:0]       TAIL8    = TAIL[7:0];
     localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
     localparam [CWD-1:0]   C_TOP    = TOP_ROW[CWD-1:0];
     localparam integer TOP_M1_I   = TOP_ROW - 1;
@@ -157,7 +161,7 @@ module sbm_input_ctrl #(
     reg [LXW-1:0]   lagl;               // vx >= lagl: the next position's centre takes part in the check
     reg             fw_lr_ok;           // column W - 1 takes part (W >= maxD + 2)
     reg [LXW-1:0]   c_trk_lo, c_trk_hi, c_cpt;   // the cost's column flags as positions (st_trk, st_cpt)
-    reg             c_trk0;             // st_trk at position 0 (column W + TAIL - 1)
+    reg             c_trk0;             // st_trk at position 0 (column W + TAIL - 1: minD >= TAIL)
     reg [LXW-1:0]   lagx_m1;            // its first valid centre's column + LAG - 1 (the column compare)
     reg             fh_prev_odd;        // the height of the frame before is odd
     reg             merged, discard, tail_done;
@@ -393,9 +397,12 @@ module sbm_input_ctrl #(
     // (position x + 1 >= lagl; every position of a row is below W + LAG), and at position 0 column W - 1 of
     // the row before.
     reg            lrf;
-    wire           f_col_lr = ({{(LXW-XW){1'b0}}, vx} >= lagl) && row_ok;
-    wire           f_row_lr = fw_lr_ok && row_ok;
-    wire           merge_lr = fw_lr_ok && (fh_e > C_LAGR);
+    // (with more than BLOCK/2 steps past the width the row's last centre completes inside the row, and
+    // position 0 completes none: vx < W + R bounds the row's positions)
+    wire           f_col_lr = ({{(LXW-XW){1'b0}}, vx} >= lagl) &&
+                              (TAIL <= R || {{(LXW-XW){1'b0}}, vx} < {{(LXW-DIM_W){1'b0}}, fw} + L_R) && row_ok;
+    wire           f_row_lr = (TAIL <= R) && fw_lr_ok && row_ok;
+    wire           merge_lr = (TAIL <= R) && fw_lr_ok && (fh_e > C_LAGR);
     always @(posedge clk) begin
         if (rst) begin
             flags <= 4'd0; old <= 1'b0; lrf <= 1'b0;
@@ -417,7 +424,6 @@ module sbm_input_ctrl #(
     // when frames are merged). A frame's first step (0, 0) has k = -1: for a merged frame, k = h - 1 of the
     // frame before, which drops a row only if that frame has more than BLOCK + 1 rows (fh_tall).
     wire xi_zero = (vx == {XW{1'b0}});
-    wire xi_zero_in = (xi == {XW{1'b0}});
     wire init_xy = xi_zero ? (vy == 2) : (vy == 1);
     wire sub_xy  = xi_zero ? (vy <= 1 || vy > Y_BLOCK1) : (vy == 0 || vy > Y_BLOCK);
 
@@ -429,7 +435,7 @@ module sbm_input_ctrl #(
     reg [15:0]    p_pix;
     reg [3:0]     p_flags, p_fmerge;
     reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall, p_pf_first, p_pf_last;
-    reg           p_lrf, p_merge_lr, p_cend, p_hold, p_trk, p_cpt;
+    reg           p_lrf, p_merge_lr, p_cend, p_hold, p_trk, p_cpt, p_tail, p_tail0;
     reg [CFG_W-1:0] p_cfg_new, q_cfg, cfg_pend;
     always @* begin
         q_cfg = {CFG_W{1'b0}};
@@ -461,11 +467,15 @@ module sbm_input_ctrl #(
         // the left-right check's flags (LR_CHECK = 1); a start steps position 0
         p_lrf      <= lrf;
         p_merge_lr <= merge_lr;
-        p_cend     <= (TAIL > 0) && !start && ({{(LXW-XW){1'b0}}, xi} == {{(LXW-DIM_W){1'b0}}, fw});
-        p_hold     <= (TAIL > 0) && (start || xi_zero_in || ({{(LXW-XW){1'b0}}, xi} > {{(LXW-DIM_W){1'b0}}, fw}));
-        p_trk      <= (TAIL > 0) && ((start || xi_zero_in) ? c_trk0 :
-                                     ({{(LXW-XW){1'b0}}, xi} >= c_trk_lo && {{(LXW-XW){1'b0}}, xi} < c_trk_hi));
-        p_cpt      <= (TAIL > 0) && !start && ({{(LXW-XW){1'b0}}, xi} == c_cpt);
+        // (the datapath position's column: a datapath start steps position 0)
+        p_cend     <= (TAIL > 0) && !v_start && ({{(LXW-XW){1'b0}}, vx} == {{(LXW-DIM_W){1'b0}}, fw});
+        p_hold     <= (TAIL > 0) && (v_start || xi_zero || ({{(LXW-XW){1'b0}}, vx} > {{(LXW-DIM_W){1'b0}}, fw}));
+        p_trk      <= (TAIL > 0) && ((v_start || xi_zero) ? c_trk0 :
+                                     ({{(LXW-XW){1'b0}}, vx} >= c_trk_lo && {{(LXW-XW){1'b0}}, vx} < c_trk_hi));
+        p_cpt      <= (TAIL > 0) && !v_start && ({{(LXW-XW){1'b0}}, vx} == c_cpt);
+        // (the input position's: the prefilter's)
+        p_tail     <= (TAIL > 0) && !start && tail;
+        p_tail0    <= (TAIL > 0) && !start && ({{(LXW-XW){1'b0}}, xi} == {{(LXW-DIM_W){1'b0}}, fw});
     end
     // (the input position's column: a start steps column 0)
     reg p_in_start;
@@ -493,6 +503,8 @@ module sbm_input_ctrl #(
     assign st_hold    = p_hold;
     assign st_trk     = p_trk;
     assign st_cpt     = p_cpt;
+    assign st_tail    = p_tail;
+    assign st_tail0   = p_tail0;
 
     assign desc_push = start_idle || start_merge;
     assign desc_w    = q_width;
@@ -555,7 +567,7 @@ module sbm_input_ctrl #(
                 c_trk_lo <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind};
                 c_trk_hi <= {{(LXW-DIM_W){1'b0}}, q_width} + {{(LXW-8){1'b0}}, q_mind} + 1'b1;
                 c_cpt <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind} - L_R;
-                c_trk0 <= (q_mind >= R8);
+                c_trk0 <= (TAIL > 0) && (q_mind >= TAIL8);
                 fh_tall <= ({1'b0, q_height} > Y_BLOCK1);
                 merged <= start_merge;
                 discard <= 1'b0;

@@ -17,6 +17,10 @@
 // row's end). The rows of a frame's first PR steps complete the frame before's last rows (merged frames:
 // the new frame's rows stand below the frame before's last row) or nothing (a frame from idle).
 // Frames must have at least SIZE rows and columns (sbm_input_ctrl refuses smaller ones).
+// Rows with steps past their width (TAILED = 1, the left-right check: every row runs at least PR padding
+// steps past column W - 1, flagged by st_tail): the window's columns right of W - 1 are those steps', so
+// they take column W - 1's sums, kept at the first of them (st_tail0), and the centres of the padding steps
+// themselves are of no use (the cost holds column W - 1 there).
 //
 // Line buffer: one word per column of 2 PR rows plus the two edge rows, 16 bits each ({right, left}), read at
 // xi through the RAM's output register (a block RAM's clock-to-output then ends at a flip-flop) and written
@@ -28,7 +32,8 @@
 module sbm_prefilter_norm #(
     parameter integer MAX_WIDTH = 640,
     parameter integer XW        = 10,
-    parameter integer SIZE      = 9      // preFilterSize, odd 5 .. 21
+    parameter integer SIZE      = 9,     // preFilterSize, odd 5 .. 21
+    parameter integer TAILED    = 0      // 1: rows run at least SIZE / 2 padding steps past their width (above)
 ) (
     input  wire          clk,
     input  wire          en,
@@ -36,6 +41,8 @@ module sbm_prefilter_norm #(
     input  wire [15:0]   st_pix,      // {right, left} raw pixels of position (yi, xi)
     input  wire          st_first,    // the step's row is a frame's row 0
     input  wire          st_last,     // the step's row is a frame's last row
+    input  wire          st_tail,     // (TAILED) the step is past its row's width
+    input  wire          st_tail0,    // (TAILED) the step is the first past its row's width (column W)
     input  wire [5:0]    st_cap,      // the cap of the pixel this step completes
     output reg  [15:0]   q            // {right, left} prefiltered pixels (yi - PR, xi - PR), 0 .. 2 cap
 );
@@ -67,12 +74,14 @@ module sbm_prefilter_norm #(
     reg [XW-1:0] xi1, xi2, xi3;
     reg [15:0]   pix1, pix2;
     reg          first1, last1, first2, last2;
+    reg [1:0]    tl1, tl2, tl3;           // {st_tail0, st_tail}
     reg [5:0]    cap1, cap2;
     wire [WW-1:0] rdata;
     reg  [WW-1:0] wb3;
     always @(posedge clk) if (en) begin
         xi1 <= st_xi; pix1 <= st_pix; first1 <= st_first; last1 <= st_last; cap1 <= st_cap;
         xi2 <= xi1; pix2 <= pix1; first2 <= first1; last2 <= last1; cap2 <= cap1;
+        tl1 <= {st_tail0, st_tail}; tl2 <= tl1; tl3 <= tl2;
     end
 
     // The row's vertical borders. A row's first step (xi = 0) counts the rows since the frame's row 0 (sf)
@@ -139,9 +148,10 @@ module sbm_prefilter_norm #(
     wire [47:0]   pv;         // {up, mid, down} x {right, left}
     wire [XW-1:0] xv;
     wire [5:0]    capv;
-    sbm_delay #(.WIDTH(48 + XW + 6), .LAT(LT)) u_dv (
-        .clk(clk), .en(en), .d({mt3[(PR+1)*16 +: 16], mt3[PR*16 +: 16], mt3[(PR-1)*16 +: 16], xi3, cap3}),
-        .q({pv, xv, capv}));
+    wire [1:0]    tlv;
+    sbm_delay #(.WIDTH(48 + XW + 6 + 2), .LAT(LT)) u_dv (
+        .clk(clk), .en(en), .d({mt3[(PR+1)*16 +: 16], mt3[PR*16 +: 16], mt3[(PR-1)*16 +: 16], xi3, cap3, tl3}),
+        .q({pv, xv, capv, tlv}));
 
     // ---- stage 4 + LT: the horizontal chain of vertical sums (entry 0: column xv, entry k: k columns
     // before, across the row's end); the centre's pixels; the edge columns' sums, kept at a row's first column
@@ -153,21 +163,26 @@ module sbm_prefilter_norm #(
     reg [2*CS_W-1:0]    e_left, e_right;
     reg [5:0]           caph;
     // entry k of the chain lies left of the centre's row when xv >= PR and k > xv, right of it when xv < PR
-    // and k <= xv (registered with the chain: the masks of its centre)
+    // and k <= xv (registered with the chain: the masks of its centre); with padding steps past the width
+    // (TAILED) right of it when k <= xv - W, which counts from the first padding step (dw)
     reg [NT-1:0]        lm, rm;
+    reg [RW:0]          dw;                 // (TAILED) xv - W while past the width, saturating at NT
+    initial dw = {(RW+1){1'b0}};
     integer e;
     wire [31:0] xv32 = {{(32-XW){1'b0}}, xv};
+    localparam [RW:0] D_NT = NT[RW:0];
+    wire [RW:0] dw_now = tlv[1] ? {(RW+1){1'b0}} : (dw == D_NT) ? dw : dw + 1'b1;
+    wire [31:0] dw32 = {{(31-RW){1'b0}}, dw_now};
     always @(posedge clk) if (en) begin
         ch <= {ch[0 +: (NT-1)*2*CS_W], cs_r, cs_l};
         pm <= {pm[0 +: (PR+1)*16], pv[16 +: 16]};
         pud_ch <= {pud_ch[0 +: PR*32], pv[32 +: 16], pv[0 +: 16]};
-        if (xv == {XW{1'b0}}) begin
-            e_left  <= {cs_r, cs_l};
-            e_right <= ch[0 +: 2*CS_W];
-        end
+        if (xv == {XW{1'b0}}) e_left <= {cs_r, cs_l};
+        if (TAILED != 0 ? tlv[1] : xv == {XW{1'b0}}) e_right <= ch[0 +: 2*CS_W];
+        dw <= dw_now;
         for (e = 0; e < NT; e = e + 1) begin
             lm[e] <= (xv32 >= PR) && (xv32 < e);
-            rm[e] <= (xv32 < PR) && (e <= xv32);
+            rm[e] <= (TAILED != 0) ? (tlv[0] && e <= dw32) : ((xv32 < PR) && (e <= xv32));
         end
         caph <= capv;
     end

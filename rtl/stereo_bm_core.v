@@ -53,7 +53,7 @@ module stereo_bm_core #(
     parameter integer INCREMENTAL = 1,    // 1 = column sums kept in block RAM (sbm_cost_inc), 0 = full trees
     parameter integer NBANDS     = 8,     // obstacle column bands (sbm_obstacles), a power of two 1 .. 16
     parameter integer LR_CHECK   = 0      // 1 = OpenCV's left-right check built in (cfg_lr_on, cfg_lr_max;
-                                          // INCREMENTAL = 1, PREFILTER 0 or 1, NDISP > BLOCK/2)
+                                          // INCREMENTAL = 1, NDISP > BLOCK/2)
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -99,7 +99,8 @@ module stereo_bm_core #(
 `include "sbm_pipeline.vh"
     // With the left-right check every row runs TAIL = BLOCK/2 steps past its width (sbm_input_ctrl): the
     // line memories hold LINE = MAX_WIDTH + TAIL columns.
-    localparam integer TAIL   = (LR_CHECK != 0) ? BLOCK / 2 : 0;
+    localparam integer TAIL   = (LR_CHECK == 0) ? 0 : (PREFILTER == 2 && PREFILTER_SIZE / 2 > BLOCK / 2) ?
+                                PREFILTER_SIZE / 2 : BLOCK / 2;   // (sbm_input_ctrl's)
     localparam integer LINE   = MAX_WIDTH + TAIL;
     localparam integer XW     = (LINE <= 2) ? 1 : $clog2(LINE);
     localparam integer PW     = (PREFILTER != 0) ? 7 : 8;
@@ -150,8 +151,8 @@ module stereo_bm_core #(
                      "stereo_bm_core: FIFO_DEPTH must be a power of two, 8 .. 4096")
         `SBM_REQUIRE(g_bad_flush_wait, FLUSH_WAIT >= 1 && FLUSH_WAIT <= 255,
                      "stereo_bm_core: FLUSH_WAIT must be 1 .. 255")
-        `SBM_REQUIRE(g_bad_lr_check, LR_CHECK == 0 || (LR_CHECK == 1 && INCREMENTAL == 1 && PREFILTER != 2 &&
-                     NDISP > BLOCK / 2), "stereo_bm_core: LR_CHECK must be 0 or 1, and 1 needs INCREMENTAL = 1, PREFILTER 0 or 1 and NDISP > BLOCK/2")
+        `SBM_REQUIRE(g_bad_lr_check, LR_CHECK == 0 || (LR_CHECK == 1 && INCREMENTAL == 1 && NDISP > BLOCK / 2),
+                     "stereo_bm_core: LR_CHECK must be 0 or 1, and 1 needs INCREMENTAL = 1 and NDISP > BLOCK/2")
     endgenerate
 
     // ---- reset: synchronous, registered here once for each part of the core (the input side, the datapath
@@ -170,7 +171,7 @@ module stereo_bm_core #(
     wire [15:0]      st_pix;
     wire [SBM_CFG_W-1:0] st_cfg_new;
     wire             st_start, st_first, st_old, st_pf_first, st_pf_last;
-    wire             st_lr, st_cend, st_hold, st_trk, st_cpt;
+    wire             st_lr, st_cend, st_hold, st_trk, st_cpt, st_tail, st_tail0;
     wire [DIM_W-1:0] desc_w, desc_h;
     wire [7:0]       desc_mind;
     wire             in_busy, out_busy, obs_busy;
@@ -193,6 +194,7 @@ module stereo_bm_core #(
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
         .st_pf_first(st_pf_first), .st_pf_last(st_pf_last),
         .st_lr(st_lr), .st_cend(st_cend), .st_hold(st_hold), .st_trk(st_trk), .st_cpt(st_cpt),
+        .st_tail(st_tail), .st_tail0(st_tail0),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_mind(desc_mind),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -208,6 +210,7 @@ module stereo_bm_core #(
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old, r_start, r_pff, r_pfl;
     reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub, d_pff, d_pfl;
     reg              r_lr, r_cend, r_hold, r_trk, r_cpt, d_lr, d_cend, d_hold, d_trk, d_cpt;
+    reg              r_tail, r_tail0, d_tail, d_tail0;
     reg [SBM_CFG_W-1:0] r_cfg_new, d_cfg;
     wire [5:0]       d_cap;
     wire [15:0]      d_tex;
@@ -223,6 +226,7 @@ module stereo_bm_core #(
         d_cfg <= r_cfg;
         r_lr <= st_lr; r_cend <= st_cend; r_hold <= st_hold; r_trk <= st_trk; r_cpt <= st_cpt;
         d_lr <= r_lr; d_cend <= r_cend; d_hold <= r_hold; d_trk <= r_trk; d_cpt <= r_cpt;
+        r_tail <= st_tail; r_tail0 <= st_tail0; d_tail <= r_tail; d_tail0 <= r_tail0;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
@@ -351,9 +355,9 @@ module stereo_bm_core #(
             reg [5:0] d_pfcap;
             always @(posedge clk)
                 d_pfcap <= r_start ? r_cfg_new[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W] : cfg_c[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W];
-            sbm_prefilter_norm #(.MAX_WIDTH(MAX_WIDTH), .XW(XW), .SIZE(PREFILTER_SIZE)) u_pf (
+            sbm_prefilter_norm #(.MAX_WIDTH(LINE), .XW(XW), .SIZE(PREFILTER_SIZE), .TAILED(LR_CHECK)) u_pf (
                 .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix), .st_first(d_pff), .st_last(d_pfl),
-                .st_cap(d_pfcap), .q(w_pix));
+                .st_tail(d_tail), .st_tail0(d_tail0), .st_cap(d_pfcap), .q(w_pix));
             sbm_delay #(.WIDTH(XW), .LAT(LAT_PF)) u_dxpf (.clk(clk), .en(en_win), .d(d_vx), .q(w_xi));
             assign c_xi = d_vx;
         end else begin : g_pf_in_window
@@ -361,7 +365,7 @@ module stereo_bm_core #(
             assign w_pix = d_pix;
             assign c_xi = d_xi;
             /* verilator lint_off UNUSEDSIGNAL */
-            wire unused_pf = d_pff ^ d_pfl ^ r_start ^ (^d_vx);
+            wire unused_pf = d_pff ^ d_pfl ^ r_start ^ (^d_vx) ^ d_tail ^ d_tail0;
             /* verilator lint_on UNUSEDSIGNAL */
         end
     endgenerate
@@ -428,7 +432,7 @@ module stereo_bm_core #(
                 /* verilator lint_on UNUSEDSIGNAL */
             end
             sbm_cost_inc #(.MAX_WIDTH(LINE), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
-                           .CW(CW), .SW(SW), .TW(TW), .LG(LG), .BR(TAIL)) u_cost (
+                           .CW(CW), .SW(SW), .TW(TW), .LG(LG), .BR((LR_CHECK != 0) ? BLOCK / 2 : 0)) u_cost (
                 .clk(clk), .en(en_cost), .xe_in(xa_c), .init_in(init_w), .sub_in(sub_w),
                 .lnew_in(lnew_c), .rnew_in(rnew), .lold_in(lold_c), .rold_in(rold), .cap_in(cap_w),
                 .trk_nx_in(trk_nx), .cpt_nx_in(cpt_nx), .sad(sad), .tex(tex));

@@ -38,6 +38,9 @@ CONFIGS = {
     "A-trees": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     "A-axil": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},   # stereo_bm_axil
     "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},
+    # B with the left-right check built in (LR_CHECK = 1)
+    "B-lr": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32,
+             "LR_CHECK": 1},
     "B-trees": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     "divider": {"NW": 30, "DW": 17, "QW": 16, "TW": 1},   # the depth stage's divider alone
     "lr-check": {"NDISP": 64, "IW": 6},                  # the left-right check's claim stage alone, A's NDISP

@@ -98,8 +98,6 @@ SIM_CASES = {
     "lr_below_off": (None, ["--lr=-2"], True, "LR=-2 is out of range: -1..255"),
     "lr_with_trees": (None, ["--lr", "1", "--cost", "trees"], True, "the left-right check is built on the "
                       "incremental cost only"),
-    "lr_with_normalized": (None, ["--lr", "1", "--prefilter", "normalized"], True, "the left-right check is not "
-                           "built with the normalized prefilter yet"),
     "prefilter_size_without_normalized": (None, ["--prefilter-size", "7"], True,
                                           "PREFILTER_SIZE=7: the size belongs to the normalized prefilter"),
     "prefilter_size_even": (None, ["--prefilter", "normalized", "--prefilter-size", "8"], True,

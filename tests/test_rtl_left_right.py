@@ -58,19 +58,24 @@ def checked_pixels(f, cfg: BMConfig) -> int:
     return int((off != f.expected).sum())
 
 
-# (block, ndisp, minDisparity of the frames): the cost's lead over the left view is BLOCK/2 - 1 columns
-# (0 for block 3); the largest minDisparity of the tests' builds is TEST_MIN_DISP_MAX
+# (block, ndisp, minDisparity of the frames, prefilter and its size): the cost's lead over the left view is
+# BLOCK/2 - 1 columns (0 for block 3); a row's steps past its width BLOCK/2, or the normalized prefilter's
+# look-ahead when larger (size 7 at block 5); the largest minDisparity of the tests' builds is TEST_MIN_DISP_MAX
 CASES = {
-    "block5": (5, 16, [0, 0, 4, 4, 0]),
-    "block3": (3, 16, [2, 2, 0, 0, 7]),
-    "block9": (9, 16, [TEST_MIN_DISP_MAX, TEST_MIN_DISP_MAX, 1, 1, 0]),
-    "block7-nd24": (7, 24, [0, 0, 3, 3, 9]),
+    "block5": (5, 16, [0, 0, 4, 4, 0], "xsobel", 9),
+    "block3": (3, 16, [2, 2, 0, 0, 7], "xsobel", 9),
+    "block9": (9, 16, [TEST_MIN_DISP_MAX, TEST_MIN_DISP_MAX, 1, 1, 0], "xsobel", 9),
+    "block7-nd24": (7, 24, [0, 0, 3, 3, 9], "xsobel", 9),
+    "normalized9-block9": (9, 16, [0, 0, 5, 5, 2], "normalized", 9),
+    "normalized7-block5": (5, 16, [3, 3, 0, 0, 1], "normalized", 7),
+    "none-block5": (5, 16, [0, 0, 2, 2, 6], "none", 9),
 }
 
 
-def mixed_lr_frames(block: int, ndisp: int, minds: list[int], seed: int):
+def mixed_lr_frames(block: int, ndisp: int, minds: list[int], seed: int, prefilter: str = "xsobel",
+                    size: int = 9):
     """Five frames: disp12MaxDiff 1, 0, 3, off, 255; pairs of equal size and minDisparity merge."""
-    cfg = BMConfig(ndisp=ndisp, block=block)
+    cfg = BMConfig(ndisp=ndisp, block=block, prefilter=prefilter, prefilter_size=size)
     sizes = [(80, 14), (80, 14), (96, 12), (96, 12), (72, 13)]
     lrs = [1, 0, 3, -1, 255]
     extra = [{}, {"uniqueness": 0}, {"texture": 0}, {"cap": 17}, {"uniqueness": 30}]
@@ -82,9 +87,9 @@ def mixed_lr_frames(block: int, ndisp: int, minds: list[int], seed: int):
 @pytest.mark.parametrize("sim", [pytest.param("verilator", marks=pytest.mark.verilator),
                                  pytest.param("icarus", marks=pytest.mark.icarus)])
 def test_left_right_check_between_frames_under_stalls(sim, case, tmp_path):
-    block, ndisp, minds = CASES[case]
+    block, ndisp, minds, prefilter, size = CASES[case]
     seed = unit_seed() + 400 + 10 * list(CASES).index(case)
-    frames, cfg = mixed_lr_frames(block, ndisp, minds, seed)
+    frames, cfg = mixed_lr_frames(block, ndisp, minds, seed, prefilter, size)
     # the check invalidates pixels in the frames that have it on (else the test would not see it work)
     assert sum(checked_pixels(f, cfg) for f in frames[:3]) > 0
     probe = tmp_path / "check_inputs.npy"
