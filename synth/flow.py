@@ -35,6 +35,9 @@ CONFIGS = {
     # A with the left-right check built in (LR_CHECK = 1)
     "A-lr": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32,
              "LR_CHECK": 1},
+    # A-norm with the left-right check built in
+    "A-norm-lr": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 2, "PREFILTER_SIZE": 9, "INCREMENTAL": 1,
+                  "MIN_DISP_MAX": 32, "LR_CHECK": 1},
     "A-trees": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     "A-axil": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},   # stereo_bm_axil
     "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},
