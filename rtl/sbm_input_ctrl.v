@@ -683,9 +683,10 @@ module sbm_input_ctrl #(
         else if (f_quiet != 8'hFF)
             f_quiet <= f_quiet + 1'b1;
     end
-    // FLUSH_WAIT, the flush row (MAX_WIDTH + 1 steps) and the drain: tight, the cover below reaches
-    // F_BOUND - 1 (13 clocks for the parameters of the .sby file).
-    localparam integer F_BOUND = FLUSH_WAIT + MAX_WIDTH + 7 + PF_R * (MAX_WIDTH + 1);
+    // FLUSH_WAIT, the flush row (MAX_WIDTH + TAIL + 1 steps) and the drain: tight without a tail, the cover
+    // below reaches F_BOUND - 1 (13 clocks for the parameters of the .sby file); with one (LR_CHECK) the
+    // row's last valid centre completes before the row's end, so the bound is not tight then.
+    localparam integer F_BOUND = FLUSH_WAIT + MAX_WIDTH + TAIL + 7 + PF_R * (MAX_WIDTH + TAIL + 1);
     always @(*) if (f_past_valid && !rst) assert(f_quiet < F_BOUND);
 
     always @(posedge clk) if (f_past_valid && !rst) begin
@@ -702,7 +703,7 @@ module sbm_input_ctrl #(
         if (PF_R == 0) begin : g_cover_tight
             always @(posedge clk) if (f_past_valid && !rst) cover(f_quiet == F_BOUND - 1);
         end else begin : g_cover_longer
-            always @(posedge clk) if (f_past_valid && !rst) cover(f_quiet == FLUSH_WAIT + MAX_WIDTH + 7);
+            always @(posedge clk) if (f_past_valid && !rst) cover(f_quiet == FLUSH_WAIT + MAX_WIDTH + TAIL + 7);
         end
     endgenerate
 `endif
