@@ -179,7 +179,7 @@ module sbm_prefilter_norm #(
         pud_ch <= {pud_ch[0 +: PR*32], pv[32 +: 16], pv[0 +: 16]};
         if (xv == {XW{1'b0}}) e_left <= {cs_r, cs_l};
         if (TAILED != 0 ? tlv[1] : xv == {XW{1'b0}}) e_right <= ch[0 +: 2*CS_W];
-        dw <= dw_now;
+        dw <= (TAILED != 0) ? dw_now : {(RW+1){1'b0}};   // (kept at 0 without padding steps)
         for (e = 0; e < NT; e = e + 1) begin
             lm[e] <= (xv32 >= PR) && (xv32 < e);
             rm[e] <= (TAILED != 0) ? (tlv[0] && e <= dw32) : ((xv32 < PR) && (e <= xv32));
