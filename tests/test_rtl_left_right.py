@@ -18,7 +18,7 @@ from models.stereobm import BMConfig, block_match, decided_centres
 from models.synthetic import random_dot_pair
 
 from .conftest import require_shared
-from .rtl_helpers import TEST_MIN_DISP_MAX, core_params, frame, run_frames, unit_seed
+from .rtl_helpers import TEST_MIN_DISP_MAX, core_params, frame, icarus_subset_cases, run_frames, unit_seed
 
 
 def lr_params(cfg: BMConfig, max_width: int = 128) -> dict:
@@ -83,9 +83,12 @@ def mixed_lr_frames(block: int, ndisp: int, minds: list[int], seed: int, prefilt
             for i, ((w, h), m, lr, x) in enumerate(zip(sizes, minds, lrs, extra, strict=True))], cfg
 
 
-@pytest.mark.parametrize("case", list(CASES))
-@pytest.mark.parametrize("sim", [pytest.param("verilator", marks=pytest.mark.verilator),
-                                 pytest.param("icarus", marks=pytest.mark.icarus)])
+# every case under Verilator in make test; under Icarus block 5 (xsobel) and the normalized prefilter's
+# larger look-ahead, the others in the full tier
+ICARUS_DEFAULT = {"block5", "normalized7-block5"}
+
+
+@pytest.mark.parametrize("sim,case", icarus_subset_cases({c: (c,) for c in CASES}, ICARUS_DEFAULT))
 def test_left_right_check_between_frames_under_stalls(sim, case, tmp_path):
     block, ndisp, minds, prefilter, size = CASES[case]
     seed = unit_seed() + 400 + 10 * list(CASES).index(case)
