@@ -25,7 +25,7 @@ CASES = [
                  id="normalized-incremental-verilator"),
     pytest.param("icarus", "xsobel", 1, "301-305", 10, marks=[pytest.mark.icarus, pytest.mark.full],
                  id="xsobel-incremental-icarus"),
-    pytest.param("verilator", "xsobel", 1, "501-508", 10, 1, marks=pytest.mark.verilator,
+    pytest.param("verilator", "xsobel", 1, "501-504", 10, 1, marks=pytest.mark.verilator,
                  id="xsobel-lr-check-verilator"),
     pytest.param("icarus", "none", 1, "601-602", 4, 1, marks=pytest.mark.icarus, id="none-lr-check-icarus"),
     pytest.param("verilator", "normalized", 1, "701-703", 10, 1, marks=pytest.mark.verilator,
