@@ -12,13 +12,12 @@ from cocotb.triggers import ClockCycles, RisingEdge, Timer
 from . import pause, records
 from .axis_video import AxisVideoSink, AxisVideoSource
 from .checker import FrameChecker
+from .ports import lr_ports
 
 
 def drive_lr(dut, lr_max_diff: int) -> None:
-    """The left-right check's ports from OpenCV's disp12MaxDiff: cfg_lr_on = (it >= 0), cfg_lr_max = it,
-    saturated at the port's 255 (a limit of NDISP or more never invalidates a pixel)."""
-    dut.cfg_lr_on.value = int(lr_max_diff >= 0)
-    dut.cfg_lr_max.value = min(max(lr_max_diff, 0), 255)
+    """The left-right check's ports from OpenCV's disp12MaxDiff (tb.ports.lr_ports)."""
+    dut.cfg_lr_on.value, dut.cfg_lr_max.value = lr_ports(lr_max_diff)
 
 
 def pack_pair(left: np.ndarray, right: np.ndarray) -> np.ndarray:

@@ -36,6 +36,12 @@ def dim_bits() -> int:
     return int(re.search(r"parameter\s+integer\s+DIM_W\s*=\s*(\d+)", text).group(1))
 
 
+def lr_ports(lr_max_diff: int) -> tuple[int, int]:
+    """(cfg_lr_on, cfg_lr_max) for OpenCV's disp12MaxDiff: on when >= 0, the limit saturated at 255 (a limit
+    of NDISP or more never invalidates a pixel)."""
+    return int(lr_max_diff >= 0), min(max(lr_max_diff, 0), 255)
+
+
 def port_max(setting: str) -> int:
     """The largest value a setting's port holds."""
     return (1 << cfg_bits()[setting]) - 1

@@ -29,7 +29,7 @@ from ..axis_video import AxisVideoSink, AxisVideoSource, Beat
 from ..bench import pack_pair
 from ..checker import FrameChecker
 from ..job import pack
-from ..ports import prefilter_of
+from ..ports import lr_ports, prefilter_of
 from ..regmap import REGISTERS, VERSION
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 128, "PREFILTER": 1}'))
@@ -89,7 +89,8 @@ class AxilTB:
 def lr_register(lr_max_diff: int) -> int:
     """The LR_CHECK register's value for OpenCV's disp12MaxDiff (-1 = off)."""
     f = REGISTERS["LR_CHECK"].fields
-    return 0 if lr_max_diff < 0 else (1 << f["ON"].lsb) | (min(lr_max_diff, 255) << f["MAX_DIFF"].lsb)
+    on, limit = lr_ports(lr_max_diff)
+    return (on << f["ON"].lsb) | (limit << f["MAX_DIFF"].lsb)
 
 
 def frame(seed: int, w: int, h: int, cfg: BMConfig, fb: int):
