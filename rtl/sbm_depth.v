@@ -1,8 +1,8 @@
 // sbm_depth: the disparity offset by minDisparity, then depth from it.
 //   d = disp + 16 * mind for the decision's int16 disparity disp in 1/16 pixel of the lane offset (-16 =
-//   invalid, which becomes OpenCV's invalid value (mind - 1) * 16);
+//   invalid, which becomes OpenCV's invalid value (mind - 1) * 16; mind is two's complement);
 //   Z = round(16 * fb / d) = floor((32 * fb + d) / (2 * d)) for a valid d > 0 (16 * fb / d rounded to
-//   nearest, halves up), saturating at 65535; an invalid pixel or zero disparity gives Z = 0 (no depth).
+//   nearest, halves up), saturating at 65535; an invalid pixel or a disparity <= 0 gives Z = 0 (no depth).
 // fb = focal length in pixels x baseline in the depth unit, 24-bit unsigned. The offset has its own register
 // stage (with fb and the invalid flag), then one sbm_divider (30-bit dividend, 17-bit divisor, 16-bit
 // quotient) behind a register of its operands: the dividend's adder and the divider's saturation compare are
@@ -13,7 +13,7 @@ module sbm_depth (
     input  wire        clk,
     input  wire        en,
     input  wire [15:0] disp,     // the decision's disparity (lane offset), -16 = invalid
-    input  wire [7:0]  mind,     // the pixel's minDisparity
+    input  wire [8:0]  mind,     // the pixel's minDisparity (two's complement)
     input  wire [23:0] fb,
     output wire [31:0] result
 );
@@ -22,14 +22,14 @@ module sbm_depth (
     reg  [23:0] fb_o;
     always @(posedge clk) if (en) begin
         inv_o  <= disp[15];
-        disp_o <= disp + {4'd0, mind, 4'd0};
+        disp_o <= disp + {{3{mind[8]}}, mind, 4'd0};
         fb_o   <= fb;
     end
     reg         pos;
     reg  [29:0] num;
     reg  [15:0] disp_r;
     always @(posedge clk) if (en) begin
-        pos    <= !inv_o && (disp_o != 16'd0);
+        pos    <= !inv_o && !disp_o[15] && (disp_o != 16'd0);
         num    <= {1'b0, fb_o, 5'd0} + {15'd0, disp_o[14:0]};
         disp_r <= disp_o;
     end

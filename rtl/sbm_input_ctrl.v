@@ -12,16 +12,19 @@
 // the last pixel the block waits up to FLUSH_WAIT cycles for the next start of frame; if it comes and has
 // the same width and minDisparity, the new frame's first row doubles as the old frame's flush row (no stall
 // between back-to-back frames); otherwise it runs the flush row itself (input held) and drains the pipeline.
-// The valid columns start at minD + NDISP - 1 + BLOCK/2, minD being the frame's minDisparity.
-// With the left-right check (LR_CHECK = 1) a row is W + TAIL positions, TAIL = BLOCK/2: the positions past
-// the width take no input (padding steps) and complete the border centres [W - BLOCK/2, W) that the check
-// reads; the row's valid centres then all complete inside the row (position W completes column W - r - 1)
-// and position 0 completes column W - 1 of the row before.
+// Columns here are the datapath's: the left view's column x is datapath column p = x + m, m = max(0, -minD)
+// (sbm_mind_shift delays the left view by m for a negative minDisparity minD). OpenCV's valid columns
+// [max(0, maxD) + r, min(W - r, W + minD)), maxD = minD + NDISP - 1, r = BLOCK/2, are datapath columns
+// [max(0, maxD) + r + m, min(W - r + m, W)).
+// With the border datapath (the left-right check, LR_CHECK = 1, or a negative minDisparity, MIN_DISP_MIN < 0)
+// a row is W + TAIL positions, TAIL = BLOCK/2: the positions past the width take no input (padding steps)
+// and complete the border centres up to datapath column W - 1 (the check reads them; with a negative minD the
+// valid ones reach it); position W completes column W - r - 1, and position 0 column W - 1 of the row before.
 //
 // Framing faults (each sets a sticky bit of err, cleared by err_clear or reset):
 //   err[0] cfg     configuration out of range at start of frame (width not in BLOCK+1..MAX_WIDTH, height
-//                  < BLOCK+1, cap = 0, minDisparity > MIN_DISP_MAX, the left-right check on in a build
-//                  without it): the frame is consumed and dropped, no output frame
+//                  < BLOCK+1, cap = 0, minDisparity outside MIN_DISP_MIN .. MIN_DISP_MAX, the left-right
+//                  check on in a build without it): the frame is consumed and dropped, no output frame
 //   err[1] short   tlast before the configured width: the rest of the line is padded with zero pixels
 //   err[2] long    no tlast at the configured width: pixels are dropped up to and including the next tlast
 //                  (on a frame's last line too, after the frame has flushed and the block is idle)
@@ -36,17 +39,19 @@ module sbm_input_ctrl #(
     parameter integer DIM_W      = 12,
     parameter integer NDISP      = 64,
     parameter integer BLOCK      = 9,
-    parameter integer MIN_DISP_MAX = 0,   // the largest minDisparity a frame may ask for
+    parameter integer MIN_DISP_MAX = 0,   // the largest minDisparity a frame may ask for, 0 .. 255
+    parameter integer MIN_DISP_MIN = 0,   // the smallest, -255 .. 0 (below 0: the border datapath's steps)
     parameter integer FLUSH_WAIT = 16,
     parameter integer IFW        = 8,
     parameter integer DESC_DEPTH = 2,        // entries of the output side's descriptor FIFO
     parameter integer TOP_ROW    = BLOCK,  // st_top when the step's row is this (the prefiltered top row is 0)
     parameter integer PF_R       = 0,      // the prefilter's look-ahead in rows and columns beyond the window's
                                            // (sbm_prefilter_norm: PREFILTER_SIZE / 2; 0 for xsobel and none)
-    parameter integer CFG_W      = 71,     // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
+    parameter integer CFG_W      = 72,     // the configuration word's width: sbm_pipeline.vh's SBM_CFG_W
     parameter integer LR_CHECK   = 0       // 1: the left-right check is built in: every row runs BLOCK/2 more
-                                           // steps past its width (the border centres the check reads);
-                                           // 0: a frame asking for the check is a configuration fault
+                                           // steps past its width (the border centres the check reads), as
+                                           // with MIN_DISP_MIN < 0; 0: a frame asking for the check is a
+                                           // configuration fault
 ) (
     input  wire             clk,
     input  wire             rst,
@@ -63,7 +68,7 @@ module sbm_input_ctrl #(
     input  wire [15:0]      cfg_tex,
     input  wire [7:0]       cfg_uniq,
     input  wire [23:0]      cfg_fb,
-    input  wire [7:0]       cfg_mind,   // minDisparity, 0 .. MIN_DISP_MAX
+    input  wire [8:0]       cfg_mind,   // minDisparity (two's complement), MIN_DISP_MIN .. MIN_DISP_MAX
     input  wire             cfg_lr_on,  // the left-right check (LR_CHECK = 1 builds only)
     input  wire [7:0]       cfg_lr_max, // its disp12MaxDiff
     // flow control from the back end
@@ -89,23 +94,28 @@ module sbm_input_ctrl #(
     output wire             st_old,     // the step's centre belongs to the frame before (merged frames)
     output wire             st_pf_first, // the step's raw row is a frame's row 0 (sbm_prefilter_norm)
     output wire             st_pf_last,  // the step's raw row is a frame's last row
-    // LR_CHECK = 1: the step's centre takes part in the left-right check (columns [maxD + 1, W) of a valid
-    // row); the step's column (c = xi - 1, or W + TAIL - 1 at xi = 0) is column W - 1 (st_cend: xsobel's
-    // constant column), lies past the frame (st_hold: the cost holds the left view's column W - 1), makes
-    // the cost's right view follow the row (st_trk: maxD < c < W + minD) or capture the columns of the left
-    // border (st_cpt: c = maxD - BLOCK/2 + 1); all 0 when LR_CHECK = 0
+    // The border datapath (TAIL > 0): the step's centre takes part in the left-right check (datapath
+    // columns [max(maxD + 1, 0) + m, W) of a valid row); the step's column (c = xi - 1, or W + TAIL - 1 at
+    // xi = 0) is column W - 1 (st_cend: xsobel's constant column), lies past the frame for the left view
+    // (st_hold: c - m >= W, the cost holds the left view's column W - 1), makes the cost's right view
+    // follow the row (st_trk: maxD' < c < W + minD', minD' = max(minD, 0), maxD' = minD' + NDISP - 1) or
+    // capture the columns of the left border (st_cpt: c = maxD' - BLOCK/2 + 1); all 0 without a tail.
+    // The datapath column lies left of the left view (st_lcl: c < m, sbm_mind_shift takes the left view's
+    // column 0 for it), or is column 0 (st_lc0).
     output wire             st_lr,
     output wire             st_cend,
     output wire             st_hold,
     output wire             st_trk,
     output wire             st_cpt,
+    output wire             st_lcl,
+    output wire             st_lc0,
     output wire             st_tail,    // the step's input position is past its row's width (sbm_prefilter_norm)
     output wire             st_tail0,   // the first such position (column W)
     // frame descriptor for the output side
     output wire             desc_push,
     output wire [DIM_W-1:0] desc_w,
     output wire [DIM_W-1:0] desc_h,
-    output wire [7:0]       desc_mind,
+    output wire [8:0]       desc_mind,
     // status
     input  wire             err_clear,
     output reg  [4:0]       err,
@@ -118,7 +128,8 @@ module sbm_input_ctrl #(
     localparam integer R   = BLOCK / 2;
     // steps per row past the frame's width: BLOCK/2 for the border centres, and at least the prefilter's
     // look-ahead (its window's columns past W - 1 are those steps')
-    localparam integer TAIL = (LR_CHECK == 0) ? 0 : (PF_R > R) ? PF_R : R;
+    localparam integer BORDERS = (LR_CHECK != 0 || MIN_DISP_MIN < 0) ? 1 : 0;
+    localparam integer TAIL = (BORDERS == 0) ? 0 : (PF_R > R) ? PF_R : R;
     localparam integer LAG = R + 1;
     localparam integer X0  = NDISP - 1 + R;
     localparam integer YW  = DIM_W + 1;     // extended rows up to H + 2
@@ -138,6 +149,10 @@ module sbm_input_ctrl #(
     localparam [LXW-1:0]   L_R      = R[LXW-1:0];
     localparam [LXW-1:0]   L_NDISP1 = NDISP1_I[LXW-1:0];
     localparam [7:0]       TAIL8    = TAIL[7:0];
+    localparam [7:0]       R8       = R[7:0];
+    localparam [LXW-1:0]   L_LAGR   = LAGR_I[LXW-1:0];
+    localparam [LXW-1:0]   L_ONE    = 1;
+    localparam [LXW-1:0]   L_TAILR  = (TAIL == 0) ? {LXW{1'b0}} : R[LXW-1:0];
     localparam [CWD-1:0]   C_LAGR   = LAGR_I[CWD-1:0];
     localparam [CWD-1:0]   C_TOP    = TOP_ROW[CWD-1:0];
     localparam integer TOP_M1_I   = TOP_ROW - 1;
@@ -155,7 +170,11 @@ module sbm_input_ctrl #(
     reg [XW-1:0]    xi;
     reg [YW-1:0]    yi;
     reg [DIM_W-1:0] fw, fh;
-    reg [7:0]       fmind;              // the frame's minDisparity
+    reg [8:0]       fmind;              // the frame's minDisparity
+    reg [7:0]       fmneg;              // its m = max(0, -minD)
+    reg [LXW-1:0]   vhi;                // the valid centres' positions are below vhi + 1 (W + min(m, R))
+    reg [LXW-1:0]   hold_lim;           // the left view lies past the frame beyond position W + m
+    reg             hold0;              // and at position 0 (column W + TAIL - 1: m < TAIL)
     reg [XW-1:0]    fws_m1;             // the row's last position: fw + TAIL - 1
     reg             tail;               // the position is past the frame's width (TAIL > 0)
     reg [LXW-1:0]   lagl;               // vx >= lagl: the next position's centre takes part in the check
@@ -180,8 +199,16 @@ module sbm_input_ctrl #(
     reg [15:0]      q_tex;
     reg [7:0]       q_uniq;
     reg [23:0]      q_fb;
-    reg [7:0]       q_mind;
-    reg [LXW-1:0]   q_lagx0;            // the frame's first column whose step completes a valid centre
+    reg [8:0]       q_mind;
+    // minDisparity's bounds of the columns, each from cfg_min_disp by one adder (the frame's own pick among
+    // them needs no adder): minD >= 0 (_p) and minD < 0 with m = -minD large (_n)
+    reg [7:0]       q_mpos, q_mneg;     // max(minD, 0), max(-minD, 0)
+    reg             q_neg;              // minD < 0
+    reg             q_n_nd1, q_n_nd, q_n_r;   // m >= NDISP - 1, m >= NDISP, m >= R
+    reg [LXW-1:0]   q_lagx0_p, q_lagx0_n;     // LAG + R + NDISP - 1 + minD, LAG + R + m
+    reg [LXW-1:0]   q_lrlo1_p, q_lrlo1_n;     // NDISP + 1 + minD, m + 1
+    reg [LXW-1:0]   q_wt;               // the width + R with a tail (the wrap rule's compare)
+    reg [7:0]       q_vadd;             // min(m, R)
     reg             q_same_w, sof_pend;
     // the range check, one register per field (each next to its own configuration input: the fields come
     // from registers spread over the die, and one compare of all of them had the longest route of A-norm);
@@ -190,20 +217,30 @@ module sbm_input_ctrl #(
     wire            q_ok = q_w_ok && q_h_ok && q_cap_ok && q_mind_ok && q_lr_ok;
     reg             q_lr_on;
     reg [7:0]       q_lr_max;
-    // cfg_min_disp within the build's range (every 8-bit value is when MIN_DISP_MAX is 255)
-    wire            mind_ok;
-    generate
-        if (MIN_DISP_MAX >= 255) begin : g_mind_all
-            assign mind_ok = 1'b1;
-        end else begin : g_mind_max
-            localparam [7:0] MDM = MIN_DISP_MAX[7:0];
-            assign mind_ok = (cfg_mind <= MDM);
-        end
-    endgenerate
+    // cfg_min_disp within the build's range (a signed compare with each bound)
+    // (each bound below -255 is -256: no frame's minDisparity reaches it)
+    localparam integer MDMAX_I = MIN_DISP_MAX, MDMIN_I = MIN_DISP_MIN;
+    localparam integer N_ND1_I = (NDISP - 1 > 256) ? -256 : 1 - NDISP, N_ND_I = (NDISP > 256) ? -256 : -NDISP;
+    localparam integer N_R_I = -R;
+    localparam signed [9:0] MDMAX = MDMAX_I[9:0], MDMIN = MDMIN_I[9:0];
+    localparam signed [9:0] N_ND1 = N_ND1_I[9:0], N_ND = N_ND_I[9:0], N_R = N_R_I[9:0];
+    wire signed [9:0] mind_s = {cfg_mind[8], cfg_mind};
+    wire            mind_ok = (mind_s <= MDMAX) && (mind_s >= MDMIN);
+    wire [7:0]      mneg_c = 8'd0 - cfg_mind[7:0];
+    wire [LXW-1:0]  mind_x = {{(LXW-9){cfg_mind[8]}}, cfg_mind};     // sign-extended
     always @(posedge clk) begin
         q_width <= cfg_width; q_height <= cfg_height; q_cap <= cfg_cap; q_tex <= cfg_tex;
         q_uniq <= cfg_uniq; q_fb <= cfg_fb; q_mind <= cfg_mind;
-        q_lagx0 <= L_LAGX0 + {{(LXW-8){1'b0}}, cfg_mind};
+        q_neg <= cfg_mind[8];
+        q_mpos <= cfg_mind[8] ? 8'd0 : cfg_mind[7:0];
+        q_mneg <= cfg_mind[8] ? mneg_c : 8'd0;
+        q_n_nd1 <= (mind_s <= N_ND1); q_n_nd <= (mind_s <= N_ND); q_n_r <= (mind_s <= N_R);
+        q_lagx0_p <= L_LAGX0 + mind_x;
+        q_lagx0_n <= L_LAGR - mind_x;
+        q_lrlo1_p <= L_NDISP1 + mind_x;
+        q_lrlo1_n <= L_ONE - mind_x;
+        q_wt <= {{(LXW-DIM_W){1'b0}}, cfg_width} + L_TAILR;
+        q_vadd <= !cfg_mind[8] ? 8'd0 : (mind_s <= N_R) ? R8 : mneg_c;
         q_w_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W);
         q_h_ok <= (cfg_height >= MIN_DIM);
         q_cap_ok <= (cfg_cap != 6'd0);
@@ -213,6 +250,22 @@ module sbm_input_ctrl #(
         q_same_w <= (cfg_width == fw) && (cfg_mind == fmind);
         sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
     end
+    // the frame's bounds as positions, picked by minD's sign and size (each a multiplexer of registers and
+    // constants, or one adder behind it): the first position that completes a valid centre (q_lagx0 =
+    // LAG + max(0, maxD) + r + m), the check's (q_lagl + 1 = LAG + max(maxD + 1, 0) + m) and its first
+    // column + 1 (q_lrlo1)
+    wire [LXW-1:0] q_lagx0 = !q_neg ? q_lagx0_p : q_n_nd1 ? q_lagx0_n : L_LAGX0;
+    wire [LXW-1:0] q_lagl  = !q_neg ? q_lagx0_p - L_R : q_n_nd ? q_lagx0_n - L_R - 1'b1 : L_LAGX0 - L_R;
+    wire [LXW-1:0] q_lrlo1 = !q_neg ? q_lrlo1_p : q_n_nd ? q_lrlo1_n : L_NDISP1;
+    // m < TAIL: position 0 (column W + TAIL - 1) lies past the frame for the left view
+    wire           q_hold0;
+    generate
+        if (TAIL > 0) begin : g_hold0
+            assign q_hold0 = (q_mneg < TAIL8);
+        end else begin : g_no_hold0
+            assign q_hold0 = 1'b0;
+        end
+    endgenerate
 
     // The output side's descriptor FIFO, counted here: its pops come back through registers, so the count
     // is never below the FIFO's (no push into a full FIFO) and desc_full depends on local registers only.
@@ -316,7 +369,8 @@ module sbm_input_ctrl #(
     reg  [3:0]     flags;
     reg  [XW-1:0]  fw_m1;                 // fw - 1
     reg  [YW-1:0]  fh_m1, fh_p1;          // fh - 1, fh + 1
-    reg            fw_ok;                 // fw >= LAGX0: the frame has valid columns
+    reg            fw_ok;                 // position 0 completes a valid centre of the row before (without a
+                                          // tail: W >= LAGX0; with TAIL = R its column W - 1 is valid)
     reg            fh_tall;               // fh > BLOCK + 1
     wire           start   = start_idle || start_merge;
 
@@ -382,18 +436,19 @@ module sbm_input_ctrl #(
     wire           old_nxt = v_merged && (vy == 0);            // old at the next position of a running frame
     wire [YW-1:0]  fh_y    = {1'b0, v_fh};
     wire           row_ok  = old_nxt || (vy >= Y_LAGR && vy <= fh_y);   // rows of (x+1, vy) and of (0, vy+1)
-    localparam integer XPAD = (DIM_W > XW) ? DIM_W - XW : 1;   // vx widened to fw's width (at least one bit)
-    wire           col_ok  = ({{(LXW-XW){1'b0}}, vx} >= lagx_m1) && ({{XPAD{1'b0}}, vx} < fw);   // x+1 in [LAGX0, w]
+    // x+1 in [LAGX0, vhi]
+    wire           col_ok  = ({{(LXW-XW){1'b0}}, vx} >= lagx_m1) && ({{(LXW-XW){1'b0}}, vx} < vhi);
     wire           bt_col  = old_nxt || (vy == fh_y);
     wire [3:0]     f_col   = {col_ok && row_ok, !old_nxt && (vy == Y_TOP), bt_col,
                               bt_col && (old_nxt ? v_fh_prev_odd : v_fh[0])};
     wire           bt_row  = !old_nxt && (vy == v_fh_m1);
-    // (position 0 completes a valid centre only without a tail: with one, it completes column W - 1)
-    wire [3:0]     f_row   = {(TAIL == 0) && fw_ok && row_ok, !old_nxt && (vy == Y_TOP_M1), bt_row, bt_row && v_fh[0]};
+    // (position 0 completes column W - R - 1 without a tail, column W - 1 with one)
+    wire [3:0]     f_row   = {fw_ok && row_ok, !old_nxt && (vy == Y_TOP_M1), bt_row, bt_row && v_fh[0]};
     wire [CWD-1:0] fh_e    = {{(CWD-DIM_W){1'b0}}, v_fh};
     wire [3:0]     f_merge = {1'b0, fh_e == C_TOP, 1'b1, v_fh[0]};   // position (1, 0), centre row fh before
-    wire merge_valid = (TAIL == 0) && fw_ok && (fh_e > C_LAGR);   // centre (0, fh): the wrap rule at x = 0
-    // The left-right check's flag (lrf), one step ahead in the same way: centre x + 1 - LAG in [maxD + 1, W)
+    wire merge_valid = fw_ok && (fh_e > C_LAGR);   // centre (0, fh): the wrap rule at x = 0
+    // The left-right check's flag (lrf), one step ahead in the same way: centre x + 1 - LAG in
+    // [max(maxD + 1, 0) + m, W)
     // (position x + 1 >= lagl; every position of a row is below W + LAG), and at position 0 column W - 1 of
     // the row before.
     reg            lrf;
@@ -435,7 +490,7 @@ module sbm_input_ctrl #(
     reg [15:0]    p_pix;
     reg [3:0]     p_flags, p_fmerge;
     reg           p_pad, p_start, p_first, p_old, p_init_xy, p_sub_xy, p_fh_tall, p_pf_first, p_pf_last;
-    reg           p_lrf, p_merge_lr, p_cend, p_hold, p_trk, p_cpt, p_tail, p_tail0;
+    reg           p_lrf, p_merge_lr, p_cend, p_hold, p_trk, p_cpt, p_lcl, p_lc0, p_tail, p_tail0;
     reg [CFG_W-1:0] p_cfg_new, q_cfg, cfg_pend;
     always @* begin
         q_cfg = {CFG_W{1'b0}};
@@ -469,10 +524,12 @@ module sbm_input_ctrl #(
         p_merge_lr <= merge_lr;
         // (the datapath position's column: a datapath start steps position 0)
         p_cend     <= (TAIL > 0) && !v_start && ({{(LXW-XW){1'b0}}, vx} == {{(LXW-DIM_W){1'b0}}, fw});
-        p_hold     <= (TAIL > 0) && (v_start || xi_zero || ({{(LXW-XW){1'b0}}, vx} > {{(LXW-DIM_W){1'b0}}, fw}));
+        p_hold     <= (TAIL > 0) && ((v_start || xi_zero) ? hold0 : ({{(LXW-XW){1'b0}}, vx} > hold_lim));
         p_trk      <= (TAIL > 0) && ((v_start || xi_zero) ? c_trk0 :
                                      ({{(LXW-XW){1'b0}}, vx} >= c_trk_lo && {{(LXW-XW){1'b0}}, vx} < c_trk_hi));
         p_cpt      <= (TAIL > 0) && !v_start && ({{(LXW-XW){1'b0}}, vx} == c_cpt);
+        p_lcl      <= (MIN_DISP_MIN < 0) && !v_start && !xi_zero && ({{(LXW-XW){1'b0}}, vx} <= {{(LXW-8){1'b0}}, fmneg});
+        p_lc0      <= (MIN_DISP_MIN < 0) && !v_start && (vx == {{(XW-1){1'b0}}, 1'b1});
         // (the input position's: the prefilter's)
         p_tail     <= (TAIL > 0) && !start && tail;
         p_tail0    <= (TAIL > 0) && !start && ({{(LXW-XW){1'b0}}, xi} == {{(LXW-DIM_W){1'b0}}, fw});
@@ -503,6 +560,8 @@ module sbm_input_ctrl #(
     assign st_hold    = p_hold;
     assign st_trk     = p_trk;
     assign st_cpt     = p_cpt;
+    assign st_lcl     = p_lcl;
+    assign st_lc0     = p_lc0;
     assign st_tail    = p_tail;
     assign st_tail0   = p_tail0;
 
@@ -531,6 +590,7 @@ module sbm_input_ctrl #(
             timer <= 0; timed_out <= 1'b0; inflight <= 0; drained <= 1'b1; inc <= 1'b0; err <= 5'd0;
             fw <= 0; fh <= 0; fh_prev_odd <= 1'b0; fmind <= 0; lagx_m1 <= 0; fws_m1 <= 0; tail <= 1'b0;
             lagl <= 0; fw_lr_ok <= 1'b0; c_trk_lo <= 0; c_trk_hi <= 0; c_cpt <= 0; c_trk0 <= 1'b0;
+            fmneg <= 0; vhi <= 0; hold_lim <= 0; hold0 <= 1'b0;
             fw_m1 <= 0; fh_m1 <= 0; fh_p1 <= 0; fw_ok <= 1'b0; fh_tall <= 1'b0;
         end else begin
             inc <= step && valid_now;
@@ -558,16 +618,21 @@ module sbm_input_ctrl #(
                 fw_m1 <= q_width[XW-1:0] - 1'b1;
                 fh_m1 <= {1'b0, q_height} - 1'b1;
                 fh_p1 <= {1'b0, q_height} + 1'b1;
-                fw_ok <= ({{(LXW-DIM_W){1'b0}}, q_width} >= q_lagx0);
+                fw_ok <= (TAIL == 0) ? ({{(LXW-DIM_W){1'b0}}, q_width} >= q_lagx0)
+                                     : (TAIL == R) && q_n_r && (q_wt >= q_lagx0);
                 fmind <= q_mind;
+                fmneg <= q_mneg;
                 lagx_m1 <= q_lagx0 - 1'b1;
+                vhi <= {{(LXW-DIM_W){1'b0}}, q_width} + {{(LXW-8){1'b0}}, q_vadd};
+                hold_lim <= {{(LXW-DIM_W){1'b0}}, q_width} + {{(LXW-8){1'b0}}, q_mneg};
+                hold0 <= q_hold0;
                 fws_m1 <= q_width[XW-1:0] + X_TAIL_M1;
-                lagl <= q_lagx0 - L_R;
-                fw_lr_ok <= ({{(LXW-DIM_W){1'b0}}, q_width} >= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind});
-                c_trk_lo <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind};
-                c_trk_hi <= {{(LXW-DIM_W){1'b0}}, q_width} + {{(LXW-8){1'b0}}, q_mind} + 1'b1;
-                c_cpt <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mind} - L_R;
-                c_trk0 <= (TAIL > 0) && (q_mind >= TAIL8);
+                lagl <= q_lagl;
+                fw_lr_ok <= ({{(LXW-DIM_W){1'b0}}, q_width} >= q_lrlo1);
+                c_trk_lo <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mpos};
+                c_trk_hi <= {{(LXW-DIM_W){1'b0}}, q_width} + {{(LXW-8){1'b0}}, q_mpos} + 1'b1;
+                c_cpt <= L_NDISP1 + {{(LXW-8){1'b0}}, q_mpos} - L_R;
+                c_trk0 <= (TAIL > 0) && (q_mpos >= TAIL8);
                 fh_tall <= ({1'b0, q_height} > Y_BLOCK1);
                 merged <= start_merge;
                 discard <= 1'b0;

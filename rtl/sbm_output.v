@@ -1,7 +1,8 @@
-// sbm_output: the output raster. For every frame descriptor (width W, height H, first valid column X0,
-// invalid word) it emits exactly W x H beats in raster order on an AXI4-Stream video port (tuser = start
-// of frame, tlast = end of line, teof = end of frame): pixels inside OpenCV's valid region [X0, W-R) x
-// [R, H-R) (X0 = minD + NDISP - 1 + R in the core) are taken in order from the result FIFO, all others are
+// sbm_output: the output raster. For every frame descriptor (width W, height H, first valid column X0, the
+// column X1 past the last valid one, invalid word) it emits exactly W x H beats in raster order on an
+// AXI4-Stream video port (tuser = start of frame, tlast = end of line, teof = end of frame): pixels inside
+// OpenCV's valid region [X0, X1) x [R, H-R) (in the core X0 = max(0, maxD) + R, X1 = min(W - R, W + minD))
+// are taken in order from the result FIFO, all others are
 // the frame's invalid word, emitted as soon as the port is ready (so the bottom border rows never wait for
 // more input). One beat per clock. The port is an sbm_skid register
 // slice: outputs and m_tready are registered, so m_tready reaches no FIFO or counter logic. The result
@@ -21,6 +22,7 @@ module sbm_output #(
     input  wire [DIM_W-1:0] desc_w,
     input  wire [DIM_W-1:0] desc_h,
     input  wire [DIM_W-1:0] desc_x0,    // the frame's first valid column, >= 1
+    input  wire [DIM_W-1:0] desc_x1,    // the column past its last valid one (X1 <= X0: none valid)
     input  wire [DW-1:0]    desc_inv,   // the frame's word outside the valid region
     output reg              desc_pop,   // a descriptor left the FIFO a clock ago (the input side counts)
     input  wire [DW-1:0]    res_data,
@@ -39,7 +41,7 @@ module sbm_output #(
     localparam [DIM_W:0] TWO_E = 2;
     localparam integer RM1  = (R > 0) ? R - 1 : 0;
     localparam [DIM_W:0] RM1_E  = RM1[DIM_W:0];
-    localparam integer QW = 3 * DIM_W + DW;            // a descriptor: {invalid word, X0, H, W}
+    localparam integer QW = 4 * DIM_W + DW;            // a descriptor: {invalid word, X1, X0, H, W}
 
     wire [QW-1:0]      desc_q;
     wire               desc_empty;
@@ -61,7 +63,7 @@ module sbm_output #(
 `endif
     sbm_fifo #(.WIDTH(QW), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
         .clk(clk), .rst(rst),
-        .wr_en(desc_push), .wr_data({desc_inv, desc_x0, desc_h, desc_w}),
+        .wr_en(desc_push), .wr_data({desc_inv, desc_x1, desc_x0, desc_h, desc_w}),
         .rd_en(desc_take), .rd_data(desc_q),
         .empty(desc_empty), .full(desc_full), .count(desc_count)
 `ifdef SBM_FORMAL_PORTS
@@ -71,9 +73,9 @@ module sbm_output #(
 
     // Whether (xo, yo) is inside the valid region, kept as two registered flags (column, row) that are
     // computed for the next position from per-frame bounds, so the FIFO pop waits for no adder. With
-    // n = xo + 1: n >= X0 and n + R < ow  <=>  xo >= X0 - 1 and xo < ow - R - 1 (the same for rows).
+    // n = xo + 1: n >= X0 and n < X1  <=>  xo >= X0 - 1 and xo < X1 - 1 (rows: n + R < oh, alike).
     reg [DIM_W-1:0] xo, yo;
-    reg [DIM_W:0]   ow_lm1, oh_lm1, ow_lim, oh_lim;     // width - 2, height - 2, width - R - 1 (height alike)
+    reg [DIM_W:0]   ow_lm1, oh_lm1, ow_lim, oh_lim;     // width - 2, height - 2, X1 - 1, height - R - 1
     reg [DIM_W:0]   ox_lo;                              // X0 - 1
     reg [DW-1:0]    o_inv;                              // the frame's invalid word
     reg             yin;
@@ -119,7 +121,7 @@ module sbm_output #(
     assign busy    = active || !desc_empty || m_tvalid;    // m_tvalid: beats still held by the port
 
     wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
-    wire [DIM_W:0] dx0_e = {1'b0, desc_q[3*DIM_W-1:2*DIM_W]};
+    wire [DIM_W:0] dx0_e = {1'b0, desc_q[3*DIM_W-1:2*DIM_W]}, dx1_e = {1'b0, desc_q[4*DIM_W-1:3*DIM_W]};
     always @(posedge clk) begin
         if (rst) begin
             active <= 1'b0;
@@ -134,7 +136,7 @@ module sbm_output #(
                 last_x <= (dw_e == 1);
                 last_y <= (dh_e == 1);
                 ow_lm1  <= dw_e - TWO_E;         oh_lm1  <= dh_e - TWO_E;
-                ow_lim  <= dw_e - R_E - 1'b1;  oh_lim  <= dh_e - R_E - 1'b1;
+                ow_lim  <= dx1_e - 1'b1;       oh_lim  <= dh_e - R_E - 1'b1;
                 ox_lo   <= dx0_e - 1'b1;
             end
             if (emit) begin
@@ -155,7 +157,7 @@ module sbm_output #(
     end
 
     // the invalid word: data only, loaded with the frame (no reset)
-    always @(posedge clk) if (desc_take) o_inv <= desc_q[QW-1:3*DIM_W];
+    always @(posedge clk) if (desc_take) o_inv <= desc_q[QW-1:4*DIM_W];
 
     // inside at the next position: column 0 (after the last column, or at a frame's start) never is
     wire in_nxt = rst ? 1'b0 : emit ? (!last_x && xin_next && yin) : desc_take ? 1'b0 : in_e;
@@ -194,11 +196,12 @@ module sbm_output #(
     always @(posedge clk) f_past_valid <= 1'b1;
     always @(*) if (!f_past_valid) assume(rst);
 
-    (* anyconst *) wire [DIM_W-1:0] f_w, f_h, f_x0;
+    (* anyconst *) wire [DIM_W-1:0] f_w, f_h, f_x0, f_x1;
     (* anyconst *) wire [DW-1:0] f_inv;
     always @(*) begin
         assume(f_w >= 1 && f_h >= 1 && f_x0 >= 1);
-        if (desc_push) assume(desc_w == f_w && desc_h == f_h && desc_x0 == f_x0 && desc_inv == f_inv);
+        if (desc_push) assume(desc_w == f_w && desc_h == f_h && desc_x0 == f_x0 && desc_x1 == f_x1 &&
+                              desc_inv == f_inv);
     end
     reg [2:0] f_desc;                 // descriptors pushed and not yet popped (as the input side counts)
     reg [2:0] f_frames;               // frames announced and not yet delivered to the port's reader
@@ -229,7 +232,7 @@ module sbm_output #(
         end
     end
     function in_region(input [DIM_W-1:0] x, input [DIM_W-1:0] y);
-        in_region = ({1'b0, x} >= {1'b0, f_x0}) && ({1'b0, x} + R < {1'b0, f_w}) &&
+        in_region = ({1'b0, x} >= {1'b0, f_x0}) && ({1'b0, x} < {1'b0, f_x1}) &&
                     ({1'b0, y} >= R)  && ({1'b0, y} + R < {1'b0, f_h});
     endfunction
 
@@ -270,7 +273,7 @@ module sbm_output #(
     wire [1:0] f_nr = {1'b0, rs_valid} + {1'b0, f_rs_skid_valid};      // results in the result slice
     wire [1:0] f_nin = {1'b0, m_tvalid && f_head_in} + {1'b0, f_pt_skid_valid && f_nxt_in};
     wire [DIM_W:0] f_wm2 = {1'b0, f_w} - TWO_E, f_hm2 = {1'b0, f_h} - TWO_E;     // as the raster computes them
-    wire [DIM_W:0] f_wlim = {1'b0, f_w} - R_E - 1'b1, f_hlim = {1'b0, f_h} - R_E - 1'b1;
+    wire [DIM_W:0] f_wlim = {1'b0, f_x1} - 1'b1, f_hlim = {1'b0, f_h} - R_E - 1'b1;
     reg f_rst_last = 1'b1;                                         // the clock after a reset
     always @(posedge clk) f_rst_last <= rst;
     always @(*) if (f_past_valid && !rst) begin
@@ -279,8 +282,8 @@ module sbm_output #(
         assert(f_desc_wp == f_desc_rp + desc_count[DAW-1:0]);
         assert(desc_empty == (desc_count == 0));
         assert(desc_full == (desc_count == DESC_DEPTH));
-        if (desc_count >= 1) assert(desc_q == {f_inv, f_x0, f_h, f_w});
-        if (desc_count >= 2) assert(f_desc_next == {f_inv, f_x0, f_h, f_w});
+        if (desc_count >= 1) assert(desc_q == {f_inv, f_x1, f_x0, f_h, f_w});
+        if (desc_count >= 2) assert(f_desc_next == {f_inv, f_x1, f_x0, f_h, f_w});
         assert(f_desc == desc_count + desc_pop);
         assert(f_frames == desc_count + active + f_teofs);
         // the slices: the skid register is used only behind a full output register, and ready follows it

@@ -30,11 +30,11 @@ localparam integer SBM_LAT_LR_EXTRA = 5;                   // sbm_lr_check beyon
 function integer sbm_lat_lr(input integer ndisp);          // sbm_lr_check
     sbm_lat_lr = ndisp + SBM_LAT_LR_EXTRA;
 endfunction
-// With the left-right check built in (LR_CHECK = 1), the cost reads the right view BLOCK/2 - 1 columns
-// ahead of the left (the left view, its column address and flags wait that long in front of the cost), and
-// the check follows the decision.
-function integer sbm_lat_lr_lead(input integer lr, input integer block);
-    sbm_lat_lr_lead = (lr != 0) ? block / 2 - 1 : 0;
+// With the border datapath built in (the left-right check, LR_CHECK = 1, or a negative minDisparity,
+// MIN_DISP_MIN < 0), the cost reads the right view BLOCK/2 - 1 columns ahead of the left (the left view,
+// its column address and flags wait that long in front of the cost); the check follows the decision.
+function integer sbm_lat_lr_lead(input integer borders, input integer block);
+    sbm_lat_lr_lead = (borders != 0) ? block / 2 - 1 : 0;
 endfunction
 localparam integer SBM_LAT_DEC_REST = 16;                  // sbm_decide after its argmin tree
 function integer sbm_lat_c(input integer incremental, input integer block);   // the cost
@@ -145,10 +145,11 @@ localparam integer SBM_CFG_FB_LO   = 0,  SBM_CFG_FB_W   = 24;
 localparam integer SBM_CFG_UNIQ_LO = 24, SBM_CFG_UNIQ_W = 8;
 localparam integer SBM_CFG_TEX_LO  = 32, SBM_CFG_TEX_W  = 16;
 localparam integer SBM_CFG_CAP_LO  = 48, SBM_CFG_CAP_W  = 6;
-localparam integer SBM_CFG_MIND_LO = 54, SBM_CFG_MIND_W = 8;         // minDisparity, 0 .. MIN_DISP_MAX
-localparam integer SBM_CFG_LRON_LO = 62, SBM_CFG_LRON_W = 1;         // the left-right check is on
-localparam integer SBM_CFG_LRMAX_LO = 63, SBM_CFG_LRMAX_W = 8;       // its disp12MaxDiff, 0 .. 255
-localparam integer SBM_CFG_W       = 71;
+localparam integer SBM_CFG_MIND_LO = 54, SBM_CFG_MIND_W = 9;         // minDisparity (two's complement),
+                                                                     // MIN_DISP_MIN .. MIN_DISP_MAX
+localparam integer SBM_CFG_LRON_LO = 63, SBM_CFG_LRON_W = 1;         // the left-right check is on
+localparam integer SBM_CFG_LRMAX_LO = 64, SBM_CFG_LRMAX_W = 8;       // its disp12MaxDiff, 0 .. 255
+localparam integer SBM_CFG_W       = 72;
 
 // ---- the obstacle records (sbm_obstacles, one 128-bit beat each; tb/records.py reads these): a band record
 // per band, then the frame record (tlast). SBM_REC_KIND says which. Counts are zero-extended to 32 bits.

@@ -38,6 +38,7 @@ module stereo_bm_axil #(
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS     = 8,
     parameter integer MIN_DISP_MAX = 0,
+    parameter integer MIN_DISP_MIN = 0,
     parameter integer LR_CHECK   = 0
 ) (
     input  wire        clk,
@@ -86,6 +87,7 @@ module stereo_bm_axil #(
     localparam integer DIM_W = 12;
     localparam [15:0] MAGIC = 16'h5342;
     localparam integer PF_SIZE = (PREFILTER == 2) ? PREFILTER_SIZE : 0;   // BUILD.PREFILTER_SIZE
+    localparam integer MIN_DISP_NEG = -MIN_DISP_MIN;                        // BUILD_WIDTH.MIN_DISP_NEG
 
     // ---- the settings
     reg [31:0] r_width, r_height, r_cap, r_texture, r_uniq, r_fb, r_mind, r_lr, r_irq_en;
@@ -100,7 +102,7 @@ module stereo_bm_axil #(
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .PREFILTER_SIZE(PREFILTER_SIZE), .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
                      .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX),
-                     .LR_CHECK(LR_CHECK)) u_core (
+                     .MIN_DISP_MIN(MIN_DISP_MIN), .LR_CHECK(LR_CHECK)) u_core (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
@@ -119,7 +121,7 @@ module stereo_bm_axil #(
         .cfg_cap(r_cap[SBM_REG_CAP_VALUE_LSB +: SBM_REG_CAP_VALUE_W]),
         .cfg_texture(r_texture[SBM_REG_TEXTURE_VALUE_LSB +: SBM_REG_TEXTURE_VALUE_W]),
         .cfg_uniqueness(r_uniq[SBM_REG_UNIQUENESS_VALUE_LSB +: SBM_REG_UNIQUENESS_VALUE_W]),
-        .cfg_min_disp(r_mind[SBM_REG_MIN_DISP_VALUE_LSB +: SBM_REG_MIN_DISP_VALUE_W]), 
+        .cfg_min_disp(r_mind[SBM_REG_MIN_DISP_VALUE_LSB +: SBM_REG_MIN_DISP_VALUE_W]),
         .cfg_lr_on(r_lr[SBM_REG_LR_CHECK_ON_LSB]),
         .cfg_lr_max(r_lr[SBM_REG_LR_CHECK_MAX_DIFF_LSB +: SBM_REG_LR_CHECK_MAX_DIFF_W]),
         .cfg_fb(r_fb[SBM_REG_FB_VALUE_LSB +: SBM_REG_FB_VALUE_W]),
@@ -345,6 +347,8 @@ module stereo_bm_axil #(
                     MAX_WIDTH[SBM_REG_BUILD_WIDTH_MAX_WIDTH_W-1:0];
                 rvalue[SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_LSB +: SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_W] =
                     MIN_DISP_MAX[SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_W-1:0];
+                rvalue[SBM_REG_BUILD_WIDTH_MIN_DISP_NEG_LSB +: SBM_REG_BUILD_WIDTH_MIN_DISP_NEG_W] =
+                    MIN_DISP_NEG[SBM_REG_BUILD_WIDTH_MIN_DISP_NEG_W-1:0];
             end
             SBM_REG_WIDTH:      rvalue = r_width;
             SBM_REG_HEIGHT:     rvalue = r_height;

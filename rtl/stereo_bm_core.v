@@ -1,8 +1,9 @@
 // stereo_bm_core: streaming SAD block-matching stereo disparity, bit-exact with OpenCV's StereoBM
-// (speckle filter off, left-right check off, minDisparity 0 .. MIN_DISP_MAX) when PREFILTER = 1 (xsobel),
-// or the plain SAD of raw intensities when PREFILTER = 0. Disparities cfg_min_disp .. cfg_min_disp +
-// NDISP - 1 are searched; the right view's prefiltered row reaches the cost cfg_min_disp columns late
-// (sbm_mind_shift), and the decision's disparity is offset by it (sbm_depth).
+// (speckle filter off; minDisparity MIN_DISP_MIN .. MIN_DISP_MAX; the left-right check with LR_CHECK = 1)
+// with PREFILTER = 1 (xsobel) or 2 (normalized response), or the plain SAD of raw intensities when
+// PREFILTER = 0. Disparities cfg_min_disp .. cfg_min_disp + NDISP - 1 are searched; the right view's
+// prefiltered row reaches the cost cfg_min_disp columns late, or the left view's -cfg_min_disp columns late
+// for a negative one (sbm_mind_shift), and the decision's disparity is offset by it (sbm_depth).
 //
 // In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
 //      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame (in the clock before its
@@ -10,8 +11,8 @@
 // Out: AXI4-Stream video, one beat per input pixel with the same width x height framing (tuser = start of
 //      frame, tlast = end of line, and the side-band teof = the frame's last beat):
 //      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), (minD - 1) * 16 = invalid (-16 for
-//                     minD = 0), minD = cfg_min_disp; the valid region is [minD + NDISP - 1 + BLOCK/2,
-//                     W - BLOCK/2) x [BLOCK/2, H - BLOCK/2);
+//                     minD = 0), minD = cfg_min_disp; the valid region is [max(0, maxD) + BLOCK/2,
+//                     min(W - BLOCK/2, W + minD)) x [BLOCK/2, H - BLOCK/2), maxD = minD + NDISP - 1;
 //      tdata[31:16] = depth Z = round(16 * cfg_fb / disparity), unsigned 16 bits, saturating at 65535,
 //                     0 = no depth (invalid or zero disparity), from a pipelined divider (sbm_depth).
 //      m_axis_tnear (a side-band beside tdata): the pixel is "too close" (sbm_obstacles: its depth is valid,
@@ -43,6 +44,8 @@ module stereo_bm_core #(
     parameter integer MAX_WIDTH  = 640,   // largest line width (line-buffer depth)
     parameter integer NDISP      = 64,    // disparities minD .. minD + NDISP-1, >= 2
     parameter integer MIN_DISP_MAX = 0,   // the largest cfg_min_disp, 0 .. 255 (its shift buffer's depth)
+    parameter integer MIN_DISP_MIN = 0,   // the smallest, -255 .. 0; below 0 builds the border datapath
+                                          // (INCREMENTAL = 1, NDISP > BLOCK/2), as LR_CHECK = 1 does
     parameter integer BLOCK      = 9,     // odd block size, 3 .. 21
     parameter integer PREFILTER  = 1,     // 1 = xsobel (OpenCV), 2 = normalized response (OpenCV), 0 = none
     parameter integer PREFILTER_SIZE = 9, // preFilterSize of the normalized prefilter, odd 5 .. 21
@@ -79,7 +82,8 @@ module stereo_bm_core #(
     input  wire [15:0]      cfg_texture,    // texture threshold (xsobel only)
     input  wire [7:0]       cfg_uniqueness, // uniqueness ratio in percent, 0 = off
     input  wire [23:0]      cfg_fb,         // focal length (px) x baseline (depth unit), for depth
-    input  wire [7:0]       cfg_min_disp,   // minDisparity, 0 .. MIN_DISP_MAX (more: a configuration error)
+    input  wire [8:0]       cfg_min_disp,   // minDisparity (two's complement), MIN_DISP_MIN .. MIN_DISP_MAX
+                                            // (outside: a configuration error)
     input  wire             cfg_lr_on,      // the left-right check (disp12MaxDiff >= 0); LR_CHECK = 0 builds: a
                                             // configuration error
     input  wire [7:0]       cfg_lr_max,     // its disp12MaxDiff, 0 .. 255
@@ -97,10 +101,13 @@ module stereo_bm_core #(
     output wire             busy
 );
 `include "sbm_pipeline.vh"
-    // With the left-right check every row runs TAIL = BLOCK/2 steps past its width (sbm_input_ctrl): the
-    // line memories hold LINE = MAX_WIDTH + TAIL columns.
-    localparam integer TAIL   = (LR_CHECK == 0) ? 0 : (PREFILTER == 2 && PREFILTER_SIZE / 2 > BLOCK / 2) ?
+    // The border datapath (BORDERS: the left-right check, or a negative minDisparity): every row runs
+    // TAIL = BLOCK/2 steps past its width (sbm_input_ctrl), the line memories hold LINE = MAX_WIDTH + TAIL
+    // columns, and the cost has its border lanes (sbm_cost_inc BR).
+    localparam integer BORDERS = (LR_CHECK != 0 || MIN_DISP_MIN < 0) ? 1 : 0;
+    localparam integer TAIL   = (BORDERS == 0) ? 0 : (PREFILTER == 2 && PREFILTER_SIZE / 2 > BLOCK / 2) ?
                                 PREFILTER_SIZE / 2 : BLOCK / 2;   // (sbm_input_ctrl's)
+    localparam integer MAXSH  = (MIN_DISP_MAX > -MIN_DISP_MIN) ? MIN_DISP_MAX : -MIN_DISP_MIN;   // the shift
     localparam integer LINE   = MAX_WIDTH + TAIL;
     localparam integer XW     = (LINE <= 2) ? 1 : $clog2(LINE);
     localparam integer PW     = (PREFILTER != 0) ? 7 : 8;
@@ -118,7 +125,7 @@ module stereo_bm_core #(
     localparam integer LAT_D  = sbm_lat_d(NDISP);
     // the cost reads the right view LEAD columns ahead (sbm_cost_inc's borders): the left view, its column
     // and flags wait LEAD steps in front of it; the check (LAT_LR) follows the decision
-    localparam integer LEAD   = sbm_lat_lr_lead(LR_CHECK, BLOCK);
+    localparam integer LEAD   = sbm_lat_lr_lead(BORDERS, BLOCK);
     localparam integer LAT_LR = (LR_CHECK != 0) ? sbm_lat_lr(NDISP) : 0;
     localparam integer LAT_CL = LAT_C + LEAD;          // the cost as the core sees it
     localparam integer LAT_PIPE = LAT_PF + sbm_lat_pipe(INCREMENTAL, BLOCK, NDISP) + LEAD + LAT_LR;
@@ -134,6 +141,9 @@ module stereo_bm_core #(
         `SBM_REQUIRE(g_bad_ndisp, NDISP >= 2, "stereo_bm_core: NDISP must be at least 2")
         `SBM_REQUIRE(g_bad_min_disp_max, MIN_DISP_MAX >= 0 && MIN_DISP_MAX <= 255 && NDISP + MIN_DISP_MAX <= 2048,
                      "stereo_bm_core: MIN_DISP_MAX must be 0 .. 255, and NDISP + MIN_DISP_MAX at most 2048")
+        `SBM_REQUIRE(g_bad_min_disp_min, MIN_DISP_MIN <= 0 && MIN_DISP_MIN >= -255 &&
+                     (MIN_DISP_MIN == 0 || (INCREMENTAL == 1 && NDISP > BLOCK / 2)),
+                     "stereo_bm_core: MIN_DISP_MIN must be -255 .. 0, and below 0 needs INCREMENTAL = 1 and NDISP > BLOCK/2")
         `SBM_REQUIRE(g_bad_max_width, NDISP + BLOCK <= MAX_WIDTH,
                      "stereo_bm_core: MAX_WIDTH must be at least NDISP + BLOCK (a frame needs a valid column)")
         `SBM_REQUIRE(g_bad_dim_w, DIM_W <= 16 && MAX_WIDTH < (1 << DIM_W),
@@ -171,15 +181,15 @@ module stereo_bm_core #(
     wire [15:0]      st_pix;
     wire [SBM_CFG_W-1:0] st_cfg_new;
     wire             st_start, st_first, st_old, st_pf_first, st_pf_last;
-    wire             st_lr, st_cend, st_hold, st_trk, st_cpt, st_tail, st_tail0;
+    wire             st_lr, st_cend, st_hold, st_trk, st_cpt, st_lcl, st_lc0, st_tail, st_tail0;
     wire [DIM_W-1:0] desc_w, desc_h;
-    wire [7:0]       desc_mind;
+    wire [8:0]       desc_mind;
     wire             in_busy, out_busy, obs_busy;
 
     // (IFW: the in-flight count holds every valid centre of the pipeline)
     sbm_input_ctrl #(
         .MAX_WIDTH(MAX_WIDTH), .XW(XW), .DIM_W(DIM_W), .NDISP(NDISP), .BLOCK(BLOCK),
-        .MIN_DISP_MAX(MIN_DISP_MAX), .FLUSH_WAIT(FLUSH_WAIT), .IFW($clog2(LAT_PIPE + 16) + 1), .DESC_DEPTH(DESC_DEPTH),
+        .MIN_DISP_MAX(MIN_DISP_MAX), .MIN_DISP_MIN(MIN_DISP_MIN), .FLUSH_WAIT(FLUSH_WAIT), .IFW($clog2(LAT_PIPE + 16) + 1), .DESC_DEPTH(DESC_DEPTH),
         .TOP_ROW((INCREMENTAL != 0) ? 1 : BLOCK), .PF_R(PF_R), .CFG_W(SBM_CFG_W), .LR_CHECK(LR_CHECK)
     ) u_in (
         .clk(clk), .rst(rst_in),
@@ -194,7 +204,7 @@ module stereo_bm_core #(
         .st_start(st_start), .st_first(st_first), .st_old(st_old),
         .st_pf_first(st_pf_first), .st_pf_last(st_pf_last),
         .st_lr(st_lr), .st_cend(st_cend), .st_hold(st_hold), .st_trk(st_trk), .st_cpt(st_cpt),
-        .st_tail(st_tail), .st_tail0(st_tail0),
+        .st_lcl(st_lcl), .st_lc0(st_lc0), .st_tail(st_tail), .st_tail0(st_tail0),
         .desc_push(desc_push), .desc_w(desc_w), .desc_h(desc_h), .desc_mind(desc_mind),
         .err_clear(err_clear), .err(status_err), .busy(in_busy)
     );
@@ -210,7 +220,7 @@ module stereo_bm_core #(
     reg              r_top, r_bot, r_botc, r_valid, r_init, r_sub, r_first, r_old, r_start, r_pff, r_pfl;
     reg              d_top, d_bot, d_botc, d_valid, d_init, d_sub, d_pff, d_pfl;
     reg              r_lr, r_cend, r_hold, r_trk, r_cpt, d_lr, d_cend, d_hold, d_trk, d_cpt;
-    reg              r_tail, r_tail0, d_tail, d_tail0;
+    reg              r_tail, r_tail0, d_tail, d_tail0, r_lcl, r_lc0, d_lcl, d_lc0;
     reg [SBM_CFG_W-1:0] r_cfg_new, d_cfg;
     wire [5:0]       d_cap;
     wire [15:0]      d_tex;
@@ -227,6 +237,7 @@ module stereo_bm_core #(
         r_lr <= st_lr; r_cend <= st_cend; r_hold <= st_hold; r_trk <= st_trk; r_cpt <= st_cpt;
         d_lr <= r_lr; d_cend <= r_cend; d_hold <= r_hold; d_trk <= r_trk; d_cpt <= r_cpt;
         r_tail <= st_tail; r_tail0 <= st_tail0; d_tail <= r_tail; d_tail0 <= r_tail0;
+        r_lcl <= st_lcl; r_lc0 <= st_lc0; d_lcl <= r_lcl; d_lc0 <= r_lc0;
     end
     // The datapath enable, as copies of one flip-flop, each kept (Yosys would merge them): one for the core's
     // own registers and delay lines (en), one each for the window, the row history and the depth stage, for
@@ -323,7 +334,7 @@ module stereo_bm_core #(
     wire       d_lr_on  = d_cfg[SBM_CFG_LRON_LO +: SBM_CFG_LRON_W];
     wire [7:0] d_lr_max = d_cfg[SBM_CFG_LRMAX_LO +: SBM_CFG_LRMAX_W];
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [7:0] d_mind_unused = d_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];   // read from the bank (below)
+    wire [8:0] d_mind_unused = d_cfg[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];   // read from the bank (below)
     /* verilator lint_on UNUSEDSIGNAL */
 
     // minDisparity reaches the shift after the window and the depth stage from the current frame's bank
@@ -333,9 +344,15 @@ module stereo_bm_core #(
     // Two register stages on each way keep the routes flip-flop to flip-flop; a frame's value arrives three
     // clocks after its start step, before that step's column reaches the shift (SBM_LAT_WIN steps) or its
     // centre the depth stage.
+    // The shift takes minD's sign and magnitude (the second register of its way).
     // (`keep`: the two ways' first registers are equal, and Yosys would merge them)
-    reg [7:0] mind_w1, mind_w, mind_z1, mind_d;
-    (* keep *) always @(posedge clk) begin mind_w1 <= cfg_c[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W]; mind_w <= mind_w1; end
+    reg [8:0] mind_w1, mind_z1, mind_d;
+    reg [7:0] mind_sh;                    // |minD|
+    reg       mind_neg;                   // minD < 0
+    (* keep *) always @(posedge clk) begin
+        mind_w1 <= cfg_c[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W];
+        mind_neg <= mind_w1[8]; mind_sh <= mind_w1[8] ? 8'd0 - mind_w1[7:0] : mind_w1[7:0];
+    end
     (* keep *) always @(posedge clk) begin mind_z1 <= cfg_c[SBM_CFG_MIND_LO +: SBM_CFG_MIND_W]; mind_d <= mind_z1; end
 
     // ---- datapath: every stage advances on en
@@ -355,7 +372,7 @@ module stereo_bm_core #(
             reg [5:0] d_pfcap;
             always @(posedge clk)
                 d_pfcap <= r_start ? r_cfg_new[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W] : cfg_c[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W];
-            sbm_prefilter_norm #(.MAX_WIDTH(LINE), .XW(XW), .SIZE(PREFILTER_SIZE), .TAILED(LR_CHECK)) u_pf (
+            sbm_prefilter_norm #(.MAX_WIDTH(LINE), .XW(XW), .SIZE(PREFILTER_SIZE), .TAILED(BORDERS)) u_pf (
                 .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix), .st_first(d_pff), .st_last(d_pfl),
                 .st_tail(d_tail), .st_tail0(d_tail0), .st_cap(d_pfcap), .q(w_pix));
             sbm_delay #(.WIDTH(XW), .LAT(LAT_PF)) u_dxpf (.clk(clk), .en(en_win), .d(d_vx), .q(w_xi));
@@ -380,13 +397,14 @@ module stereo_bm_core #(
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cend(d_cend), .st_cap(d_cap),
                 .lp(lw), .rp(rw));
             sbm_mind_shift #(.WIDTH(BLOCK * PW), .MAXD(MIN_DISP_MAX)) u_shift (
-                .clk(clk), .en(en_win), .mind(mind_w), .l(lw), .r(rw), .q_l(lp), .q_r(rp));
+                .clk(clk), .en(en_win), .neg(1'b0), .shift(mind_sh), .lcl(1'b0), .lc0(1'b0),
+                .l(lw), .r(rw), .q_l(lp), .q_r(rp));
             sbm_cost #(.NDISP(NDISP), .BLOCK(BLOCK), .PW(PW), .CW(CW), .SW(SW), .TW(TW)) u_cost (
                 .clk(clk), .en(en_cost[NG]), .lp(lp), .rp(rp), .cap(cap_w), .sad(sad), .tex(tex));
             /* verilator lint_off UNUSEDSIGNAL */
             // the incremental cost's inputs and its lane groups' enables
             wire unused_inc = d_init ^ d_sub ^ en_row ^ (^c_xi) ^ (^en_cost[NG-1:0]) ^ (^en_cost[2*NG:NG+1]) ^
-                              d_hold ^ d_trk ^ d_cpt;
+                              d_hold ^ d_trk ^ d_cpt ^ mind_neg ^ d_lcl ^ d_lc0;
             /* verilator lint_on UNUSEDSIGNAL */
         end else begin : g_inc
             // the newest prefiltered row (a one-row window: the top flag marks row 0), the row BLOCK up
@@ -395,8 +413,13 @@ module stereo_bm_core #(
                 .clk(clk), .en(en_win), .st_xi(w_xi), .st_pix(w_pix),
                 .st_top(d_top), .st_bot(d_bot), .st_botc(d_botc), .st_cend(d_cend), .st_cap(d_cap),
                 .lp(lw), .rp(rw));
-            sbm_mind_shift #(.WIDTH(PW), .MAXD(MIN_DISP_MAX)) u_shift (
-                .clk(clk), .en(en_win), .mind(mind_w), .l(lw), .r(rw), .q_l(lnew), .q_r(rnew));
+            // (the left view's clamp flags of the column the window delivers: LAT_W - 1 steps on)
+            wire lcl_w, lc0_w;
+            sbm_delay #(.WIDTH(2), .LAT(LAT_W - 1)) u_dlcl (
+                .clk(clk), .en(en_win), .d({d_lcl, d_lc0}), .q({lcl_w, lc0_w}));
+            sbm_mind_shift #(.WIDTH(PW), .MAXD(MAXSH), .NEG((MIN_DISP_MIN < 0) ? 1 : 0)) u_shift (
+                .clk(clk), .en(en_win), .neg(mind_neg), .shift(mind_sh), .lcl(lcl_w), .lc0(lc0_w),
+                .l(lw), .r(rw), .q_l(lnew), .q_r(rnew));
             // the column address four steps ahead of the window's output (the row history's read, through
             // its two address register levels), two steps ahead (its write, the cost's column address)
             wire [XW-1:0] xa_r, xa_pre, xa_c;
@@ -413,7 +436,7 @@ module stereo_bm_core #(
             // together), and past the frame's width the left view holds its column W - 1 (hold_w), as
             // OpenCV's clamped window reads it; the right view's flags come one step ahead (sbm_cost_inc).
             wire [PW-1:0] lnew_c, lold_c;
-            if (LR_CHECK != 0) begin : g_lead
+            if (BORDERS != 0) begin : g_lead
                 wire [PW-1:0] lnew_l, lold_l;
                 reg  [PW-1:0] ln_h, lo_h;        // the last column inside the frame
                 sbm_delay #(.WIDTH(2 * PW), .LAT(LEAD)) u_dleft (
@@ -432,7 +455,7 @@ module stereo_bm_core #(
                 /* verilator lint_on UNUSEDSIGNAL */
             end
             sbm_cost_inc #(.MAX_WIDTH(LINE), .XW(XW), .NDISP(NDISP), .BLOCK(BLOCK), .PW(PW),
-                           .CW(CW), .SW(SW), .TW(TW), .LG(LG), .BR((LR_CHECK != 0) ? BLOCK / 2 : 0)) u_cost (
+                           .CW(CW), .SW(SW), .TW(TW), .LG(LG), .BR((BORDERS != 0) ? BLOCK / 2 : 0)) u_cost (
                 .clk(clk), .en(en_cost), .xe_in(xa_c), .init_in(init_w), .sub_in(sub_w),
                 .lnew_in(lnew_c), .rnew_in(rnew), .lold_in(lold_c), .rold_in(rold), .cap_in(cap_w),
                 .trk_nx_in(trk_nx), .cpt_nx_in(cpt_nx), .sad(sad), .tex(tex));
@@ -530,28 +553,33 @@ module stereo_bm_core #(
 
     wire [31:0] o_tdata;
     wire        o_tvalid, o_tready, o_tuser, o_tlast, o_teof;
-    // a frame's first valid column and invalid word: {depth 0, disparity (minD - 1) * 16}
-    // (a first column past MAX_WIDTH, of a frame with no valid column, saturates)
+    // a frame's valid columns [X0, X1) = [max(0, maxD) + R, W - max(R, -minD)) and invalid word:
+    // {depth 0, disparity (minD - 1) * 16} (a first column past MAX_WIDTH, of a frame with no valid column,
+    // saturates; X1 below 0 is 0)
     localparam integer X0_I = NDISP - 1 + BLOCK / 2;
-    localparam [DIM_W+8:0] X0_E = X0_I[DIM_W+8:0];
-    localparam [DIM_W+8:0] MAXW_E = MAX_WIDTH[DIM_W+8:0];
+    localparam integer R_I  = BLOCK / 2;
+    localparam signed [DIM_W+9:0] X0_E = X0_I[DIM_W+9:0], R_X = R_I[DIM_W+9:0], MAXW_E = MAX_WIDTH[DIM_W+9:0];
     // The descriptor reaches the output side and the obstacle stage a clock after the input side's start
     // decision, registered, so that the decision drives no write enable of their FIFOs across the die; the
     // obstacle stage's settings are registered once more on their way, so that it still samples them as
     // they were in the clock before the start was accepted.
     reg              dsc_push;
     reg [DIM_W-1:0]  dsc_w, dsc_h;
-    reg [7:0]        dsc_mind;
+    reg [8:0]        dsc_mind;
     always @(posedge clk) begin
         dsc_push <= desc_push && !rst_in;
         dsc_w <= desc_w; dsc_h <= desc_h; dsc_mind <= desc_mind;
     end
-    wire [15:0]      inv_disp = {4'd0, dsc_mind, 4'd0} - 16'd16;
-    wire [DIM_W+8:0] x0_sum = X0_E + {{(DIM_W+1){1'b0}}, dsc_mind};
-    wire [DIM_W-1:0] desc_x0 = (x0_sum > MAXW_E) ? {DIM_W{1'b1}} : x0_sum[DIM_W-1:0];
+    wire [15:0]      inv_disp = {{3{dsc_mind[8]}}, dsc_mind, 4'd0} - 16'd16;
+    wire signed [DIM_W+9:0] mind_e = {{(DIM_W+1){dsc_mind[8]}}, dsc_mind};
+    wire signed [DIM_W+9:0] x0_sum = X0_E + mind_e;                      // maxD + R
+    wire signed [DIM_W+9:0] x1_sum = {10'd0, dsc_w} + ((mind_e < -R_X) ? mind_e : -R_X);
+    wire [DIM_W-1:0] desc_x0 = (x0_sum > MAXW_E) ? {DIM_W{1'b1}} : (x0_sum < R_X) ? R_X[DIM_W-1:0] :
+                               x0_sum[DIM_W-1:0];
+    wire [DIM_W-1:0] desc_x1 = (x1_sum < 0) ? {DIM_W{1'b0}} : x1_sum[DIM_W-1:0];
     sbm_output #(.DIM_W(DIM_W), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH)) u_out (
         .clk(clk), .rst(rst_out),
-        .desc_push(dsc_push), .desc_w(dsc_w), .desc_h(dsc_h), .desc_x0(desc_x0),
+        .desc_push(dsc_push), .desc_w(dsc_w), .desc_h(dsc_h), .desc_x0(desc_x0), .desc_x1(desc_x1),
         .desc_inv({16'd0, inv_disp}), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(o_tdata), .m_tvalid(o_tvalid), .m_tready(o_tready),

@@ -25,6 +25,7 @@ localparam [11:0] SBM_REG_BUILD_WIDTH = 12'h008;
 localparam [31:0] SBM_REG_BUILD_WIDTH_RESET = 32'h00000000;
 localparam integer SBM_REG_BUILD_WIDTH_MAX_WIDTH_LSB = 0, SBM_REG_BUILD_WIDTH_MAX_WIDTH_W = 16;   // widest frame, in pixels
 localparam integer SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_LSB = 16, SBM_REG_BUILD_WIDTH_MIN_DISP_MAX_W = 8;   // the largest minDisparity MIN_DISP accepts
+localparam integer SBM_REG_BUILD_WIDTH_MIN_DISP_NEG_LSB = 24, SBM_REG_BUILD_WIDTH_MIN_DISP_NEG_W = 8;   // the most negative minDisparity MIN_DISP accepts, negated (-MIN_DISP_MIN)
 // WIDTH (rw): frame width (cfg_width)
 localparam [11:0] SBM_REG_WIDTH = 12'h010;
 localparam [31:0] SBM_REG_WIDTH_RESET = 32'h00000000;
@@ -52,7 +53,7 @@ localparam integer SBM_REG_FB_VALUE_LSB = 0, SBM_REG_FB_VALUE_W = 24;   // pixel
 // MIN_DISP (rw): minDisparity (cfg_min_disp, OpenCV's minDisparity): disparities MIN_DISP .. MIN_DISP + NDISP - 1
 localparam [11:0] SBM_REG_MIN_DISP = 12'h028;
 localparam [31:0] SBM_REG_MIN_DISP_RESET = 32'h00000000;
-localparam integer SBM_REG_MIN_DISP_VALUE_LSB = 0, SBM_REG_MIN_DISP_VALUE_W = 8;   // 0 .. BUILD_WIDTH.MIN_DISP_MAX; more is a configuration fault
+localparam integer SBM_REG_MIN_DISP_VALUE_LSB = 0, SBM_REG_MIN_DISP_VALUE_W = 9;   // two's complement, -BUILD_WIDTH.MIN_DISP_NEG .. BUILD_WIDTH.MIN_DISP_MAX; outside is a configuration fault
 // LR_CHECK (rw): OpenCV's left-right check (cfg_lr_on, cfg_lr_max; disp12MaxDiff, -1 = off)
 localparam [11:0] SBM_REG_LR_CHECK = 12'h02c;
 localparam [31:0] SBM_REG_LR_CHECK_RESET = 32'h00000000;

@@ -12,7 +12,7 @@ from cocotb.triggers import ClockCycles, RisingEdge, Timer
 from . import pause, records
 from .axis_video import AxisVideoSink, AxisVideoSource
 from .checker import FrameChecker
-from .ports import lr_ports
+from .ports import lr_ports, port_value
 
 
 def drive_lr(dut, lr_max_diff: int) -> None:
@@ -60,7 +60,7 @@ class StereoCoreTB:
                    fb: int = 160_000, min_disp: int = 0, lr_max_diff: int = -1) -> None:
         d = self.dut
         d.cfg_fb.value = fb
-        d.cfg_min_disp.value = min_disp
+        d.cfg_min_disp.value = port_value("min_disp", min_disp)
         drive_lr(d, lr_max_diff)
         d.cfg_width.value = width
         d.cfg_height.value = height

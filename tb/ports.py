@@ -13,6 +13,8 @@ from models.pairs import PROJECT_ROOT
 RTL_DIR = PROJECT_ROOT / "rtl"
 # the configuration word's fields by setting name
 CFG_FIELDS = {"cap": "CAP", "texture": "TEX", "uniqueness": "UNIQ", "fb": "FB", "min_disp": "MIND"}
+# the fields in two's complement (the others are unsigned)
+SIGNED_FIELDS = frozenset({"min_disp"})
 
 
 @functools.cache
@@ -44,7 +46,20 @@ def lr_ports(lr_max_diff: int) -> tuple[int, int]:
 
 def port_max(setting: str) -> int:
     """The largest value a setting's port holds."""
-    return (1 << cfg_bits()[setting]) - 1
+    bits = cfg_bits()[setting]
+    return (1 << (bits - 1)) - 1 if setting in SIGNED_FIELDS else (1 << bits) - 1
+
+
+def port_min(setting: str) -> int:
+    """The smallest value a setting's port holds (negative for a two's complement field)."""
+    return -(1 << (cfg_bits()[setting] - 1)) if setting in SIGNED_FIELDS else 0
+
+
+def port_value(setting: str, value: int) -> int:
+    """The bits a setting's port is driven with: the value itself, or its two's complement."""
+    if not port_min(setting) <= value <= port_max(setting):
+        raise ValueError(f"{setting} = {value} does not fit its port ({port_min(setting)} .. {port_max(setting)})")
+    return value & ((1 << cfg_bits()[setting]) - 1)
 
 
 @functools.cache

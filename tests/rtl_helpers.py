@@ -81,6 +81,8 @@ def core_params(cfg: BMConfig, max_width: int = 128, subpixel: bool = True, incr
     params = {"MAX_WIDTH": max_width, "NDISP": cfg.ndisp, "BLOCK": cfg.block,
               **prefilter_params(cfg.prefilter, cfg.prefilter_size), "SUBPIXEL": int(subpixel),
               "INCREMENTAL": int(incremental), "MIN_DISP_MAX": max(TEST_MIN_DISP_MAX, cfg.min_disp)}
+    if cfg.min_disp < 0:    # a negative minDisparity is built in only where a test asks for one
+        params["MIN_DISP_MIN"] = min(-TEST_MIN_DISP_MAX, cfg.min_disp)
     return params
 
 

@@ -78,3 +78,15 @@ def test_min_disparity_on_a_real_pair(tmp_path):
     assert (f.expected[keep] == opencv_block_match(pair.left, pair.right, cfg)[keep]).all()
     run_frames("verilator", core_params(cfg, max_width=256, incremental=True), [f], tmp_path,
                source_pause="random", sink_pause="random", seed=320)
+
+
+def negative_frame(w: int, h: int, min_disp: int, seed: int, ndisp: int = 16, block: int = 5, lr: int = -1,
+                   **settings):
+    """A random-dot frame whose true disparities lie in [min_disp, min_disp + ndisp) with min_disp < 0: a
+    pair with disparities 0 .. ndisp - 1 whose left view is moved -min_disp columns left."""
+    k = -min_disp
+    cfg = dataclasses.replace(CFG, ndisp=ndisp, block=block, min_disp=min_disp, lr_max_diff=lr, **settings)
+    base = random_dot_pair(w + k, h, max_disp=min(ndisp - 1, w - 1), seed=seed, dot_levels=64)
+    pair = dataclasses.replace(base, left=base.left[:, k:].copy(), right=base.right[:, :w].copy(),
+                               gt=base.gt[:, k:] - k)
+    return frame(pair, cfg)

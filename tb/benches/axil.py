@@ -81,7 +81,7 @@ class AxilTB:
 
     async def settings(self, w: int, h: int, cfg: BMConfig, fb: int) -> None:
         for name, value in (("WIDTH", w), ("HEIGHT", h), ("CAP", cfg.cap), ("TEXTURE", cfg.texture),
-                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb), ("MIN_DISP", cfg.min_disp),
+                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb), ("MIN_DISP", port_value("min_disp", cfg.min_disp)),
                             ("LR_CHECK", lr_register(cfg.lr_max_diff))):
             await self.write(name, value)
 

@@ -45,7 +45,7 @@ from ..fuzz import (
     shrink,
 )
 from ..job import pack, unpack
-from ..ports import prefilter_of
+from ..ports import port_value, prefilter_of
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 128, "PREFILTER": 1}'))
 # the obstacle settings of every frame: a too-close depth inside the range the episodes' f.B values give, a
@@ -204,7 +204,7 @@ class FuzzBench:
         d = self.dut
         d.cfg_width.value, d.cfg_height.value, d.cfg_cap.value = s.width, s.height, s.cap
         d.cfg_texture.value, d.cfg_uniqueness.value, d.cfg_fb.value = s.texture, s.uniqueness, s.fb
-        d.cfg_min_disp.value = s.min_disp
+        d.cfg_min_disp.value = port_value("min_disp", s.min_disp)
         drive_lr(d, s.lr_max_diff)
 
     def expected_beats(self, f: OutFrame) -> np.ndarray:

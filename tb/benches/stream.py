@@ -22,7 +22,7 @@ from ..bench import pack_pair
 from ..checker import FrameChecker
 from ..job import FrameSpec, read_job
 from ..outcome import RunCounts, beat_record, finish
-from ..ports import lr_ports, nbands_default
+from ..ports import lr_ports, nbands_default, port_value
 from ..runner import STREAM_CLK_HALF_NS, STREAM_MAX_BEATS
 
 HOLD = {"none": 0, "random": 77, "heavy": 179}    # LFSR low byte below this = hold (x / 256 of clocks)
@@ -130,7 +130,7 @@ async def stream_job(dut):
                         ("cfg_roi_y0", y0), ("cfg_roi_x1", x1), ("cfg_roi_y1", y1), ("cfg_query_x", f0.query[0]),
                         ("cfg_query_y", f0.query[1]),
                         ("cfg_width", w), ("cfg_height", h), ("cfg_cap", f0.cap), ("cfg_texture", f0.texture),
-                        ("cfg_uniqueness", f0.uniqueness), ("cfg_fb", f0.fb), ("cfg_min_disp", f0.min_disp),
+                        ("cfg_uniqueness", f0.uniqueness), ("cfg_fb", f0.fb), ("cfg_min_disp", port_value("min_disp", f0.min_disp)),
                         *zip(("cfg_lr_on", "cfg_lr_max"), lr_ports(f0.lr_max_diff), strict=True),
                         ("n_in", len(words)),
                         ("n_out", len(words)), ("seed", settings.seed & 0xFFFF_FFFF),

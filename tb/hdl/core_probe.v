@@ -18,6 +18,7 @@ module core_probe #(
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS     = 8,
     parameter integer MIN_DISP_MAX = 0,
+    parameter integer MIN_DISP_MIN = 0,
     parameter integer LR_CHECK   = 0,
     parameter integer EXP_AW     = 21
 ) (
@@ -45,7 +46,7 @@ module core_probe #(
     input  wire [15:0]      cfg_texture,
     input  wire [7:0]       cfg_uniqueness,
     input  wire [23:0]      cfg_fb,
-    input  wire [7:0]       cfg_min_disp,
+    input  wire [8:0]       cfg_min_disp,
     input  wire             cfg_lr_on,
     input  wire [7:0]       cfg_lr_max,
     input  wire [15:0]      cfg_near,
@@ -65,7 +66,8 @@ module core_probe #(
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .PREFILTER_SIZE(PREFILTER_SIZE),
                      .SUBPIXEL(SUBPIXEL), .DIM_W(DIM_W), .FIFO_DEPTH(FIFO_DEPTH), .FLUSH_WAIT(FLUSH_WAIT),
-                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX), .LR_CHECK(LR_CHECK)) dut (
+                     .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX),
+                     .MIN_DISP_MIN(MIN_DISP_MIN), .LR_CHECK(LR_CHECK)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(s_axis_tdata), .s_axis_tvalid(s_axis_tvalid), .s_axis_tready(s_axis_tready),
         .s_axis_tuser(s_axis_tuser), .s_axis_tlast(s_axis_tlast),
@@ -82,7 +84,7 @@ module core_probe #(
         .busy(busy));
 
     sbm_probe #(.EXP_AW(EXP_AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER), .PREFILTER_SIZE(PREFILTER_SIZE),
-                .INCREMENTAL(INCREMENTAL), .LR_CHECK(LR_CHECK)) probe (
+                .INCREMENTAL(INCREMENTAL), .LR_CHECK(LR_CHECK), .MIN_DISP_MIN(MIN_DISP_MIN)) probe (
         .clk(clk), .rst(rst),
         .s_valid(s_axis_tvalid), .s_ready(s_axis_tready), .s_user(s_axis_tuser), .s_last(s_axis_tlast),
         .m_data_core(core_data), .m_valid(m_axis_tvalid), .m_ready(m_axis_tready), .m_user(m_axis_tuser),

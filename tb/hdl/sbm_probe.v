@@ -29,6 +29,7 @@ module sbm_probe #(
     parameter integer PREFILTER_SIZE = 9,   // (PREFILTER = 2: the normalized prefilter's stages)
     parameter integer INCREMENTAL = 1,
     parameter integer LR_CHECK = 0,     // the left-right check built in: the cost's lead and the check's stage
+    parameter integer MIN_DISP_MIN = 0, // below 0: the border datapath (the cost's lead) is built in
     parameter integer SW = $clog2(BLOCK * BLOCK * ((PREFILTER != 0) ? 126 : 255) + 1)   // SAD bits (the core's)
 ) (
     input  wire        clk,
@@ -135,7 +136,7 @@ module sbm_probe #(
     localparam integer R = BLOCK / 2;
     localparam integer X0 = NDISP - 1 + R;
     localparam integer LAT_W = sbm_lat_pf(PREFILTER, PREFILTER_SIZE) + SBM_LAT_W;
-    localparam integer LAT_C = sbm_lat_c(INCREMENTAL, BLOCK) + sbm_lat_lr_lead(LR_CHECK, BLOCK);
+    localparam integer LAT_C = sbm_lat_c(INCREMENTAL, BLOCK) + sbm_lat_lr_lead((LR_CHECK != 0 || MIN_DISP_MIN < 0) ? 1 : 0, BLOCK);
     localparam integer LAT_D = sbm_lat_d(NDISP);
     localparam integer LAT_L = (LR_CHECK != 0) ? sbm_lat_lr(NDISP) : 0;
     localparam integer LAT_Z = SBM_LAT_Z;

@@ -31,8 +31,9 @@ module stream_harness #(
     parameter integer CLK_HALF_NS = 5,           // half the clock period (ns)
     parameter integer PROBE     = 0,             // 1 = sbm_probe's annotations and test-only fault (debug runs)
     parameter integer NBANDS    = 8,             // the core's obstacle column bands
-    parameter integer MIN_DISP_MAX = 0,
-    parameter integer LR_CHECK  = 0,             // the core's left-right check          // the core's largest minDisparity
+    parameter integer MIN_DISP_MAX = 0,          // the core's largest minDisparity
+    parameter integer MIN_DISP_MIN = 0,          // and its smallest
+    parameter integer LR_CHECK  = 0,             // the core's left-right check
     parameter integer RW        = 14             // record memory address bits: up to 2^RW record beats
 ) (
     output reg         clk,
@@ -51,7 +52,7 @@ module stream_harness #(
     input  wire [15:0] cfg_texture,
     input  wire [7:0]  cfg_uniqueness,
     input  wire [23:0] cfg_fb,
-    input  wire [7:0]  cfg_min_disp,
+    input  wire [8:0]  cfg_min_disp,
     input  wire        cfg_lr_on,
     input  wire [7:0]  cfg_lr_max,
     input  wire [15:0] cfg_near,
@@ -107,7 +108,8 @@ module stream_harness #(
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL),
-                     .SUBPIXEL(SUBPIXEL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX), .LR_CHECK(LR_CHECK)) dut (
+                     .SUBPIXEL(SUBPIXEL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX),
+                     .MIN_DISP_MIN(MIN_DISP_MIN), .LR_CHECK(LR_CHECK)) dut (
         .clk(clk), .rst(rst),
         .s_axis_tdata(beat[15:0]), .s_axis_tvalid(s_valid), .s_axis_tready(s_ready),
         .s_axis_tuser(beat[16]), .s_axis_tlast(beat[17]),
@@ -125,7 +127,8 @@ module stream_harness #(
     generate
         if (PROBE != 0) begin : g_probe
             sbm_probe #(.EXP_AW(AW), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
-                        .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL), .LR_CHECK(LR_CHECK))
+                        .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL), .LR_CHECK(LR_CHECK),
+                        .MIN_DISP_MIN(MIN_DISP_MIN))
                 probe (
                 .clk(clk), .rst(rst),
                 .s_valid(s_valid), .s_ready(s_ready), .s_user(beat[16]), .s_last(beat[17]),
