@@ -111,7 +111,8 @@ def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     p.add_argument("--texture", type=int, default=10)
     p.add_argument("--uniqueness", type=int, default=15)
     p.add_argument("--min-disp", type=int, default=0, help="minDisparity: disparities MIN_DISP .. MIN_DISP+NDISP-1 "
-                   "(0..255; the core is built with MIN_DISP_MAX = 16, or 31, 63, 127, 255 for a larger one)")
+                   "(-255..255; the core is built with MIN_DISP_MAX = 16, or 31, 63, 127, 255 for a larger one, "
+                   "and for a negative one with MIN_DISP_MIN = -16, or -31 .. -255, on the incremental cost)")
     p.add_argument("--lr", type=int, default=-1, help="disp12MaxDiff, OpenCV's left-right check: -1 = off (the "
                    "default), 0..255 builds the core with it (LR_CHECK=1, on the incremental cost)")
     p.add_argument("--max-width", type=int, default=None, help="compiled line width (default: 1024, or the "
@@ -201,6 +202,7 @@ class SimJob:
                 **ports.prefilter_params(self.cfg.prefilter, self.cfg.prefilter_size),
                 "INCREMENTAL": int(self.cost == "incremental"), "NBANDS": self.obstacles.nbands,
                 "MIN_DISP_MAX": min_disp_max_for(self.cfg.min_disp),
+                **({"MIN_DISP_MIN": -min_disp_max_for(-self.cfg.min_disp)} if self.cfg.min_disp < 0 else {}),
                 **({"LR_CHECK": 1} if self.cfg.lr_max_diff >= 0 else {})}
 
 
@@ -228,11 +230,13 @@ PREFILTER_SIZE_RANGE = (5, 21)   # stereo_bm_core's PREFILTER_SIZE
 MIN_NDISP = 2
 DEFAULT_MAX_WIDTH = 1024
 MAX_NDISP_PLUS_MIN_DISP = 2048
+MIN_DISP_LIMIT = 255           # stereo_bm_core: MIN_DISP_MAX 0 .. 255, MIN_DISP_MIN -255 .. 0
 DEFAULT_MIN_DISP_MAX = 16      # as the tests build the core (tests/rtl_helpers.py), so make sim shares builds
 
 
 def min_disp_max_for(min_disp: int) -> int:
-    """The MIN_DISP_MAX a run builds: 16, or the next 2**k - 1 (its shift buffer's depth is a power of two)."""
+    """The MIN_DISP_MAX a run builds: 16, or the next 2**k - 1 (its shift buffer's depth is a power of two);
+    for a negative minDisparity m, -min_disp_max_for(-m) is the MIN_DISP_MIN."""
     if min_disp <= DEFAULT_MIN_DISP_MAX:
         return DEFAULT_MIN_DISP_MAX
     return (1 << min_disp.bit_length()) - 1
@@ -304,6 +308,11 @@ def check_geometry(cfg: BMConfig, w: int, h: int, ndisp_given: bool) -> None:
                         f"{setting('block')}{cfg.block} leaves no valid column in a frame {w} pixels wide: valid "
                         f"columns are [MIN_DISP+NDISP-1+BLOCK/2, W-BLOCK/2), so the width must be at least "
                         f"MIN_DISP+NDISP+BLOCK-1 = {cfg.min_disp + cfg.ndisp + 2 * r}")
+    if cfg.min_disp < 0 and w >= cfg.ndisp + 2 * r and cfg.valid_columns(w)[1] <= cfg.valid_columns(w)[0]:
+        raise UserError(f"{setting('min_disp')}{cfg.min_disp} with {setting('ndisp')}{cfg.ndisp} and "
+                        f"{setting('block')}{cfg.block} leaves no valid column in a frame {w} pixels wide: valid "
+                        f"columns are [max(0, MIN_DISP+NDISP-1)+BLOCK/2, min(W-BLOCK/2, W+MIN_DISP)), so the width "
+                        f"must be more than {cfg.valid_columns(0)[0] - min(cfg.min_disp, -r)}")
     if w < cfg.ndisp + 2 * r:
         how = "" if ndisp_given else f" (the default for this pair; set {setting('ndisp').strip()})"
         raise UserError(f"{setting('ndisp')}{cfg.ndisp}{how} with {setting('block')}{cfg.block} leaves no valid "
@@ -413,10 +422,14 @@ def validate(a: argparse.Namespace) -> SimJob:
     check_range("uniqueness", a.uniqueness, 0, ports.port_max("uniqueness"), "percent; the cfg_uniqueness port's width")
     lr = check_lr(a, ndisp)
     min_disp = getattr(a, "min_disp", 0)
-    if min_disp < 0:
-        raise UserError(f"{setting('min_disp')}{min_disp}: a negative minDisparity is not in the RTL (the model, "
-                        f"models/stereobm.py, has it); the core searches minDisparity 0..{ports.port_max('min_disp')}")
-    check_range("min_disp", min_disp, 0, ports.port_max("min_disp"), "the cfg_min_disp port: minDisparity in pixels")
+    check_range("min_disp", min_disp, -MIN_DISP_LIMIT, MIN_DISP_LIMIT,
+                "stereo_bm_core's MIN_DISP_MIN .. MIN_DISP_MAX range: minDisparity in pixels")
+    if min_disp < 0 and a.cost != "incremental":
+        raise UserError(f"{setting('min_disp')}{min_disp} with {setting('cost')}{a.cost}: a negative minDisparity "
+                        "is built on the incremental cost only (its border columns come from the column sums)")
+    if min_disp < 0 and ndisp <= a.block // 2:
+        raise UserError(f"{setting('min_disp')}{min_disp}: a negative minDisparity needs NDISP > BLOCK/2 "
+                        f"(here {ndisp} and {a.block})")
     if ndisp + min_disp > MAX_NDISP_PLUS_MIN_DISP:
         raise UserError(f"{setting('min_disp')}{min_disp} with {setting('ndisp')}{ndisp}: the largest disparity "
                         f"MIN_DISP+NDISP-1 must stay below {MAX_NDISP_PLUS_MIN_DISP} (the int16 output in 1/16 px)")

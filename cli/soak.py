@@ -26,7 +26,8 @@ from tb.ports import prefilter_params
 DEFAULT_OUT = PROJECT_ROOT / "build" / "soak"
 FUZZ_PREFILTER_SIZE = 7    # the normalized prefilter's size in its builds: frames from 7 x 7
 FUZZ_MAX_WIDTH = 128       # the framing tests' builds: frames up to 128 wide (and a few wider, dropped)
-FUZZ_MIN_DISP_MAX = 16     # and minDisparity 0 .. 16, as the other tests build (a larger one: a configuration fault)
+FUZZ_MIN_DISP_MAX = 16     # and minDisparity 0 .. 16, as the other tests build (a larger one: a configuration fault);
+                           # the left-right check's builds have the border datapath: minDisparity -16 .. 16
 
 
 def seed_list(text: str) -> str:
@@ -58,6 +59,7 @@ def fuzz_params(prefilter: str, incremental: int, lr_check: int = 0) -> dict:
               "MIN_DISP_MAX": FUZZ_MIN_DISP_MAX}
     if lr_check:
         params["LR_CHECK"] = 1
+        params["MIN_DISP_MIN"] = -FUZZ_MIN_DISP_MAX
     return params
 
 

@@ -58,6 +58,7 @@ class CoreLimits:
     min_disp_max: int = 0
     prefilter_size: int = 0      # the normalized prefilter's size when it is built, else 0
     lr_check: bool = False       # the left-right check is built in (LR_CHECK = 1)
+    min_disp_min: int = 0        # the smallest minDisparity (MIN_DISP_MIN, -255 .. 0)
 
     @property
     def min_dim(self) -> int:
@@ -68,7 +69,7 @@ class CoreLimits:
         """Whether a start of frame with these settings starts a frame (else the cfg fault)."""
         lo = self.min_dim
         return (lo <= s.width <= self.max_width and s.height >= lo and s.cap != 0
-                and 0 <= s.min_disp <= self.min_disp_max and (s.lr_max_diff < 0 or self.lr_check))
+                and self.min_disp_min <= s.min_disp <= self.min_disp_max and (s.lr_max_diff < 0 or self.lr_check))
 
 
 @dataclass(frozen=True)

@@ -38,6 +38,12 @@ CONFIGS = {
     # A-norm with the left-right check built in
     "A-norm-lr": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 2, "PREFILTER_SIZE": 9, "INCREMENTAL": 1,
                   "MIN_DISP_MAX": 32, "LR_CHECK": 1},
+    # A with all of OpenCV's matcher that the RTL has: minDisparity -32 .. 32 and the left-right check
+    "A-all": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32,
+              "MIN_DISP_MIN": -32, "LR_CHECK": 1},
+    # the same with the normalized-response prefilter (preFilterSize 9)
+    "A-norm-all": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 2, "PREFILTER_SIZE": 9, "INCREMENTAL": 1,
+                   "MIN_DISP_MAX": 32, "MIN_DISP_MIN": -32, "LR_CHECK": 1},
     "A-trees": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     "A-axil": {"MAX_WIDTH": 640, "NDISP": 64, "BLOCK": 9, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},   # stereo_bm_axil
     "B": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32},
@@ -84,9 +90,15 @@ def rel(path: Path) -> str:
     return os.path.relpath(path, OUT_DIR)
 
 
+def yosys_value(v: int) -> str:
+    """A parameter value as chparam reads it: a negative one as a signed 32-bit binary constant (chparam
+    decodes no minus sign)."""
+    return str(v) if v >= 0 else f"32'sb{v & 0xFFFF_FFFF:032b}"
+
+
 def yosys_script(params: dict, json_out: Path, top: str = DEFAULT_TOP) -> str:
     files = " ".join(rel(p) for p in [*sorted(RTL.glob("*.v")), WRAPPER])
-    chparam = " ".join(f"-set {k} {v}" for k, v in params.items())
+    chparam = " ".join(f"-set {k} {yosys_value(v)}" for k, v in params.items())
     return (f"read_verilog -defer -I{rel(RTL)} {files}\nchparam {chparam} {top}\n"
             f"synth_ecp5 -top {top} -json {rel(json_out)}\nstat\n")
 

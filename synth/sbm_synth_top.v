@@ -2,7 +2,7 @@
 // stereo_bm_core between two register stages on every input and output, as the core sits in a system
 // between other logic, so that nextpnr's Fmax is the core's register-to-register speed and not the delay
 // from the package pins, which are spread around the die, to logic placed anywhere.
-// The obstacle settings, minDisparity and the left-right check's (129 bits) would need more pins than the package has: they come from a shift
+// The obstacle settings, minDisparity and the left-right check's (130 bits) would need more pins than the package has: they come from a shift
 // register loaded one bit a clock (obs_ser_in while obs_ser_en), like settings registers written by a CPU;
 // the 128-bit record data leave registered, then folded by XOR to 16 pins after a second register stage,
 // so that every record bit stays live.
@@ -16,6 +16,7 @@ module sbm_synth_top #(
     parameter integer INCREMENTAL = 1,
     parameter integer NBANDS    = 8,
     parameter integer MIN_DISP_MAX = 0,
+    parameter integer MIN_DISP_MIN = 0,
     parameter integer LR_CHECK  = 0
 ) (
     input  wire        clk,
@@ -50,7 +51,7 @@ module sbm_synth_top #(
 );
     localparam integer IW = 16 + 3 + 1 + 12 + 12 + 6 + 16 + 8 + 24 + 1 + 1;   // inputs, rst included
     localparam integer OW = 1 + 32 + 3 + 5 + 1;                               // outputs
-    localparam integer SW = 16 + 24 + 6 * 12 + 8 + 1 + 8;                     // obstacle settings, minD, LR
+    localparam integer SW = 16 + 24 + 6 * 12 + 9 + 1 + 8;                     // obstacle settings, minD, LR
     reg  [IW-1:0] in1, in2;
     reg  [OW-1:0] out1, out2;
     wire [OW-1:0] core_out;
@@ -94,14 +95,14 @@ module sbm_synth_top #(
 
     stereo_bm_core #(.MAX_WIDTH(MAX_WIDTH), .NDISP(NDISP), .BLOCK(BLOCK), .PREFILTER(PREFILTER),
                      .PREFILTER_SIZE(PREFILTER_SIZE), .INCREMENTAL(INCREMENTAL), .NBANDS(NBANDS), .MIN_DISP_MAX(MIN_DISP_MAX),
-                     .LR_CHECK(LR_CHECK)) u_core (
+                     .MIN_DISP_MIN(MIN_DISP_MIN), .LR_CHECK(LR_CHECK)) u_core (
         .clk(clk), .rst(c_rst),
         .m_axis_tnear(near_c), .m_rec_tdata(rec_data), .m_rec_tvalid(rec_valid), .m_rec_tready(oin2[0]),
         .m_rec_tlast(rec_last), .rec_drop(rec_drop_c),
         .cfg_near(obs_cfg[15:0]), .cfg_min_pixels(obs_cfg[39:16]), .cfg_roi_x0(obs_cfg[51:40]),
         .cfg_roi_y0(obs_cfg[63:52]), .cfg_roi_x1(obs_cfg[75:64]), .cfg_roi_y1(obs_cfg[87:76]),
-        .cfg_query_x(obs_cfg[99:88]), .cfg_query_y(obs_cfg[111:100]), .cfg_min_disp(obs_cfg[119:112]), .cfg_lr_on(obs_cfg[120]),
-        .cfg_lr_max(obs_cfg[128:121]),
+        .cfg_query_x(obs_cfg[99:88]), .cfg_query_y(obs_cfg[111:100]), .cfg_min_disp(obs_cfg[120:112]), .cfg_lr_on(obs_cfg[121]),
+        .cfg_lr_max(obs_cfg[129:122]),
         .s_axis_tdata(c_tdata), .s_axis_tvalid(c_tvalid), .s_axis_tready(core_out[OW-1]),
         .s_axis_tuser(c_tuser), .s_axis_tlast(c_tlast),
         .m_axis_tdata(core_out[OW-2 -: 32]), .m_axis_tvalid(core_out[8]), .m_axis_tready(c_oready),

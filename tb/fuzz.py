@@ -30,10 +30,12 @@ class FuzzTarget:
     min_disp_max: int = 0
     prefilter_size: int = 0      # the normalized prefilter's size when it is built, else 0
     lr_check: bool = False       # the left-right check is built in
+    min_disp_min: int = 0        # the smallest minDisparity (MIN_DISP_MIN)
 
     @property
     def limits(self) -> CoreLimits:
-        return CoreLimits(self.block, self.max_width, self.min_disp_max, self.prefilter_size, self.lr_check)
+        return CoreLimits(self.block, self.max_width, self.min_disp_max, self.prefilter_size, self.lr_check,
+                          self.min_disp_min)
 
     @property
     def min_dim(self) -> int:
@@ -174,6 +176,9 @@ class EpisodeDrawer:
         m = self.t.min_disp_max
         if m > 0:   # drawn only for a core with a minDisparity range (the episodes of others stay as they were)
             s = replace(s, min_disp=r.choice([0, 0, m, r.randrange(1, m + 1)]))
+        n = self.t.min_disp_min
+        if n < 0 and r.random() < 0.5:   # and a negative one where it is built in: the smallest, or between
+            s = replace(s, min_disp=r.choice([n, r.randrange(n, 0)]))
         if self.t.lr_check:   # the left-right check: off, 0, 1, a few pixels, the port's largest
             s = replace(s, lr_max_diff=r.choice([-1, 0, 1, r.randrange(2, 8), 255]))
         return s
@@ -323,6 +328,7 @@ class EpisodeDrawer:
         r, t = self.rng, self.t
         good = self.settings()
         bad_kind = r.choice(["wide", "narrow", "low", "cap0"] + (["min_disp"] if t.min_disp_max < 255 else [])
+                            + (["min_disp_low"] if t.min_disp_min > -255 else [])
                             + ([] if t.lr_check else ["lr_on"]))
         if bad_kind == "wide":
             bad = FrameSettings(r.randrange(t.max_width + 1, min(1 << t.dim_w, t.max_width + 40)), good.height)
@@ -334,6 +340,8 @@ class EpisodeDrawer:
             bad = FrameSettings(good.width, good.height, cap=0)
         elif bad_kind == "lr_on":
             bad = replace(good, lr_max_diff=r.randrange(0, 256))
+        elif bad_kind == "min_disp_low":    # below the range (the port holds -256 .. 255)
+            bad = replace(good, min_disp=r.randrange(-256, t.min_disp_min))
         else:
             bad = replace(good, min_disp=r.randrange(t.min_disp_max + 1, 256))
         bw, bh = max(1, min(bad.width, t.max_width + 40)), max(1, min(bad.height, 12))

@@ -56,7 +56,7 @@ TARGET = FuzzTarget(ndisp=PARAMS["NDISP"], block=PARAMS["BLOCK"], max_width=PARA
                     dim_w=PARAMS.get("DIM_W", 12), flush_wait=PARAMS.get("FLUSH_WAIT", 16),
                     fifo_depth=PARAMS.get("FIFO_DEPTH", 32), min_disp_max=PARAMS.get("MIN_DISP_MAX", 0),
                     prefilter_size=PREFILTER_SIZE if PREFILTER == "normalized" else 0,
-                    lr_check=bool(PARAMS.get("LR_CHECK", 0)))
+                    lr_check=bool(PARAMS.get("LR_CHECK", 0)), min_disp_min=PARAMS.get("MIN_DISP_MIN", 0))
 PERIOD_NS = 10
 
 
