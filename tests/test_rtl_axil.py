@@ -17,8 +17,9 @@ PARAMS = {"MAX_WIDTH": 128, "NDISP": 16, "BLOCK": 5, "PREFILTER": 1, "INCREMENTA
 
 # the normalized prefilter's build: BUILD.PREFILTER_SIZE, and frames through the wrapper on that prefilter
 NORMALIZED = {**PARAMS, "PREFILTER": 2, "PREFILTER_SIZE": 7}
-# the left-right check's build: BUILD.LR_CHECK, the LR_CHECK register changing between frames
-LR = {**PARAMS, "LR_CHECK": 1}
+# the left-right check's build with a negative minDisparity range: BUILD.LR_CHECK, BUILD_WIDTH.MIN_DISP_NEG,
+# the LR_CHECK register changing between frames, a frame with MIN_DISP negative
+LR = {**PARAMS, "LR_CHECK": 1, "MIN_DISP_MIN": -16}
 
 
 @pytest.mark.parametrize("sim,params", [

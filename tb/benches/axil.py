@@ -29,7 +29,7 @@ from ..axis_video import AxisVideoSink, AxisVideoSource, Beat
 from ..bench import pack_pair
 from ..checker import FrameChecker
 from ..job import pack
-from ..ports import lr_ports, prefilter_of
+from ..ports import lr_ports, port_value, prefilter_of
 from ..regmap import REGISTERS, VERSION
 
 PARAMS = json.loads(os.environ.get("SBM_PARAMS", '{"NDISP": 16, "BLOCK": 5, "MAX_WIDTH": 128, "PREFILTER": 1}'))
@@ -81,7 +81,8 @@ class AxilTB:
 
     async def settings(self, w: int, h: int, cfg: BMConfig, fb: int) -> None:
         for name, value in (("WIDTH", w), ("HEIGHT", h), ("CAP", cfg.cap), ("TEXTURE", cfg.texture),
-                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb), ("MIN_DISP", port_value("min_disp", cfg.min_disp)),
+                            ("UNIQUENESS", cfg.uniqueness), ("FB", fb),
+                            ("MIN_DISP", port_value("min_disp", cfg.min_disp)),
                             ("LR_CHECK", lr_register(cfg.lr_max_diff))):
             await self.write(name, value)
 
@@ -122,6 +123,7 @@ async def registers_reset_access_and_strobes(dut):
     build_width = await tb.read("BUILD_WIDTH")
     assert field("BUILD_WIDTH", "MAX_WIDTH", build_width) == PARAMS["MAX_WIDTH"]
     assert field("BUILD_WIDTH", "MIN_DISP_MAX", build_width) == PARAMS.get("MIN_DISP_MAX", 0)
+    assert field("BUILD_WIDTH", "MIN_DISP_NEG", build_width) == -PARAMS.get("MIN_DISP_MIN", 0)
     for name, r in REGISTERS.items():
         if r.access == "rw":
             assert await tb.read(name) == r.reset, name
@@ -161,8 +163,10 @@ async def frames_with_register_traffic_and_the_interrupt(dut):
     r = PARAMS["BLOCK"] // 2
     w0 = PARAMS["NDISP"] + 2 * r + 6
     lr = PARAMS.get("LR_CHECK", 0) != 0         # a build with the left-right check: its setting changes too
+    # (a build with a negative minDisparity range: the second frame's is negative)
     plan = [(w0 + 9, PARAMS["BLOCK"] + 4, base_cfg(lr_max_diff=1 if lr else -1), 160_000),
-            (w0, PARAMS["BLOCK"] + 2, base_cfg(cap=17, texture=0, uniqueness=40), 90_000),
+            (w0, PARAMS["BLOCK"] + 2, base_cfg(cap=17, texture=0, uniqueness=40,
+                                               min_disp=max(-5, PARAMS.get("MIN_DISP_MIN", 0))), 90_000),
             (w0 + 4, PARAMS["BLOCK"] + 3,
              base_cfg(cap=63, texture=300, uniqueness=0, min_disp=min(5, PARAMS.get("MIN_DISP_MAX", 0)),
                       lr_max_diff=0 if lr else -1), 1_000_000)]

@@ -256,15 +256,17 @@ async def configuration_out_of_range(dut):
 
 @cocotb.test()
 async def min_disparity_out_of_range(dut):
-    """A minDisparity above MIN_DISP_MAX is a configuration fault (the frame dropped); the largest one allowed
-    computes, and the frame after it with minDisparity 0 too."""
-    top = PARAMS.get("MIN_DISP_MAX", 0)
+    """A minDisparity above MIN_DISP_MAX, or below MIN_DISP_MIN (-1 in a build without negative ones), is a
+    configuration fault (the frame dropped); the largest one allowed computes, and the frame after it with
+    minDisparity 0 too."""
+    top, low = PARAMS.get("MIN_DISP_MAX", 0), PARAMS.get("MIN_DISP_MIN", 0)
     w = W + top
     rng = np.random.default_rng(19)
-    bad = rng.integers(0, 256, (2, H, w), dtype=np.uint8)
+    bad, bad_low = rng.integers(0, 256, (2, 2, H, w), dtype=np.uint8)
     a, b = make_frame(20, w, min_disp=top), make_frame(21, w)
-    await run_case(dut, [(w, H, flat(beats(*bad)), top + 1), (w, H, flat(beats(*a[:2])), top),
-                         (w, H, flat(beats(*b[:2])), 0)], [a[2], b[2]], expect_err=ERR_CFG)
+    await run_case(dut, [(w, H, flat(beats(*bad)), top + 1), (w, H, flat(beats(*bad_low)), low - 1),
+                         (w, H, flat(beats(*a[:2])), top), (w, H, flat(beats(*b[:2])), 0)], [a[2], b[2]],
+                   expect_err=ERR_CFG)
 
 
 @cocotb.test()
