@@ -29,7 +29,7 @@ BLOCK_BINS = [5, 9, 15]
 CAP_BINS = ["1", "2..62", "63"]
 ON_BINS = ["0 (off)", "on"]
 FB_BINS = ["small (< 2^10)", "medium", "large (>= 2^20)", "saturating (2^24-1)"]
-MIN_DISP_BINS = ["0", "inside the range", "the build's largest (MIN_DISP_MAX)"]
+MIN_DISP_BINS = ["0", "inside the range", "the build's largest (MIN_DISP_MAX)", "negative (MIN_DISP_MIN < 0)"]
 LR_BINS = ["off", "0", "1..254", "255 (the port's largest)"]         # disp12MaxDiff (LR_CHECK = 1 builds)
 OUTPUT_BINS = ["valid", "invalid: border", "invalid: texture", "invalid: uniqueness", "argmin tie",
                "disparity 0 (low end, no refinement)", "refined next to the low end (best = 1)",
@@ -80,6 +80,8 @@ def cap_class(cap: int) -> str:
 def min_disp_class(min_disp: int, min_disp_max: int) -> str:
     if min_disp == 0:
         return MIN_DISP_BINS[0]
+    if min_disp < 0:
+        return MIN_DISP_BINS[3]
     return MIN_DISP_BINS[2] if min_disp == min_disp_max else MIN_DISP_BINS[1]
 
 

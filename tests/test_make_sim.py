@@ -117,6 +117,27 @@ def test_make_sim_min_disparity(tmp_path, capfd):
     assert "invalid" in capfd.readouterr().out
 
 
+@pytest.mark.verilator
+def test_make_sim_negative_min_disparity(tmp_path, capfd):
+    """MIN_DISP=-6 with LR=1 on a pair whose disparities run 0 .. 12 px: the core (built with MIN_DISP_MIN
+    = -16) searches -6 .. 9 px with the left-right check, exact against the model and OpenCV; invalid pixels at
+    (-6 - 1) * 16 with no depth, and no depth for the valid pixels of zero or negative disparity either."""
+    need_sim("verilator")
+    folder = tmp_path / "dots"
+    write_pair_folder(folder)
+    out = tmp_path / "out"
+    assert run_sim.main(["--pair", str(folder), "--ndisp", "16", "--block", "5", "--min-disp=-6", "--lr", "1",
+                         "--out", str(out)]) == 0
+    assert "minDisparity -6" in capfd.readouterr().out
+    rep = json.loads((out / "report.json").read_text())
+    assert rep["min_disp"] == -6 and rep["invalid"] == -112 and rep["opencv_artefact_pixels"] == 0
+    assert rep["mismatches_vs_model"] == 0 and rep["mismatches_vs_opencv"] == 0
+    disp, depth = np.load(out / "disparity.npy"), np.load(out / "depth.npy")
+    invalid = disp == -112
+    assert invalid[:, : 2 + 9].all() and invalid[:, -6:].all() and (~invalid).any()
+    assert (depth[disp <= 0] == 0).all() and (depth[disp > 0] > 0).all() and (disp[~invalid] < 0).any()
+
+
 @pytest.mark.parametrize("sim,mode", [
     pytest.param("verilator", "stream", marks=[pytest.mark.verilator, pytest.mark.full]),
     pytest.param("icarus", "beat", marks=[pytest.mark.icarus, pytest.mark.full]),
