@@ -17,18 +17,19 @@ def difference_image(rtl: np.ndarray, model: np.ndarray, background: np.ndarray)
     return img
 
 
-def colour_map(values: np.ndarray, vmax: float, valid: np.ndarray) -> np.ndarray:
-    """BGR in the perceptually uniform viridis map, 0..vmax; invalid pixels black."""
+def colour_map(values: np.ndarray, vmax: float, valid: np.ndarray, vmin: float = 0.0) -> np.ndarray:
+    """BGR in the perceptually uniform viridis map, vmin..vmax; invalid pixels black."""
     import cv2
 
-    scaled = np.round(np.clip(np.nan_to_num(values) / max(vmax, 1e-9), 0, 1) * 255).astype(np.uint8)
+    span = max(vmax - vmin, 1e-9)
+    scaled = np.round(np.clip((np.nan_to_num(values) - vmin) / span, 0, 1) * 255).astype(np.uint8)
     img = cv2.applyColorMap(scaled, cv2.COLORMAP_VIRIDIS)
     img[~valid] = 0
     return img
 
 
-def with_colour_bar(img: np.ndarray, vmax: float, unit: str, ticks: int = 5) -> np.ndarray:
-    """The image with a viridis colour bar below it, labelled 0..vmax in unit."""
+def with_colour_bar(img: np.ndarray, vmax: float, unit: str, ticks: int = 5, vmin: float = 0.0) -> np.ndarray:
+    """The image with a viridis colour bar below it, labelled vmin..vmax in unit."""
     import cv2
 
     h, w = img.shape[:2]
@@ -38,7 +39,7 @@ def with_colour_bar(img: np.ndarray, vmax: float, unit: str, ticks: int = 5) -> 
     labels = np.full((label_h, w, 3), 255, np.uint8)
     for i in range(ticks):
         x = int(round(i * (w - 1) / (ticks - 1)))
-        text = f"{vmax * i / (ticks - 1):.3g}" + (f" {unit}" if i == ticks - 1 else "")
+        text = f"{vmin + (vmax - vmin) * i / (ticks - 1):.3g}" + (f" {unit}" if i == ticks - 1 else "")
         size = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, 0.35, 1)[0][0]
         cv2.putText(labels, text, (min(max(0, x - size // 2), max(0, w - size)), label_h - 4),
                     cv2.FONT_HERSHEY_SIMPLEX, 0.35, (0, 0, 0), 1, cv2.LINE_AA)
@@ -46,10 +47,10 @@ def with_colour_bar(img: np.ndarray, vmax: float, unit: str, ticks: int = 5) -> 
 
 
 def disparity_colour(disp16: np.ndarray, cfg: BMConfig) -> np.ndarray:
-    """The core's disparity (1/16 px) in viridis, 0..minDisparity+NDISP-1 px, with its colour bar in pixels
-    (invalid pixels, at the configuration's invalid value, black)."""
-    top = cfg.max_disp
-    return with_colour_bar(colour_map(disp16 / 16.0, top, disp16 > cfg.invalid), top, "px")
+    """The core's disparity (1/16 px) in viridis, min(0, minDisparity)..minDisparity+NDISP-1 px, with its
+    colour bar in pixels (invalid pixels, at the configuration's invalid value, black)."""
+    top, low = cfg.max_disp, min(0, cfg.min_disp)
+    return with_colour_bar(colour_map(disp16 / 16.0, top, disp16 > cfg.invalid, low), top, "px", vmin=low)
 
 
 def depth_colour(depth: np.ndarray, unit: str) -> np.ndarray:

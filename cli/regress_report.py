@@ -109,7 +109,8 @@ def thumbnails(folder: Path, rep: dict) -> dict:
     out = {}
     tdir = folder / "thumbs"
     tdir.mkdir(exist_ok=True)
-    dmax = max(int(rep.get("ndisp") or 16) - 1 + int(rep.get("min_disp") or 0), 1)
+    dmin = min(int(rep.get("min_disp") or 0), 0)     # the colour scale: min(0, minDisparity) .. maxD
+    dmax = max(int(rep.get("ndisp") or 16) - 1 + int(rep.get("min_disp") or 0), dmin + 1)
     invalid = int(rep.get("invalid", -16))          # (minDisparity - 1) * 16
     left = cv2.imread(str(folder / "left_gray.png"), cv2.IMREAD_GRAYSCALE) if (folder / "left_gray.png").exists() \
         else None
@@ -118,11 +119,13 @@ def thumbnails(folder: Path, rep: dict) -> dict:
         out["left"] = str(tdir / "left.png")
     if (folder / "gt_disparity.npy").exists():
         gt = np.load(folder / "gt_disparity.npy").astype(np.float64)
-        write_png(tdir / "gt.png", with_colour_bar(_thumb(colour_map(gt, dmax, np.isfinite(gt))), dmax, "px"))
+        write_png(tdir / "gt.png", with_colour_bar(_thumb(colour_map(gt, dmax, np.isfinite(gt), dmin)), dmax, "px",
+                                                   vmin=dmin))
         out["gt"] = str(tdir / "gt.png")
     if (folder / "disparity.npy").exists():
         rtl = np.load(folder / "disparity.npy")
-        write_png(tdir / "disparity.png", with_colour_bar(_thumb(colour_map(rtl / 16.0, dmax, rtl > invalid)), dmax, "px"))
+        write_png(tdir / "disparity.png", with_colour_bar(_thumb(colour_map(rtl / 16.0, dmax, rtl > invalid, dmin)),
+                                                          dmax, "px", vmin=dmin))
         out["disparity"] = str(tdir / "disparity.png")
         if (folder / "model_disparity.npy").exists() and left is not None:
             model = np.load(folder / "model_disparity.npy")
