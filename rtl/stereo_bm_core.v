@@ -559,28 +559,33 @@ module stereo_bm_core #(
     localparam integer X0_I = NDISP - 1 + BLOCK / 2;
     localparam integer R_I  = BLOCK / 2;
     localparam signed [DIM_W+9:0] X0_E = X0_I[DIM_W+9:0], R_X = R_I[DIM_W+9:0], MAXW_E = MAX_WIDTH[DIM_W+9:0];
-    // The descriptor reaches the output side and the obstacle stage a clock after the input side's start
-    // decision, registered, so that the decision drives no write enable of their FIFOs across the die; the
-    // obstacle stage's settings are registered once more on their way, so that it still samples them as
-    // they were in the clock before the start was accepted.
-    reg              dsc_push;
-    reg [DIM_W-1:0]  dsc_w, dsc_h;
-    reg [8:0]        dsc_mind;
+    // The descriptor reaches the obstacle stage a clock after the input side's start decision, registered
+    // (dsc_*), so that the decision drives no write enable of its FIFO across the die; the obstacle stage's
+    // settings are registered once more on their way, so that it still samples them as they were in the
+    // clock before the start was accepted. The output side takes it a clock later again (dsc2_*): its valid
+    // columns and invalid word are two register stages from minDisparity (an adder or a compare each; the
+    // input side counts the descriptors it pushes, so a later push cannot overfill the output's FIFO).
+    reg              dsc_push, dsc2_push;
+    reg [DIM_W-1:0]  dsc_w, dsc_h, dsc2_w, dsc2_h, dsc2_x0, dsc2_x1;
+    reg signed [DIM_W+9:0] dsc_x0s, dsc_x1d;       // maxD + R; -max(R, -minD)
+    reg [15:0]       dsc_inv, dsc2_inv;            // (minD - 1) * 16
+    wire signed [DIM_W+9:0] mind_e = {{(DIM_W+1){desc_mind[8]}}, desc_mind};
+    wire signed [DIM_W+9:0] x1_sum = {10'd0, dsc_w} + dsc_x1d;
     always @(posedge clk) begin
         dsc_push <= desc_push && !rst_in;
-        dsc_w <= desc_w; dsc_h <= desc_h; dsc_mind <= desc_mind;
+        dsc_w <= desc_w; dsc_h <= desc_h;
+        dsc_x0s <= X0_E + mind_e;
+        dsc_x1d <= (mind_e < -R_X) ? mind_e : -R_X;
+        dsc_inv <= {{3{desc_mind[8]}}, desc_mind, 4'd0} - 16'd16;
+        dsc2_push <= dsc_push && !rst_in;
+        dsc2_w <= dsc_w; dsc2_h <= dsc_h; dsc2_inv <= dsc_inv;
+        dsc2_x0 <= (dsc_x0s > MAXW_E) ? {DIM_W{1'b1}} : (dsc_x0s < R_X) ? R_X[DIM_W-1:0] : dsc_x0s[DIM_W-1:0];
+        dsc2_x1 <= (x1_sum < 0) ? {DIM_W{1'b0}} : x1_sum[DIM_W-1:0];
     end
-    wire [15:0]      inv_disp = {{3{dsc_mind[8]}}, dsc_mind, 4'd0} - 16'd16;
-    wire signed [DIM_W+9:0] mind_e = {{(DIM_W+1){dsc_mind[8]}}, dsc_mind};
-    wire signed [DIM_W+9:0] x0_sum = X0_E + mind_e;                      // maxD + R
-    wire signed [DIM_W+9:0] x1_sum = {10'd0, dsc_w} + ((mind_e < -R_X) ? mind_e : -R_X);
-    wire [DIM_W-1:0] desc_x0 = (x0_sum > MAXW_E) ? {DIM_W{1'b1}} : (x0_sum < R_X) ? R_X[DIM_W-1:0] :
-                               x0_sum[DIM_W-1:0];
-    wire [DIM_W-1:0] desc_x1 = (x1_sum < 0) ? {DIM_W{1'b0}} : x1_sum[DIM_W-1:0];
     sbm_output #(.DIM_W(DIM_W), .BLOCK(BLOCK), .DW(32), .DESC_DEPTH(DESC_DEPTH)) u_out (
         .clk(clk), .rst(rst_out),
-        .desc_push(dsc_push), .desc_w(dsc_w), .desc_h(dsc_h), .desc_x0(desc_x0), .desc_x1(desc_x1),
-        .desc_inv({16'd0, inv_disp}), .desc_pop(desc_pop),
+        .desc_push(dsc2_push), .desc_w(dsc2_w), .desc_h(dsc2_h), .desc_x0(dsc2_x0), .desc_x1(dsc2_x1),
+        .desc_inv({16'd0, dsc2_inv}), .desc_pop(desc_pop),
         .res_data(res_data), .res_empty(res_empty), .res_pop(res_pop),
         .m_tdata(o_tdata), .m_tvalid(o_tvalid), .m_tready(o_tready),
         .m_tuser(o_tuser), .m_tlast(o_tlast), .m_teof(o_teof), .busy(out_busy));
