@@ -75,7 +75,7 @@ help:
 	@sed -n '1,15p' Makefile | sed 's/^# \{0,1\}//'
 	@echo "make sim variables: PAIR=<folder> SIM=icarus|verilator NDISP=<2..> BLOCK=<odd 3..21> PREFILTER=xsobel|normalized|none"
 	@echo "  PREFILTER_SIZE=<odd 5..21, normalized only>"
-	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MIN_DISP=<0..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder>"
+	@echo "  CAP=<1..63> TEXTURE=<0..65535> UNIQUENESS=<0..255> MIN_DISP=<-255..255> MAX_WIDTH=<px> WAVES=1 OUT=<folder>"
 	@echo "  FRAMES=<n> LR=<-1..255> (disp12MaxDiff, OpenCV's left-right check: -1 off, else built in, LR_CHECK=1)"
 	@echo "  CROP=<WxH> MODE=beat|stream COST=incremental|trees CAMERA=<json> FOCAL= BASELINE= CX= CY= VERBOSE=1"
 	@echo "  WAVE_FROM=<clock|X,Y> WAVE_TO=<clock|X,Y> (a window of the waveform; X,Y from the last run in OUT)"
