@@ -99,12 +99,13 @@ def negative_frame(w: int, h: int, min_disp: int, seed: int, ndisp: int = 16, bl
 
 
 def negative_frames(seed: int, lr: bool, **kw):
-    """Seven frames of one size class: minDisparity -4, -20 (past NDISP: valid columns end at W + minD), 0,
-    -16 (maxD = -1: the check's columns start at 0, whose windows clamp at the left border), -14, 5 and -31
-    (the build's smallest); with the check (lr) its threshold changes between them (and it is off in two)."""
+    """Nine frames: minDisparity -4, -20 (past NDISP: valid columns end at W + minD), 0, -16 twice (maxD = -1:
+    the check's columns start at 0, whose windows clamp at the left border; the second frame merges into the
+    first), -14, 5 and -31 (the build's smallest) twice (merged); with the check (lr) its threshold changes
+    between them, merged frames included (and it is off in three)."""
     t = (lambda v: v) if lr else (lambda v: -1)
     mixed = [(48, 12, -4, t(1)), (48, 12, -20, t(0)), (48, 11, 0, t(2)), (48, 10, -16, t(2)),
-             (48, 10, -14, -1), (44, 10, 5, t(3)), (40, 10, -31, t(1))]
+             (48, 11, -16, t(0)), (48, 10, -14, -1), (44, 10, 5, t(3)), (40, 10, -31, t(1)), (40, 11, -31, -1)]
     out = []
     for i, (w, h, m, d) in enumerate(mixed):
         if m <= 0:
