@@ -190,10 +190,12 @@ module sbm_input_ctrl #(
     reg             drained;            // inflight == 0 (registered with it: off the step path)
     reg             inc;                // a valid centre stepped last clock (registered: off the step path)
 
-    // The configuration is registered, with its range check and the width compare of a merge, in every
-    // clock; a start-of-frame beat waits one clock (sof_pend) so that these registers describe it. The
-    // frame therefore uses cfg_* as they were in the clock before its first beat is accepted, and the
-    // start decision depends on registers only (one idle clock per frame).
+    // The configuration is registered twice in every clock: first beside its inputs, with each field's range
+    // check and the adders of the frame's bounds (c_*), then beside the start decision, with the AND of the
+    // checks and the width compare of a merge (q_*). A start-of-frame beat waits two clocks (sof_wait,
+    // sof_pend) so that these registers describe it. The frame therefore uses cfg_* as they were two clocks
+    // before its first beat is accepted, and the start decision depends on registers only, each a short
+    // route from its loads (two idle clocks per frame).
     reg [DIM_W-1:0] q_width, q_height;
     reg [5:0]       q_cap;
     reg [15:0]      q_tex;
@@ -210,13 +212,30 @@ module sbm_input_ctrl #(
     reg [LXW-1:0]   q_wt;               // the width + R with a tail (the wrap rule's compare)
     reg [7:0]       q_vadd;             // min(m, R)
     reg             q_same_w, sof_pend;
-    // the range check, one register per field (each next to its own configuration input: the fields come
-    // from registers spread over the die, and one compare of all of them had the longest route of A-norm);
-    // q_ok is their AND
-    reg             q_w_ok, q_h_ok, q_cap_ok, q_mind_ok, q_lr_ok;
-    wire            q_ok = q_w_ok && q_h_ok && q_cap_ok && q_mind_ok && q_lr_ok;
+    reg             q_ok;               // the range check: the AND of the fields' checks (c_*_ok)
     reg             q_lr_on;
     reg [7:0]       q_lr_max;
+    // the first stage: each setting registered beside its input, with its own range check and the adders
+    // of the frame's bounds
+    reg [DIM_W-1:0] c_width, c_height;
+    reg [5:0]       c_cap;
+    reg [15:0]      c_tex;
+    reg [7:0]       c_uniq;
+    reg [23:0]      c_fb;
+    reg [8:0]       c_mind;
+    reg [7:0]       c_mpos, c_mneg;
+    reg             c_neg;
+    reg             c_n_nd1, c_n_nd, c_n_r;
+    reg [LXW-1:0]   c_lagx0_p, c_lagx0_n;
+    reg [LXW-1:0]   c_lrlo1_p, c_lrlo1_n;
+    reg [LXW-1:0]   c_wt;
+    reg [7:0]       c_vadd;
+    // the range check, one register per field (each next to its own configuration input: the fields come
+    // from registers spread over the die, and one compare of all of them had the longest route of A-norm)
+    reg             c_w_ok, c_h_ok, c_cap_ok, c_mind_ok, c_lr_ok;
+    reg             c_lr_on;
+    reg [7:0]       c_lr_max;
+    reg             sof_wait;
     // cfg_min_disp within the build's range (a signed compare with each bound)
     // (each bound below -255 is -256: no frame's minDisparity reaches it)
     localparam integer MDMAX_I = MIN_DISP_MAX, MDMIN_I = MIN_DISP_MIN;
@@ -229,26 +248,52 @@ module sbm_input_ctrl #(
     wire [7:0]      mneg_c = 8'd0 - cfg_mind[7:0];
     wire [LXW-1:0]  mind_x = {{(LXW-9){cfg_mind[8]}}, cfg_mind};     // sign-extended
     always @(posedge clk) begin
-        q_width <= cfg_width; q_height <= cfg_height; q_cap <= cfg_cap; q_tex <= cfg_tex;
-        q_uniq <= cfg_uniq; q_fb <= cfg_fb; q_mind <= cfg_mind;
-        q_neg <= cfg_mind[8];
-        q_mpos <= cfg_mind[8] ? 8'd0 : cfg_mind[7:0];
-        q_mneg <= cfg_mind[8] ? mneg_c : 8'd0;
-        q_n_nd1 <= (mind_s <= N_ND1); q_n_nd <= (mind_s <= N_ND); q_n_r <= (mind_s <= N_R);
-        q_lagx0_p <= L_LAGX0 + mind_x;
-        q_lagx0_n <= L_LAGR - mind_x;
-        q_lrlo1_p <= L_NDISP1 + mind_x;
-        q_lrlo1_n <= L_ONE - mind_x;
-        q_wt <= {{(LXW-DIM_W){1'b0}}, cfg_width} + L_TAILR;
-        q_vadd <= !cfg_mind[8] ? 8'd0 : (mind_s <= N_R) ? R8 : mneg_c;
-        q_w_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W);
-        q_h_ok <= (cfg_height >= MIN_DIM);
-        q_cap_ok <= (cfg_cap != 6'd0);
-        q_mind_ok <= mind_ok;
-        q_lr_ok <= (LR_CHECK != 0) || !cfg_lr_on;
-        q_lr_on <= cfg_lr_on; q_lr_max <= cfg_lr_max;
-        q_same_w <= (cfg_width == fw) && (cfg_mind == fmind);
-        sof_pend <= !rst && s_tvalid && s_tuser && !s_tready;
+        c_width <= cfg_width; c_height <= cfg_height; c_cap <= cfg_cap; c_tex <= cfg_tex;
+        c_uniq <= cfg_uniq; c_fb <= cfg_fb; c_mind <= cfg_mind;
+        c_neg <= cfg_mind[8];
+        c_mpos <= cfg_mind[8] ? 8'd0 : cfg_mind[7:0];
+        c_mneg <= cfg_mind[8] ? mneg_c : 8'd0;
+        c_n_nd1 <= (mind_s <= N_ND1); c_n_nd <= (mind_s <= N_ND); c_n_r <= (mind_s <= N_R);
+        c_lagx0_p <= L_LAGX0 + mind_x;
+        c_lagx0_n <= L_LAGR - mind_x;
+        c_lrlo1_p <= L_NDISP1 + mind_x;
+        c_lrlo1_n <= L_ONE - mind_x;
+        c_wt <= {{(LXW-DIM_W){1'b0}}, cfg_width} + L_TAILR;
+        c_vadd <= !cfg_mind[8] ? 8'd0 : (mind_s <= N_R) ? R8 : mneg_c;
+        c_w_ok <= (cfg_width >= MIN_DIM) && (cfg_width <= MAX_W);
+        c_h_ok <= (cfg_height >= MIN_DIM);
+        c_cap_ok <= (cfg_cap != 6'd0);
+        c_mind_ok <= mind_ok;
+        c_lr_ok <= (LR_CHECK != 0) || !cfg_lr_on;
+        c_lr_on <= cfg_lr_on; c_lr_max <= cfg_lr_max;
+        sof_wait <= !rst && s_tvalid && s_tuser && !s_tready;
+    end
+    // the second stage: what the start decision and a frame's start read
+    always @(posedge clk) begin
+        q_cap <= c_cap;
+        q_fb <= c_fb;
+        q_height <= c_height;
+        q_lagx0_n <= c_lagx0_n;
+        q_lagx0_p <= c_lagx0_p;
+        q_lr_max <= c_lr_max;
+        q_lr_on <= c_lr_on;
+        q_lrlo1_n <= c_lrlo1_n;
+        q_lrlo1_p <= c_lrlo1_p;
+        q_mind <= c_mind;
+        q_mneg <= c_mneg;
+        q_mpos <= c_mpos;
+        q_n_nd <= c_n_nd;
+        q_n_nd1 <= c_n_nd1;
+        q_n_r <= c_n_r;
+        q_neg <= c_neg;
+        q_tex <= c_tex;
+        q_uniq <= c_uniq;
+        q_vadd <= c_vadd;
+        q_width <= c_width;
+        q_wt <= c_wt;
+        q_ok <= c_w_ok && c_h_ok && c_cap_ok && c_mind_ok && c_lr_ok;
+        q_same_w <= (c_width == fw) && (c_mind == fmind);
+        sof_pend <= !rst && sof_wait && s_tvalid && s_tuser && !s_tready;
     end
     // the frame's bounds as positions, picked by minD's sign and size (each a multiplexer of registers and
     // constants, or one adder behind it): the first position that completes a valid centre (q_lagx0 =
@@ -328,7 +373,7 @@ module sbm_input_ctrl #(
             end
             S_END: begin
                 if (s_tvalid && s_tuser) begin
-                    if (sof_pend) begin                 // (it waits one clock for q_*, q_same_w)
+                    if (sof_pend) begin                 // (it waits two clocks for q_*, q_same_w)
                         if (!q_ok || !q_same_w) go_flush = 1'b1;
                         else if (space && !desc_full) begin
                             s_tready = 1'b1; step = 1'b1; pad = 1'b0; start_merge = 1'b1;

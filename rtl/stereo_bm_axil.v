@@ -4,7 +4,7 @@
 // Registers (the map is rtl/stereo_bm_regs.toml; rtl/stereo_bm_regs.vh holds its offsets and fields, and
 // the README its table): identification and build parameters (read only), the run-time settings (read and
 // write, with WSTRB per byte; they drive the core's cfg_* ports directly, so, as with the ports, a frame
-// uses the values of the clock before its first beat is accepted: a setting written during a frame takes
+// uses the values of two clocks before its first beat is accepted: a setting written during a frame takes
 // effect at the next one), STATUS.BUSY, the sticky FAULTS (write 1 to clear a bit), IRQ_ENABLE and
 // IRQ_STATUS (write 1 to clear), the count of completed output frames and the last one's size and beats,
 // the obstacle settings (NEAR, MIN_PIXELS, ROI_X, ROI_Y, QUERY: the core's cfg_near .. cfg_query_y) and the

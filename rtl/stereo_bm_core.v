@@ -6,8 +6,8 @@
 // for a negative one (sbm_mind_shift), and the decision's disparity is offset by it (sbm_depth).
 //
 // In:  AXI4-Stream video, tdata = {right[7:0], left[7:0]} gray pixels, tuser = start of frame,
-//      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame (in the clock before its
-//      first beat is accepted: that beat waits one clock while they are registered).
+//      tlast = end of line. Run-time cfg_* inputs are sampled at each start of frame (two clocks before its
+//      first beat is accepted: that beat waits two clocks while they are registered twice).
 // Out: AXI4-Stream video, one beat per input pixel with the same width x height framing (tuser = start of
 //      frame, tlast = end of line, and the side-band teof = the frame's last beat):
 //      tdata[15:0]  = int16 disparity in 1/16 pixel (4 fractional bits), (minD - 1) * 16 = invalid (-16 for
@@ -25,8 +25,8 @@
 //      the records of the frame before loses its records (rec_drop pulses).
 // Throughput: one pixel per clock sustained, every disparity evaluated in parallel. The input stalls only
 //      on output backpressure (through a FIFO_DEPTH result FIFO), and for about one row at the end of a
-//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width and minDisparity, and for one
-//      clock at each start of frame.
+//      frame that is not followed within FLUSH_WAIT cycles by a frame of the same width and minDisparity, and for two
+//      clocks at each start of frame.
 // Cost: INCREMENTAL = 0 (sbm_cost) sums each disparity's BLOCK x BLOCK window with adder trees: BLOCK
 //      absolute differences per disparity and clock, little RAM. INCREMENTAL = 1 (sbm_cost_inc) keeps the
 //      column sums of every disparity in block RAM (MAX_WIDTH x (NDISP x CW + TCW) bits) and updates them
@@ -561,8 +561,8 @@ module stereo_bm_core #(
     localparam signed [DIM_W+9:0] X0_E = X0_I[DIM_W+9:0], R_X = R_I[DIM_W+9:0], MAXW_E = MAX_WIDTH[DIM_W+9:0];
     // The descriptor reaches the obstacle stage a clock after the input side's start decision, registered
     // (dsc_*), so that the decision drives no write enable of its FIFO across the die; the obstacle stage's
-    // settings are registered once more on their way, so that it still samples them as they were in the
-    // clock before the start was accepted. The output side takes it a clock later again (dsc2_*): its valid
+    // settings are registered three times on their way, so that it samples them as they were two clocks
+    // before the start was accepted, as the frame's other settings (sbm_input_ctrl). The output side takes it a clock later again (dsc2_*): its valid
     // columns and invalid word are two register stages from minDisparity (an adder or a compare each; the
     // input side counts the descriptors it pushes, so a later push cannot overfill the output's FIFO).
     reg              dsc_push, dsc2_push;
@@ -592,14 +592,16 @@ module stereo_bm_core #(
 
     // ---- obstacles: the too-close flag on the pixels, the band and frame records (their settings are
     // sampled with the frame's own: registered here, taken at the registered descriptor push, dsc_push)
-    reg [DIM_W-1:0] ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y;
-    reg [15:0]      ob_near;
-    reg [23:0]      ob_min_pixels;
-    always @(posedge clk) begin
-        ob_width <= cfg_width; ob_near <= cfg_near; ob_min_pixels <= cfg_min_pixels;
-        ob_roi_x0 <= cfg_roi_x0; ob_roi_y0 <= cfg_roi_y0; ob_roi_x1 <= cfg_roi_x1; ob_roi_y1 <= cfg_roi_y1;
-        ob_query_x <= cfg_query_x; ob_query_y <= cfg_query_y;
-    end
+    localparam integer OBW = 7 * DIM_W + 16 + 24;
+    wire [OBW-1:0]  ob_in = {cfg_width, cfg_roi_x0, cfg_roi_y0, cfg_roi_x1, cfg_roi_y1, cfg_query_x, cfg_query_y,
+                             cfg_near, cfg_min_pixels};
+    reg  [OBW-1:0]  ob_1, ob_2, ob_3;
+    always @(posedge clk) begin ob_1 <= ob_in; ob_2 <= ob_1; ob_3 <= ob_2; end
+    wire [DIM_W-1:0] ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y;
+    wire [15:0]      ob_near;
+    wire [23:0]      ob_min_pixels;
+    assign {ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y, ob_near,
+            ob_min_pixels} = ob_3;
     sbm_obstacles #(.DIM_W(DIM_W), .NBANDS(NBANDS), .DW(32)) u_obs (
         .clk(clk), .rst(rst_out),
         .cfg_width(ob_width), .cfg_near(ob_near), .cfg_min_pixels(ob_min_pixels),
