@@ -560,9 +560,11 @@ module stereo_bm_core #(
     localparam integer R_I  = BLOCK / 2;
     localparam signed [DIM_W+9:0] X0_E = X0_I[DIM_W+9:0], R_X = R_I[DIM_W+9:0], MAXW_E = MAX_WIDTH[DIM_W+9:0];
     // The descriptor reaches the obstacle stage a clock after the input side's start decision, registered
-    // (dsc_*), so that the decision drives no write enable of its FIFO across the die; the obstacle stage's
-    // settings are registered three times on their way, so that it samples them as they were two clocks
-    // before the start was accepted, as the frame's other settings (sbm_input_ctrl). The output side takes it a clock later again (dsc2_*): its valid
+    // (dsc_*), so that the decision drives no write enable of its FIFO across the die. The obstacle stage
+    // writes its settings register (sbm_obstacles' q_side) into its FIFO at that push, a clock after the
+    // start decision: with the two registers here (ob_1, ob_2) it takes them as they were two clocks before
+    // the start was accepted, as the frame's other settings (sbm_input_ctrl). The output side takes the
+    // descriptor a clock later again (dsc2_*): its valid
     // columns and invalid word are two register stages from minDisparity (an adder or a compare each; the
     // input side counts the descriptors it pushes, so a later push cannot overfill the output's FIFO).
     reg              dsc_push, dsc2_push;
@@ -595,13 +597,13 @@ module stereo_bm_core #(
     localparam integer OBW = 7 * DIM_W + 16 + 24;
     wire [OBW-1:0]  ob_in = {cfg_width, cfg_roi_x0, cfg_roi_y0, cfg_roi_x1, cfg_roi_y1, cfg_query_x, cfg_query_y,
                              cfg_near, cfg_min_pixels};
-    reg  [OBW-1:0]  ob_1, ob_2, ob_3;
-    always @(posedge clk) begin ob_1 <= ob_in; ob_2 <= ob_1; ob_3 <= ob_2; end
+    reg  [OBW-1:0]  ob_1, ob_2;
+    always @(posedge clk) begin ob_1 <= ob_in; ob_2 <= ob_1; end
     wire [DIM_W-1:0] ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y;
     wire [15:0]      ob_near;
     wire [23:0]      ob_min_pixels;
     assign {ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y, ob_near,
-            ob_min_pixels} = ob_3;
+            ob_min_pixels} = ob_2;
     sbm_obstacles #(.DIM_W(DIM_W), .NBANDS(NBANDS), .DW(32)) u_obs (
         .clk(clk), .rst(rst_out),
         .cfg_width(ob_width), .cfg_near(ob_near), .cfg_min_pixels(ob_min_pixels),
