@@ -346,7 +346,7 @@ module sbm_input_ctrl #(
                     if (discard) clr_discard = s_tlast;
                     else err_set_orphan = 1'b1;
                 end else if (!sof_pend) begin
-                    // wait one clock: q_* take this beat's configuration
+                    // wait two clocks: c_*, then q_*, take this beat's configuration
                 end else if (!q_ok) begin
                     s_tready = 1'b1; err_set_cfg = 1'b1; go_drop = 1'b1;
                 end else if (space && !desc_full) begin

@@ -50,6 +50,9 @@ CONFIGS = {
     # B with the left-right check built in (LR_CHECK = 1)
     "B-lr": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32,
              "LR_CHECK": 1},
+    # B with minDisparity -32 .. 32 and the left-right check
+    "B-all": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 1, "MIN_DISP_MAX": 32,
+              "MIN_DISP_MIN": -32, "LR_CHECK": 1},
     "B-trees": {"MAX_WIDTH": 1920, "NDISP": 128, "BLOCK": 15, "PREFILTER": 1, "INCREMENTAL": 0, "MIN_DISP_MAX": 32},
     "divider": {"NW": 30, "DW": 17, "QW": 16, "TW": 1},   # the depth stage's divider alone
     "lr-check": {"NDISP": 64, "IW": 6},                  # the left-right check's claim stage alone, A's NDISP
@@ -60,7 +63,7 @@ WRAPPER = Path(__file__).with_name("sbm_synth_top.v")
 TOPS = {"divider": "sbm_divider", "lr-check": "sbm_lr_check", "A-axil": "sbm_synth_axil_top"}
 # nextpnr's router per configuration when --router is not given: router2 for B, which router1 does not
 # route to the end in this flow (docs/timing-history.md); router1 elsewhere
-ROUTERS = {"B": "router2", "B-trees": "router2"}
+ROUTERS = {"B": "router2", "B-lr": "router2", "B-all": "router2", "B-trees": "router2"}
 DEFAULT_TOP = "sbm_synth_top"
 
 

@@ -44,12 +44,14 @@ def sweep_width(cfg: BMConfig) -> int:
 
 # (ndisp, block) per simulator. Every case of the 3 x 3 sweep runs under Verilator in the full tier, the
 # affordable part under Icarus too (an event-driven simulator pays for every adder of the NDISP x BLOCK array
-# on every clock). make test runs the corners and the centre, each on one simulator: the small ones under
-# Icarus, the large ones under Verilator; the two edge midpoints (32, 15) and (64, 9) lie between corners
-# that run and are in the full tier only (64 x 9 with the incremental cost is configuration A, in make test).
+# on every clock). make test runs three corners and the centre, each on one simulator: the small ones under
+# Icarus, the large ones under Verilator; the corner (64, 15) (block 15 at 64 disparities: make test has it
+# with the incremental cost, test_incremental_sweep) and the two edge midpoints (32, 15) and (64, 9), which
+# lie between corners that run, are in the full tier only (64 x 9 with the incremental cost is configuration
+# A, in make test).
 SWEEP = [(n, b) for n in (16, 32, 64) for b in (5, 9, 15)]
 ICARUS_SWEEP = [(16, 5), (16, 9), (32, 5), (16, 15), (64, 5)]
-SWEEP_DEFAULT = {"verilator": [(32, 9), (64, 15), (16, 15), (64, 5)], "icarus": [(16, 5), (16, 9), (32, 5)]}
+SWEEP_DEFAULT = {"verilator": [(32, 9), (16, 15), (64, 5)], "icarus": [(16, 5), (16, 9), (32, 5)]}
 
 
 def sim_cases(verilator: list[tuple], icarus: list[tuple], default: dict | None = None) -> list:
@@ -154,7 +156,8 @@ def test_real_crop_motorcycle(sim, tmp_path):
 @pytest.mark.slow
 @pytest.mark.verilator
 @pytest.mark.parametrize("name,ndisp,block,mode,incremental", [
-    pytest.param("teddy", 64, 9, "stream", False, marks=pytest.mark.full), ("tsukuba", 16, 5, "beat", False),
+    pytest.param("teddy", 64, 9, "stream", False, marks=pytest.mark.full),
+    pytest.param("tsukuba", 16, 5, "beat", False, marks=pytest.mark.full),
     ("venus", 32, 15, "stream", True), pytest.param("cones", 64, 15, "stream", True, marks=pytest.mark.full)])
 def test_full_size_shared_pair(name, ndisp, block, mode, incremental, tmp_path):
     """Full-size real pairs under Verilator, bit-exact (and the model is bit-exact with OpenCV); through

@@ -9,11 +9,11 @@ from tb import runner
 
 from .rtl_helpers import core_params, icarus_subset_cases, need_sim
 
-# (prefilter, incremental) variants, all four under Verilator; under Icarus (four-state, 40-100 s each) make test
-# runs the incremental cost without prefilter, whose column sums carry state across frames; the other three
-# repeat Verilator's run of the same variant and are in the full tier
+# (prefilter, incremental) variants, all four under Verilator in make test; under Icarus (four-state, 70-150 s
+# each) in the full tier: they repeat Verilator's run of the same variant, and make test's Icarus fuzz cases
+# (tests/test_rtl_fuzz.py) send every one of these faults to an Icarus build
 VARIANTS = {"xsobel": (1, 0), "none": (0, 0), "xsobel-incremental": (1, 1), "none-incremental": (0, 1)}
-ICARUS_VARIANTS = {"none-incremental"}
+ICARUS_VARIANTS: set[str] = set()
 
 
 @pytest.mark.parametrize("sim,prefilter,incremental", icarus_subset_cases(VARIANTS, ICARUS_VARIANTS))

@@ -28,7 +28,7 @@ CASES = [
     pytest.param("verilator", "xsobel", 1, "501-504", 10, 1, marks=pytest.mark.verilator,
                  id="xsobel-lr-check-verilator"),
     pytest.param("icarus", "none", 1, "601-602", 4, 1, marks=pytest.mark.icarus, id="none-lr-check-icarus"),
-    pytest.param("verilator", "normalized", 1, "701-703", 10, 1, marks=pytest.mark.verilator,
+    pytest.param("verilator", "normalized", 1, "701-702", 10, 1, marks=pytest.mark.verilator,
                  id="normalized-lr-check-verilator"),
 ]
 

@@ -83,9 +83,9 @@ def mixed_lr_frames(block: int, ndisp: int, minds: list[int], seed: int, prefilt
             for i, ((w, h), m, lr, x) in enumerate(zip(sizes, minds, lrs, extra, strict=True))], cfg
 
 
-# every case under Verilator in make test; under Icarus block 5 (xsobel) and the normalized prefilter's
-# larger look-ahead, the others in the full tier
-ICARUS_DEFAULT = {"block5", "normalized7-block5"}
+# every case under Verilator in make test; under Icarus block 5 (xsobel), the others in the full tier (the
+# normalized prefilter with the check under Icarus: tests/test_rtl_min_disp.py's negative cases in the full tier)
+ICARUS_DEFAULT = {"block5"}
 
 
 @pytest.mark.parametrize("sim,case", icarus_subset_cases({c: (c,) for c in CASES}, ICARUS_DEFAULT))
@@ -123,11 +123,12 @@ def test_left_right_check_on_a_real_pair(tmp_path):
 
 @pytest.mark.slow
 @pytest.mark.verilator
-@pytest.mark.parametrize("name,ndisp,block", [("venus", 32, 9), pytest.param("cones", 64, 9, marks=pytest.mark.full)])
+@pytest.mark.full
+@pytest.mark.parametrize("name,ndisp,block", [("venus", 32, 9), ("cones", 64, 9)])
 def test_left_right_check_on_a_full_size_shared_pair(name, ndisp, block, tmp_path):
     """A full-size real pair with disp12MaxDiff 1 through the stream harness (no Python per clock), bit-exact
-    with the model, which is bit-exact with OpenCV; make test runs venus, the full tier cones (configuration
-    A's NDISP and block)."""
+    with the model, which is bit-exact with OpenCV (full tier: venus, and cones with configuration A's NDISP
+    and block; make test's real pair with the check is test_left_right_check_on_a_real_pair's crop)."""
     from models.pairs import shared_pair
     from models.stereobm import opencv_block_match
 

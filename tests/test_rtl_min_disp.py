@@ -146,6 +146,7 @@ def test_negative_min_disparity_between_frames_under_stalls(sim, block, prefilte
     run_frames(sim, params, frames, tmp_path, source_pause="random", sink_pause="random", seed=340 + block)
 
 
+@pytest.mark.full
 @pytest.mark.verilator
 def test_negative_min_disparity_on_a_real_pair(tmp_path):
     """A crop of motorcycle (200 x 40) whose left view is taken 40 columns further right: its disparities,
