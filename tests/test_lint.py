@@ -15,7 +15,8 @@ CONFIGS = [
     {"PREFILTER": 0, "NDISP": 16, "BLOCK": 5},
     {"PREFILTER": 0, "NDISP": 16, "BLOCK": 5, "INCREMENTAL": 0},
     {"NDISP": 128, "BLOCK": 15, "MAX_WIDTH": 1920, "MIN_DISP_MAX": 255},
-    {"NDISP": 128, "BLOCK": 15, "MAX_WIDTH": 1920, "INCREMENTAL": 0},
+    # (configuration B with adder trees: the largest lint, in the full tier)
+    pytest.param({"NDISP": 128, "BLOCK": 15, "MAX_WIDTH": 1920, "INCREMENTAL": 0}, marks=pytest.mark.full),
     {"NDISP": 2, "BLOCK": 3, "SUBPIXEL": 0, "MIN_DISP_MAX": 1},
     {"NDISP": 2, "BLOCK": 3, "SUBPIXEL": 0, "INCREMENTAL": 0},
     {"NDISP": 48, "BLOCK": 21, "MAX_WIDTH": 100},
@@ -40,6 +41,11 @@ def test_module_lints_clean(module):
     assert lint(module, {}) == ""
 
 
-@pytest.mark.parametrize("params", CONFIGS, ids=[",".join(f"{k}={v}" for k, v in c.items()) or "default" for c in CONFIGS])
+def _lint_id(c) -> str:
+    c = c if isinstance(c, dict) else c.values[0]
+    return ",".join(f"{k}={v}" for k, v in c.items()) or "default"
+
+
+@pytest.mark.parametrize("params", CONFIGS, ids=[_lint_id(c) for c in CONFIGS])
 def test_core_configurations_lint_clean(params):
     assert lint("stereo_bm_core", params) == ""

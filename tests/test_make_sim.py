@@ -211,6 +211,7 @@ def test_make_sim_obstacles(tmp_path, capfd):
     assert "DIFFERS from the output stream" in capfd.readouterr().out
 
 
+@pytest.mark.full
 @pytest.mark.verilator
 def test_nearest_obstacle_agrees_with_the_ground_truth(tmp_path, capfd, shared):
     """The README's demonstration: on cones (Middlebury 2003) with BLOCK 15, TEXTURE 200, UNIQUENESS 40, the

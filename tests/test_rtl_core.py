@@ -183,9 +183,10 @@ def test_full_size_shared_pair(name, ndisp, block, mode, incremental, tmp_path):
 # height, other run-time settings per frame, stalls on both sides.
 INC_SWEEP = [(16, 3), (16, 5), (32, 9), (64, 9), (64, 15), (16, 21)]
 INC_ICARUS_SWEEP = [(16, 3), (32, 9), (16, 15)]
-# make test: the Icarus list and the Verilator cases it does not have, but (64, 9), configuration A's
-# (NDISP 64, BLOCK 9, incremental), simulated in make test as synthesised (test_reference_configuration_verilator)
-INC_SWEEP_DEFAULT = {"verilator": [(16, 5), (64, 15), (16, 21)], "icarus": INC_ICARUS_SWEEP}
+# make test: the Icarus list and the Verilator cases it does not have, but (64, 9) and (64, 15): configuration A's
+# (NDISP 64, BLOCK 9, incremental) and B's block 15 (NDISP 128), simulated in make test as synthesised
+# (test_reference_configuration_verilator)
+INC_SWEEP_DEFAULT = {"verilator": [(16, 5), (16, 21)], "icarus": INC_ICARUS_SWEEP}
 
 
 @pytest.mark.parametrize("sim,ndisp,block", sim_cases(INC_SWEEP, INC_ICARUS_SWEEP, INC_SWEEP_DEFAULT))

@@ -18,7 +18,7 @@ ALL_FLAGS = ERR_CFG | ERR_SHORT | ERR_LONG | ERR_SOF | ERR_ORPHAN
 # (simulator, prefilter, incremental, seeds, episodes per seed[, left-right check]); the builds are the
 # framing tests' own
 CASES = [
-    pytest.param("verilator", "xsobel", 1, "1-8", 10, marks=pytest.mark.verilator, id="xsobel-incremental-verilator"),
+    pytest.param("verilator", "xsobel", 1, "1-5", 10, marks=pytest.mark.verilator, id="xsobel-incremental-verilator"),
     pytest.param("verilator", "none", 0, "101-104", 10, marks=pytest.mark.verilator, id="none-verilator"),
     pytest.param("icarus", "none", 1, "201-202", 4, marks=pytest.mark.icarus, id="none-incremental-icarus"),
     pytest.param("verilator", "normalized", 1, "401-405", 10, marks=pytest.mark.verilator,

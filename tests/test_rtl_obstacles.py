@@ -15,7 +15,7 @@ from models.images import StereoPair
 from models.stereobm import BMConfig
 from models.synthetic import random_dot_pair
 
-from .rtl_helpers import SIMS, core_params, frame, run_frames
+from .rtl_helpers import core_params, frame, run_frames
 
 CFG = BMConfig(ndisp=16, block=5)
 FB = 2000            # f x B: the random-dot disparities (1 .. 15 px) give depths of about 130 .. 2000
@@ -48,8 +48,15 @@ def obstacle_frames(seed: int, sizes: list[tuple[int, int]]):
     ]
 
 
-@pytest.mark.parametrize("sim", SIMS)
-@pytest.mark.parametrize("pauses", [("random", "random"), ("none", "heavy")], ids=["random", "sink-heavy"])
+# both stall kinds on both simulators; Icarus' heavy sink repeats Verilator's at many times its cost (full tier)
+STALL_CASES = [pytest.param(sim, pauses, marks=[getattr(pytest.mark, sim)]
+                            + ([pytest.mark.full] if (sim, name) == ("icarus", "sink-heavy") else []),
+                            id=f"{name}-{sim}")
+               for name, pauses in (("random", ("random", "random")), ("sink-heavy", ("none", "heavy")))
+               for sim in ("icarus", "verilator")]
+
+
+@pytest.mark.parametrize("sim,pauses", STALL_CASES)
 def test_records_and_flags_back_to_back_with_stalls(sim, pauses, tmp_path):
     """Four frames back to back, each with its own obstacle settings, stalls on the input and on both
     output streams (the record stream has the pixel sink's kind of stall, with its own seed)."""
