@@ -75,6 +75,10 @@ module sbm_decide #(
     reg [SW-1:0] minsad0;
     reg [IW-1:0] best0;
     reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
+    // the multiplier's own copy of minsad (`keep`: not merged with minsad0, whose subtractions and compares
+    // pull it away from the DSP block: with one register the route to the DSP was the worst path of A-all)
+    reg [SW-1:0] minsad0_m;
+    (* keep *) always @(posedge clk) if (ec) minsad0_m <= minsad_t;
     always @(posedge clk) if (ec) begin
         minsad0 <= minsad_t;
         best0   <= best_t;
@@ -106,7 +110,7 @@ module sbm_decide #(
         inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
         texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < cfg_tex);
         uon1     <= (cfg_uniq != 8'd0);
-        prod1    <= minsad0 * cfg_uniq;
+        prod1    <= minsad0_m * cfg_uniq;
     end
 
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small

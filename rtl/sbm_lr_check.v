@@ -183,11 +183,20 @@ module sbm_lr_check #(
         ok_h <= ok_m; on_h <= on_m; disp_h <= disp_m; hi_h <= hi_m; lo_h <= lo_m;
     end
 
-    // the test and the output: both slots claimed with a disparity outside [d - 16 lim, d + 16 lim]
+    // T: the test, registered: each slot claimed with a disparity outside [d - 16 lim, d + 16 lim] (two
+    // compares of a carry chain each), so that the output's choice below is one LUT from registers (it
+    // drives the set inputs of all 16 output bits)
     wire signed [EW-1:0] h0d = $signed({{(EW-DW){1'b0}}, h0[DW-1:0]});
     wire signed [EW-1:0] h1d = $signed({{(EW-DW){1'b0}}, h1[DW-1:0]});
-    wire bad0 = h0[DW] && (h0d > hi_h || h0d < lo_h);
-    wire bad1 = h1[DW] && (h1d > hi_h || h1d < lo_h);
-    always @(posedge clk) if (en) disp <= (on_h && ok_h && bad0 && bad1) ? INV : disp_h;
+    reg                  bad0_t, bad1_t, on_t;
+    reg [15:0]           disp_t;
+    always @(posedge clk) if (en) begin
+        bad0_t <= h0[DW] && (h0d > hi_h || h0d < lo_h);
+        bad1_t <= h1[DW] && (h1d > hi_h || h1d < lo_h);
+        on_t   <= on_h && ok_h;
+        disp_t <= disp_h;
+    end
+    // the output: invalid where both slots fail the test
+    always @(posedge clk) if (en) disp <= (on_t && bad0_t && bad1_t) ? INV : disp_t;
 endmodule
 `default_nettype wire

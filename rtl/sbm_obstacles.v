@@ -14,18 +14,20 @@
 // (frame_push, with the values of the clock before), and carried to the output side in a four-entry FIFO
 // (the descriptor FIFO's two entries, the frame being emitted, one spare), whose head a frame's first
 // output beat takes. The band edges are computed at sampling time, so the output side has no multiplier.
-// Pixels: the input beat passes to m_* through an sbm_skid register slice (latency 1 clock, one beat per
-// clock) with m_tnear = the pixel counts and its depth < near.
+// Pixels: the input beat passes to m_* through two sbm_skid register slices (latency 2 clocks, one beat
+// per clock; the first so that the flag's compares start from registers here) with m_tnear = the pixel
+// counts and its depth < near.
 // Records: after the frame's last beat has passed, NBANDS band records and one frame record (tlast), one
 // 128-bit beat each (fields: sbm_pipeline.vh SBM_REC_*), through another register slice: the first is
-// offered 5 clocks after the last pixel entered, one per clock while r_tready is high. The frame's results
-// are copied into a snapshot, so the next frame's pixels never wait for the record reader. A frame that
-// ends while the snapshot still holds records not taken (a reader slower than one frame) has its records
-// dropped: rec_drop pulses, and the frame numbers of the records that follow show the gap. A reset
+// offered 5 clocks after the last pixel left the input slice, one per clock while r_tready is high. The
+// frame's results are copied into a snapshot, so the next frame's pixels never wait for the record reader.
+// A frame that ends while the snapshot still holds records not taken (a reader slower than one frame) has
+// its records dropped: rec_drop pulses, and the frame numbers of the records that follow show the gap. A reset
 // discards the records not yet taken (a packet it cuts has no frame record).
 // Pipeline: the accepted beat's flags (stage A), its band as a one-hot compare with the band edges (B), each
 // band's running minimum and count (C), the snapshot; one pixel and one record per clock.
-// busy: a pixel or a record is held here, or a frame's results are on their way to the records.
+// busy: a pixel or a record is held here (in either slice), or a frame's results are on their way to the
+// records.
 `default_nettype none
 module sbm_obstacles #(
     parameter integer DIM_W  = 12,   // width of the frame-size, region and query settings, at most 16
@@ -68,6 +70,19 @@ module sbm_obstacles #(
     output reg              rec_drop,
     output wire             busy
 );
+
+    // ---- the input register slice: the pixel beat's logic below (the too-close compare of its depth, the
+    // position's region compares) starts from these registers, not from sbm_output's port across the die
+    wire [DW-1:0] i_tdata;
+    wire          i_tvalid, i_tready, i_tuser, i_tlast, i_teof;
+    sbm_skid #(.W(DW + 3)) u_in (
+        .clk(clk), .rst(rst),
+        .s_data({s_teof, s_tlast, s_tuser, s_tdata}), .s_valid(s_tvalid), .s_ready(s_tready),
+        .m_data({i_teof, i_tlast, i_tuser, i_tdata}), .m_valid(i_tvalid), .m_ready(i_tready)
+`ifdef SBM_FORMAL_PORTS
+        , .f_skid_valid(), .f_skid_data()
+`endif
+    );
 `include "sbm_pipeline.vh"
     localparam integer L     = (NBANDS <= 1) ? 0 : $clog2(NBANDS);
     localparam integer CNT_W = 2 * DIM_W;                // pixel counts of a frame
@@ -116,8 +131,8 @@ module sbm_obstacles #(
         q_side <= {cfg_query_y, cfg_query_x, cfg_roi_y1, cfg_roi_x1, cfg_roi_y0, cfg_roi_x0, cfg_min_pixels,
                    cfg_near, edges_now};
 
-    wire              fire = s_tvalid && s_tready;
-    wire              sof_fire = fire && s_tuser;
+    wire              fire = i_tvalid && i_tready;
+    wire              sof_fire = fire && i_tuser;
     wire [SIDE_W-1:0] side_head;
     wire              side_empty;
     /* verilator lint_off UNUSEDSIGNAL */
@@ -147,11 +162,11 @@ module sbm_obstacles #(
     reg  [SIDE_W-1:0] cur, head_r;
     reg  [DIM_W-1:0]  xc, yc;
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [SIDE_W-1:0] e  = s_tuser ? head_r : cur;         // the edges and min_pixels are read later
+    wire [SIDE_W-1:0] e  = i_tuser ? head_r : cur;         // the edges and min_pixels are read later
     /* verilator lint_on UNUSEDSIGNAL */
-    wire [DIM_W-1:0]  px = s_tuser ? {DIM_W{1'b0}} : xc;
-    wire [DIM_W-1:0]  py = s_tuser ? {DIM_W{1'b0}} : yc;
-    wire [15:0]       dep = s_tdata[31:16];
+    wire [DIM_W-1:0]  px = i_tuser ? {DIM_W{1'b0}} : xc;
+    wire [DIM_W-1:0]  py = i_tuser ? {DIM_W{1'b0}} : yc;
+    wire [15:0]       dep = i_tdata[31:16];
     wire in_roi  = px >= e[X0_LO +: DIM_W] && px < e[X1_LO +: DIM_W] && py >= e[Y0_LO +: DIM_W]
                    && py < e[Y1_LO +: DIM_W];
     wire counted = dep != 16'd0 && in_roi;
@@ -161,8 +176,8 @@ module sbm_obstacles #(
         if (rst) begin
             xc <= 0; yc <= 0;
         end else if (fire) begin
-            xc <= s_tlast ? {DIM_W{1'b0}} : px + 1'b1;
-            yc <= s_tlast ? py + 1'b1 : py;
+            xc <= i_tlast ? {DIM_W{1'b0}} : px + 1'b1;
+            yc <= i_tlast ? py + 1'b1 : py;
         end
         if (sof_fire) cur <= head_r;
         head_r <= side_head;
@@ -170,7 +185,7 @@ module sbm_obstacles #(
 
     sbm_skid #(.W(DW + 4)) u_pix (
         .clk(clk), .rst(rst),
-        .s_data({close, s_teof, s_tlast, s_tuser, s_tdata}), .s_valid(s_tvalid), .s_ready(s_tready),
+        .s_data({close, i_teof, i_tlast, i_tuser, i_tdata}), .s_valid(i_tvalid), .s_ready(i_tready),
         .m_data({m_tnear, m_teof, m_tlast, m_tuser, m_tdata}), .m_valid(m_tvalid), .m_ready(m_tready)
 `ifdef SBM_FORMAL_PORTS
         , .f_skid_valid(), .f_skid_data()
@@ -183,8 +198,8 @@ module sbm_obstacles #(
     reg [15:0]      a_dep, a_disp;
     always @(posedge clk) begin
         a_v <= !rst && fire;
-        a_sof <= s_tuser; a_eof <= s_teof; a_counted <= counted; a_close <= close; a_qhit <= qhit;
-        a_x <= px; a_y <= py; a_dep <= dep; a_disp <= s_tdata[15:0];
+        a_sof <= i_tuser; a_eof <= i_teof; a_counted <= counted; a_close <= close; a_qhit <= qhit;
+        a_x <= px; a_y <= py; a_dep <= dep; a_disp <= i_tdata[15:0];
     end
 
     // ---- stage B: the beat's band (one-hot: its column is at or past band b's edge and before b+1's)
@@ -365,6 +380,6 @@ module sbm_obstacles #(
 `endif
     );
 
-    assign busy = m_tvalid || a_v || b_v || c_eof || snap_v || r_tvalid;
+    assign busy = i_tvalid || m_tvalid || a_v || b_v || c_eof || snap_v || r_tvalid;
 endmodule
 `default_nettype wire

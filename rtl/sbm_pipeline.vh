@@ -25,8 +25,9 @@ function integer sbm_lat_pf(input integer prefilter, input integer size);
 endfunction
 localparam integer SBM_LAT_Z = 19;                         // sbm_depth: minDisparity offset, operand register,
                                                            // sbm_divider (QW 16)
-localparam integer SBM_LAT_LR_EXTRA = 5;                   // sbm_lr_check beyond its NDISP-step delay line:
-                                                           // stage A, X, two multiplexer levels, the output
+localparam integer SBM_LAT_LR_EXTRA = 6;                   // sbm_lr_check beyond its NDISP-step delay line:
+                                                           // stage A, X, two multiplexer levels, the test,
+                                                           // the output
 function integer sbm_lat_lr(input integer ndisp);          // sbm_lr_check
     sbm_lat_lr = ndisp + SBM_LAT_LR_EXTRA;
 endfunction
