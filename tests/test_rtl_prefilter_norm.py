@@ -66,6 +66,7 @@ def test_normalized_prefilter_sizes(sim, size, block, tmp_path):
     run_frames(sim, core_params(cfg, incremental=True), frames, tmp_path, source_pause="random", seed=603)
 
 
+@pytest.mark.full
 @pytest.mark.verilator
 def test_normalized_prefilter_on_a_real_pair(tmp_path):
     """A motorcycle crop at NDISP 48: the RTL equals the model, which equals OpenCV there."""
