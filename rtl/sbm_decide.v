@@ -246,15 +246,18 @@ module sbm_decide #(
         end
     end
 
-    // ---- output: (best * 256 + q + 15) >> 4, or 16 * best, or -16
-    wire [IW+8:0] base = {1'b0, dbest[7], 8'd0};
-    wire [IW+8:0] qext = {{(IW+1){1'b0}}, dq[7]};
+    // ---- output: (best * 256 + q + 15) >> 4, or 16 * best, or -16. With q <= 128 the low byte q + 15
+    // never carries; 15 - q borrows one from best when q > 15 (best >= 1 then: the sub-pixel step needs an
+    // inside best). So the result is {best or best - 1, the low byte's high nibble}: one 8-bit sum beside a
+    // decrement, then a multiplexer (no adder across best's bits behind the low byte's).
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [IW+8:0] num  = dneg[7] ? base - qext + 15 : base + qext + 15;   // >> 4 drops num[3:0]
+    wire [7:0]    low    = dneg[7] ? 8'd15 - dq[7] : dq[7] + 8'd15;   // (>> 4 drops low[3:0])
     /* verilator lint_on UNUSEDSIGNAL */
+    wire          borrow = dneg[7] && dq[7][7:4] != 4'd0;
+    wire [IW-1:0] hi     = borrow ? dbest[7] - 1'b1 : dbest[7];
     always @(posedge clk) if (ed) begin
         if (dinv[7])      disp <= 16'hFFF0;
-        else if (dsub[7]) disp <= {{(16-(IW+5)){1'b0}}, num[IW+8:4]};
+        else if (dsub[7]) disp <= {{(16-(IW+4)){1'b0}}, hi, low[7:4]};
         else              disp <= {{(16-(IW+4)){1'b0}}, dbest[7], 4'd0};
     end
 endmodule

@@ -159,19 +159,27 @@ module sbm_obstacles #(
     // later beats `cur`). The head changes at a pop (a frame's first beat, at least BLOCK + 1 rows of
     // beats before the next one) and at a push into the empty FIFO (an input start of frame, several
     // clocks before that frame's first output beat can reach this stage), so head_r holds the head then.
-    reg  [SIDE_W-1:0] cur, head_r;
-    reg  [DIM_W-1:0]  xc, yc;
+    // The flags are computed for both (the head's at position (0, 0), cur's at (xc, yc)) from registers
+    // and then one of each pair is taken by i_tuser, so that i_tuser drives a few one-bit multiplexers
+    // and no compare waits for a settings word it selects.
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [SIDE_W-1:0] e  = i_tuser ? head_r : cur;         // the edges and min_pixels are read later
+    reg  [SIDE_W-1:0] cur, head_r;        // (edge 0 is 0, never read)
     /* verilator lint_on UNUSEDSIGNAL */
+    reg  [DIM_W-1:0]  xc, yc;
     wire [DIM_W-1:0]  px = i_tuser ? {DIM_W{1'b0}} : xc;
     wire [DIM_W-1:0]  py = i_tuser ? {DIM_W{1'b0}} : yc;
     wire [15:0]       dep = i_tdata[31:16];
-    wire in_roi  = px >= e[X0_LO +: DIM_W] && px < e[X1_LO +: DIM_W] && py >= e[Y0_LO +: DIM_W]
-                   && py < e[Y1_LO +: DIM_W];
-    wire counted = dep != 16'd0 && in_roi;
-    wire close   = counted && dep < e[NR_LO +: 16];
-    wire qhit    = px == e[QX_LO +: DIM_W] && py == e[QY_LO +: DIM_W];
+    wire roi_h  = head_r[X0_LO +: DIM_W] == {DIM_W{1'b0}} && head_r[X1_LO +: DIM_W] != {DIM_W{1'b0}}
+                  && head_r[Y0_LO +: DIM_W] == {DIM_W{1'b0}} && head_r[Y1_LO +: DIM_W] != {DIM_W{1'b0}};
+    wire roi_c  = xc >= cur[X0_LO +: DIM_W] && xc < cur[X1_LO +: DIM_W] && yc >= cur[Y0_LO +: DIM_W]
+                  && yc < cur[Y1_LO +: DIM_W];
+    wire qhit_h = head_r[QX_LO +: DIM_W] == {DIM_W{1'b0}} && head_r[QY_LO +: DIM_W] == {DIM_W{1'b0}};
+    wire qhit_c = xc == cur[QX_LO +: DIM_W] && yc == cur[QY_LO +: DIM_W];
+    wire near_h = dep < head_r[NR_LO +: 16];
+    wire near_c = dep < cur[NR_LO +: 16];
+    wire counted = dep != 16'd0 && (i_tuser ? roi_h : roi_c);
+    wire close   = counted && (i_tuser ? near_h : near_c);
+    wire qhit    = i_tuser ? qhit_h : qhit_c;
     always @(posedge clk) begin
         if (rst) begin
             xc <= 0; yc <= 0;

@@ -190,9 +190,12 @@ module sbm_prefilter_norm #(
 
     // ---- stage 5 + LT: the window's columns outside the row take its edge columns' sums. The centre is
     // the chain's newest column less PR, or for the first PR columns of a row the row before's column
-    // W + xv - PR. The 3 x 3 cross alike.
+    // W + xv - PR. The 3 x 3 cross alike, summed over two stages: the pairs {left + right} and {4 centre +
+    // up} here, with down beside them; their sum at stage 6 + LT.
     reg [NT*2*CS_W-1:0] hv;
-    reg [11:0]          st_l, st_r;
+    reg [8:0]           lr_l, lr_r;       // left + right neighbour
+    reg [10:0]          cu_l, cu_r;       // 4 centre + up
+    reg [15:0]          dn;               // {right, left} down neighbour
     reg [5:0]           capm;
     reg [15:0]          nb_left, nb_right;
     always @* begin
@@ -202,11 +205,20 @@ module sbm_prefilter_norm #(
     always @(posedge clk) if (en) begin
         for (e = 0; e < NT; e = e + 1)
             hv[e*2*CS_W +: 2*CS_W] <= lm[e] ? e_left : rm[e] ? e_right : ch[e*2*CS_W +: 2*CS_W];
-        st_l <= {2'd0, pm[PR*16 +: 8], 2'd0} + {4'd0, nb_left[7:0]} + {4'd0, nb_right[7:0]} +
-                {4'd0, pud[16 +: 8]} + {4'd0, pud[0 +: 8]};
-        st_r <= {2'd0, pm[PR*16 + 8 +: 8], 2'd0} + {4'd0, nb_left[15:8]} + {4'd0, nb_right[15:8]} +
-                {4'd0, pud[24 +: 8]} + {4'd0, pud[8 +: 8]};
+        lr_l <= {1'b0, nb_left[7:0]} + {1'b0, nb_right[7:0]};
+        lr_r <= {1'b0, nb_left[15:8]} + {1'b0, nb_right[15:8]};
+        cu_l <= {1'b0, pm[PR*16 +: 8], 2'd0} + {3'd0, pud[16 +: 8]};
+        cu_r <= {1'b0, pm[PR*16 + 8 +: 8], 2'd0} + {3'd0, pud[24 +: 8]};
+        dn   <= {pud[8 +: 8], pud[0 +: 8]};
         capm <= caph;
+    end
+    // ---- stage 6 + LT: the cross, st = 4 centre + up + down + left + right (at most 8 x 255)
+    reg [11:0] st_l, st_r;
+    reg [5:0]  caps;
+    always @(posedge clk) if (en) begin
+        st_l <= {1'b0, cu_l} + {3'd0, lr_l} + {4'd0, dn[7:0]};
+        st_r <= {1'b0, cu_r} + {3'd0, lr_r} + {4'd0, dn[15:8]};
+        caps <= capm;
     end
 
     // ---- stages 6 + LT .. 5 + 2 LT: the box
@@ -220,7 +232,8 @@ module sbm_prefilter_norm #(
     sbm_adder_tree #(.N(NT), .IN_W(CS_W), .OUT_W(BX_W)) u_bxr (.clk(clk), .en(en), .in(hv_r), .sum(box_r));
     wire [11:0] stb_l, stb_r;
     wire [5:0]  capb;
-    sbm_delay #(.WIDTH(30), .LAT(LT)) u_dst (.clk(clk), .en(en), .d({st_r, st_l, capm}), .q({stb_r, stb_l, capb}));
+    sbm_delay #(.WIDTH(30), .LAT(LT - 1)) u_dst (.clk(clk), .en(en), .d({st_r, st_l, caps}),
+                                                .q({stb_r, stb_l, capb}));
 
     // ---- stages 6 + 2 LT and 7 + 2 LT: the constant products
     localparam [PW_W-1:0] C_SG = SG[PW_W-1:0];
