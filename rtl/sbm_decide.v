@@ -42,7 +42,7 @@ module sbm_decide #(
     generate
         `SBM_REQUIRE(g_bad_lg, LG == SBM_LG, "sbm_decide: LG must be sbm_pipeline.vh's SBM_LG")
     endgenerate
-    wire ec = en[sbm_en_dec_ctl(NDISP)];     // D0 .. D2d
+    wire ec = en[sbm_en_dec_ctl(NDISP)];     // D0 .. D2d + 1
     wire ed = en[sbm_en_dec_out(NDISP)];     // the divider, the output, the uniqueness test's last OR
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
@@ -85,8 +85,8 @@ module sbm_decide #(
         prev0   <= prev_t;
         next0   <= next_t;
     end
-    // The uniqueness test (sbm_uniq) compares the SAD vector, delayed to meet the threshold (thr2, D2d),
-    // with it: LA + 7 enabled clocks from the cost's SADs (LA + 6 from sad_r), in LUT RAM. The delay takes
+    // The uniqueness test (sbm_uniq) compares the SAD vector, delayed to meet the threshold (thr2, D2d +
+    // 1), with it: LA + 8 enabled clocks from the cost's SADs (LA + 7 from sad_r), in LUT RAM. The delay takes
     // the cost's outputs, not sad_r, so that the tree's input register has the tree as its only load (and
     // is not pulled toward the uniqueness lanes). OpenCV breaks on the first D with SAD(D) <= thr; any such
     // D fails the pixel.
@@ -113,9 +113,18 @@ module sbm_decide #(
         prod1    <= minsad0_m * cfg_uniq;
     end
 
+    // ---- D1p: the product copied, one copy for each half's two DSP blocks (`keep`), so that no register
+    // spans the route from the first DSP block to the next four (the worst path of A-norm-all on a31d4ec).
+    // From here the product's path runs one enabled clock behind its side band: the partial products at
+    // D2a + 1, their sums at D2b + 1, the fraction at D2c + 1, the threshold at D2d + 1.
+    localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
+    reg [PH-1:0] ph1;
+    reg [15:0]   pl1;
+    (* keep *) always @(posedge clk) if (ec) ph1 <= prod1[SW+7:16];
+    (* keep *) always @(posedge clk) if (ec) pl1 <= prod1[15:0];
+
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
     // enough for one DSP block (x split at bit 16, the 31-bit constant at bit 16); sub-pixel operands
-    localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
     reg [PH+14:0]      pp_hh1a;             // ph * DIV100_M[30:16]
     reg [PH+15:0]      pp_hl1a;             // ph * DIV100_M[15:0]
     reg [30:0]         pp_lh1a;             // pl * DIV100_M[30:16]
@@ -125,8 +134,6 @@ module sbm_decide #(
     reg                inside1a, texfail1a, uon1a, neg1a, bzero1a;
     reg [SW-1:0]       a1a, b1a;
     wire           pgt = (p1 > n1);   // then max(p, n) - c = pm1 (one compare picks, no subtraction after it)
-    wire [PH-1:0]  ph1 = prod1[SW+7:16];
-    wire [15:0]    pl1 = prod1[15:0];
     always @(posedge clk) if (ec) begin
         pp_hh1a   <= ph1 * DIV100_M[30:16];
         pp_hl1a   <= ph1 * DIV100_M[15:0];
@@ -143,14 +150,14 @@ module sbm_decide #(
         bzero1a   <= pgt ? pz1 : nz1;
     end
 
-    // The side band of D2a travels on delay lines: the minimum and the winner to D2c (the threshold's sum,
-    // the uniqueness test's winner), the flags and the sub-pixel operands to D2d.
+    // The side band of D2a travels on delay lines: the minimum and the winner to D2c + 1 (the threshold's
+    // sum, the uniqueness test's winner), the flags and the sub-pixel operands to D2d.
     wire [SW-1:0]      minsad1b;
     wire [IW-1:0]      best1b;
     wire [IW-1:0]      best2;
     wire               inside2, texfail2, uon2, neg2, bzero2;
     wire [SW-1:0]      a2, b2;
-    sbm_delay #(.WIDTH(SW + IW), .LAT(2)) u_dmin (
+    sbm_delay #(.WIDTH(SW + IW), .LAT(3)) u_dmin (
         .clk(clk), .en(ec), .d({minsad1a, best1a}), .q({minsad1b, best1b}));
     sbm_delay #(.WIDTH(IW + 5 + 2 * SW), .LAT(3)) u_dside (
         .clk(clk), .en(ec), .d({best1a, inside1a, texfail1a, uon1a, neg1a, bzero1a, a1a, b1a}),
@@ -163,7 +170,7 @@ module sbm_decide #(
     sbm_delay #(.WIDTH(CSW), .LAT(12)) u_dcost (.clk(clk), .en(ed), .d(minsad1a[CSW-1:0]), .q(cost_d));
     assign cost = {{(16-CSW){1'b0}}, cost_d};
 
-    // ---- D2b: ph * DIV100_M and pl * DIV100_M
+    // ---- D2b (+ 1): ph * DIV100_M and pl * DIV100_M
     reg [PH+30:0]      pph1m;               // ph * DIV100_M
     reg [46:0]         ppl1m;               // pl * DIV100_M
     always @(posedge clk) if (ec) begin
@@ -171,15 +178,15 @@ module sbm_decide #(
         ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
     end
 
-    // ---- D2c: the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
+    // ---- D2c (+ 1): the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
     reg [SW+1:0]       frac1b;
     /* verilator lint_off UNUSEDSIGNAL */
     wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
     /* verilator lint_on UNUSEDSIGNAL */
     always @(posedge clk) if (ec) frac1b <= prod_m[DIV100_S +: SW+2];
 
-    // ---- D2d: uniqueness threshold, as NT kept copies (each toward its lane groups of sbm_uniq, so that no
-    // register drives all groups' threshold registers across the die)
+    // ---- D2d (+ 1): uniqueness threshold, as NT kept copies (each toward its lane groups of sbm_uniq, so
+    // that no register drives all groups' threshold registers across the die)
     localparam integer NT = (NG < 4) ? NG : 4;
     wire [NT*(SW+2)-1:0] thr2;
     genvar t;
@@ -192,13 +199,13 @@ module sbm_decide #(
     endgenerate
 
     // ---- the uniqueness test: some D at least two steps from the winner has SAD(D) <= thr; uniqfail
-    // comes 4 enabled clocks after thr2, with divider stage 3 (read by stage 4)
+    // comes 4 enabled clocks after thr2, with divider stage 4 (read by stage 5)
     wire [NDISP*SW-1:0] sad_d;
     genvar g;
     generate
         for (g = 0; g < NG; g = g + 1) begin : g_sdly
             localparam integer NL = (NDISP - g * LG < LG) ? NDISP - g * LG : LG;
-            sbm_lut_delay #(.WIDTH(NL * SW), .LAT(LA + 7)) u_sdly (
+            sbm_lut_delay #(.WIDTH(NL * SW), .LAT(LA + 8)) u_sdly (
                 .clk(clk), .en(en[sbm_en_dec_uniq(NDISP, g)]), .d(sad[g*LG*SW +: NL*SW]), .q(sad_d[g*LG*SW +: NL*SW]));
         end
     endgenerate
@@ -217,7 +224,7 @@ module sbm_decide #(
     reg          dinv [0:7];
     reg          dsub [0:7];
     reg          dneg [0:7];
-    reg          dun  [0:3];      // uniqueness on, to stage 3
+    reg          dun  [0:4];      // uniqueness on, to stage 4
     integer st;
     always @(posedge clk) if (ed) begin
         // stage 0: q7 = (a >= b); the quotient is at most 128 since a <= b
@@ -239,8 +246,8 @@ module sbm_decide #(
             end
             db[st]    <= db[st-1];
             dbest[st] <= dbest[st-1];
-            dinv[st]  <= (st == 4) ? (dinv[3] || (dun[3] && uniqfail)) : dinv[st-1];
-            if (st < 4) dun[st] <= dun[st-1];
+            dinv[st]  <= (st == 5) ? (dinv[4] || (dun[4] && uniqfail)) : dinv[st-1];
+            if (st < 5) dun[st] <= dun[st-1];
             dsub[st]  <= dsub[st-1];
             dneg[st]  <= dneg[st-1];
         end

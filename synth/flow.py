@@ -140,7 +140,7 @@ def run_nextpnr(cmd: list[str], log_path: Path) -> tuple[int, dict]:
 
 
 def run_config(name: str, pnr: bool, freq: float, router: str | None = None, seed: int | None = None,
-               detailed: bool = False, route: bool = True) -> dict:
+               detailed: bool = False, route: bool = True, timing_weight: int | None = None) -> dict:
     params = CONFIGS[name]
     router = router_for(name, router)
     OUT_DIR.mkdir(parents=True, exist_ok=True)
@@ -158,6 +158,7 @@ def run_config(name: str, pnr: bool, freq: float, router: str | None = None, see
               "speed_grade": DEVICE["speed"], "lut": stat["LUT4"] + 2 * stat["CCU2C"], "ff": stat["TRELLIS_FF"],
               "bram": stat["DP16KD"], "dsp": stat["MULT18X18D"], "yosys_cells": stat, "synth_s": round(synth_s, 1),
               "fmax_mhz": None, "fits": None, "router": router if pnr and route else None, "seed": seed,
+              "timing_weight": timing_weight,
               "routed": pnr and route}
     if pnr:
         report = OUT_DIR / f"{name}.pnr.json"
@@ -168,6 +169,8 @@ def run_config(name: str, pnr: bool, freq: float, router: str | None = None, see
                                         DEVICE["package"], "--speed", str(DEVICE["speed"]), "--json", rel(net),
                                         "--freq", str(freq), "--router", router, "--report", rel(report),
                                         *(["--seed", str(seed)] if seed is not None else []),
+                                        *(["--placer-heap-timingweight", str(timing_weight)]
+                                          if timing_weight is not None else []),
                                         *(["--detailed-timing-report"] if detailed else []),
                                         *([] if route else ["--no-route"]),
                                         "--timing-allow-fail", "-q",
@@ -216,6 +219,8 @@ def main(argv: list[str] | None = None) -> int:
                          "router1 for the others)")
     ap.add_argument("--seed", type=int, default=None,
                     help="nextpnr's placer seed (its default if not given); Fmax varies by about +-10 %% with it")
+    ap.add_argument("--timing-weight", type=int, default=None,
+                    help="nextpnr's --placer-heap-timingweight (its default, 10, if not given)")
     ap.add_argument("--detailed", action="store_true",
                     help="add every timing endpoint's latest arrival to build/synth/<config>.pnr.json (read "
                          "them with python -m synth.slow_nets)")
@@ -233,7 +238,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"{'config':7} {'LUT':>8} {'FF':>8} {'BRAM':>5} {'DSP':>4} {'Fmax MHz':>9}  device {DEVICE['part']} "
           f"{DEVICE['package']} speed {DEVICE['speed']}")
     for n in names:
-        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route)
+        r = run_config(n, not a.no_pnr, a.freq, a.router, a.seed, a.detailed, not a.no_route, a.timing_weight)
         fmax = "-" if r["fmax_mhz"] is None else f"{r['fmax_mhz']:.1f}"
         note = "" if r["fits"] in (None, True) else f"  does not fit/route: {r.get('pnr_error', '')}"
         if r["fits"] and not r["routed"]:
