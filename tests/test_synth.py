@@ -47,3 +47,16 @@ def test_router_default_per_configuration(argv, expected, monkeypatch):
     monkeypatch.setattr(synth, "run_config", fake_run_config)
     assert synth.main(argv) == 0
     assert calls == expected
+
+
+def test_nextpnr_command_carries_the_placer_options():
+    """--seed and --timing-weight reach nextpnr only when given; the defaults leave nextpnr's own."""
+    out = synth.OUT_DIR
+    args = (out / "A.netlist.json", out / "A.pnr.json", out / "A.nextpnr.log", 150.0, "router1")
+    plain = synth.nextpnr_command(*args)
+    assert "--seed" not in plain and "--placer-heap-timingweight" not in plain
+    assert plain[plain.index("--freq") + 1] == "150.0" and plain[plain.index("--router") + 1] == "router1"
+    tuned = synth.nextpnr_command(*args, seed=3, timing_weight=25, detailed=True, route=False)
+    assert tuned[tuned.index("--seed") + 1] == "3"
+    assert tuned[tuned.index("--placer-heap-timingweight") + 1] == "25"
+    assert "--detailed-timing-report" in tuned and "--no-route" in tuned
