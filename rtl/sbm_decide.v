@@ -70,13 +70,13 @@ module sbm_decide #(
     wire [TW-1:0]       tex0;
     sbm_delay #(.WIDTH(TW), .LAT(LA + 2), .NEN(2)) u_dly (
         .clk(clk), .en(en[sbm_en_dec_tex(NDISP) +: 2]), .d(tex), .q(tex0));
-    // ---- D0: the tree's result registered once more, so that the multiplier (a DSP block at a fixed
-    // site) is fed by flip-flops that can sit beside it, not by the tree's root across the die
+    // ---- D0: the tree's result registered once more, so that the product's logic is fed by flip-flops
+    // that can sit beside it, not by the tree's root across the die
     reg [SW-1:0] minsad0;
     reg [IW-1:0] best0;
     reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
-    // the multiplier's own copy of minsad (`keep`: not merged with minsad0, whose subtractions and compares
-    // pull it away from the DSP block: with one register the route to the DSP was the worst path of A-all)
+    // the product's own copy of minsad (`keep`: not merged with minsad0, whose subtractions and compares
+    // would pull it toward them)
     reg [SW-1:0] minsad0_m;
     (* keep *) always @(posedge clk) if (ec) minsad0_m <= minsad_t;
     always @(posedge clk) if (ec) begin
@@ -91,13 +91,21 @@ module sbm_decide #(
     // is not pulled toward the uniqueness lanes). OpenCV breaks on the first D with SAD(D) <= thr; any such
     // D fails the pixel.
 
-    // ---- D1: neighbours, product minsad * uR, texture check
+    // ---- D1: neighbours, texture check, and the product minsad * uR in LUTs over two stages (D1, D1p): a
+    // DSP block here sat at a site up to 51 tiles from both its operand register and the four DSP blocks
+    // behind it (the worst path of A and A-norm-all from 8c05fa5 to 660be1a). D1: four partial products of
+    // two bits of uR each, q_k = minsad * uR[2k+1:2k], each a gated sum on one carry chain.
     reg [SW-1:0]       minsad1, p1, n1;
     reg [SW-1:0]       pm1, nm1;      // SAD(best -+ 1) - minsad (>= 0: minsad is the minimum)
     reg                pz1, nz1;      // SAD(best -+ 1) == minsad
     reg [IW-1:0]       best1;
     reg                inside1, texfail1, uon1;
-    reg [SW+7:0]       prod1;
+    reg [4*(SW+2)-1:0] qu1;           // {q3, q2, q1, q0}
+    integer k;
+    always @(posedge clk) if (ec)
+        for (k = 0; k < 4; k = k + 1)
+            qu1[k*(SW+2) +: SW+2] <= {2'd0, minsad0_m & {SW{cfg_uniq[2*k]}}}
+                                     + {1'd0, minsad0_m & {SW{cfg_uniq[2*k+1]}}, 1'd0};
     always @(posedge clk) if (ec) begin
         minsad1  <= minsad0;
         best1    <= best0;
@@ -110,18 +118,23 @@ module sbm_decide #(
         inside1  <= (best0 != {IW{1'b0}}) && (best0 != LAST);
         texfail1 <= (PREFILTER != 0) && ({{(16-TW){1'b0}}, tex0} < cfg_tex);
         uon1     <= (cfg_uniq != 8'd0);
-        prod1    <= minsad0_m * cfg_uniq;
     end
 
-    // ---- D1p: the product copied, one copy for each half's two DSP blocks (`keep`), so that no register
-    // spans the route from the first DSP block to the next four (the worst path of A-norm-all on a31d4ec).
-    // From here the product's path runs one enabled clock behind its side band: the partial products at
-    // D2a + 1, their sums at D2b + 1, the fraction at D2c + 1, the threshold at D2d + 1.
+    // ---- D1p: prod1 = q0 + 4 q1 + 16 q2 + 64 q3 (two sums side by side, then theirs), split for the four
+    // DSP blocks behind. From here the product's path runs one enabled clock behind its side band: the
+    // partial products at D2a + 1, their sums at D2b + 1, the fraction at D2c + 1, the threshold at D2d + 1.
     localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
+    wire [SW+4:0] qs_lo = {3'd0, qu1[0 +: SW+2]} + {1'd0, qu1[SW+2 +: SW+2], 2'd0};
+    wire [SW+4:0] qs_hi = {3'd0, qu1[2*(SW+2) +: SW+2]} + {1'd0, qu1[3*(SW+2) +: SW+2], 2'd0};
+    /* verilator lint_off UNUSEDSIGNAL */
+    wire [SW+8:0] prod1 = {4'd0, qs_lo} + {qs_hi, 4'd0};     // < 2^(SW+8): its top bit is 0
+    /* verilator lint_on UNUSEDSIGNAL */
     reg [PH-1:0] ph1;
     reg [15:0]   pl1;
-    (* keep *) always @(posedge clk) if (ec) ph1 <= prod1[SW+7:16];
-    (* keep *) always @(posedge clk) if (ec) pl1 <= prod1[15:0];
+    always @(posedge clk) if (ec) begin
+        ph1 <= prod1[SW+7:16];
+        pl1 <= prod1[15:0];
+    end
 
     // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
     // enough for one DSP block (x split at bit 16, the 31-bit constant at bit 16); sub-pixel operands

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from models.pairs import StereoPair, motorcycle
-from models.stereobm import BMConfig
+from models.stereobm import BMConfig, block_match
 from models.synthetic import random_dot_pair
 
 from .conftest import require_shared
@@ -110,6 +110,26 @@ def test_stalls_and_back_to_back(sim, cost, source_pause, sink_pause, seed, tmp_
                        sink_pause, seed)
     if source_pause == sink_pause == "none":
         assert stats["input_pixels_per_clock"] > 0.9
+
+
+# uniqueness ratios with the register's high bits set (the other tests stay below 64): the product minsad
+# * uR is built from the ratio's bit pairs (sbm_decide), and a pair that drops out or is weighted wrongly
+# shows only where bits 6 and 7 are set
+HIGH_UNIQUENESS = [64, 100, 128, 200, 255]
+
+
+@pytest.mark.parametrize("sim", SIMS)
+def test_uniqueness_ratio_high_bits(sim, tmp_path):
+    """Back-to-back frames whose uniqueness ratio uses the register's high bits, 64 .. 255."""
+    cfg = BMConfig(ndisp=16, block=5)
+    sizes = [(45, 11)] * len(HIGH_UNIQUENESS)
+    settings = [(cfg.cap, cfg.texture, uq) for uq in HIGH_UNIQUENESS]
+    frames = synthetic_frames(cfg, sizes, seed=41, settings=settings)
+    # the test can fail: at each ratio the uniqueness check decides pixels, and some survive it
+    for f, uq in zip(frames, HIGH_UNIQUENESS, strict=True):
+        without = block_match(f.left, f.right, BMConfig(16, 5, cfg.prefilter, cfg.cap, cfg.texture, 0))
+        assert (without >= 0).sum() > (f.expected >= 0).sum() > 0, f"uniqueness {uq} decides no pixel"
+    run_frames(sim, core_params(cfg), frames, tmp_path)
 
 
 @pytest.mark.parametrize("sim", SIMS)
