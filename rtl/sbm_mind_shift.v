@@ -10,7 +10,11 @@
 //              lane d evaluates disparity minD + d. The positions before column m of the row take the left
 //              view's column 0, as OpenCV's window reads it left of the frame (lcl: the step's column c is
 //              below m; lc0: c = 0, whose pixel is also kept for the columns after it).
-// Both are registered: one enabled clock of latency. One buffer serves both ways (its input is the view
+// shift and neg are settings of a frame: they may change only while no column that reads them is here (the
+// core changes them while the datapath is drained, three clocks after a start step whose column arrives
+// SBM_LAT_WIN steps later). The read pointer wp - shift and the test shift != 0 are registered every clock
+// (a clock behind shift), so the RAM's read address starts at a flip-flop, not at a subtraction.
+// Both outputs are registered: one enabled clock of latency. One buffer serves both ways (its input is the view
 // that is delayed). The buffer starts as zeros, so no unknown value enters the datapath.
 // Parameters:
 //   WIDTH  bits of one column (one prefiltered pixel, or a window column of BLOCK of them)
@@ -52,8 +56,13 @@ module sbm_mind_shift #(
                 wp = {AW{1'b0}};
                 for (i = 0; i < DEPTH; i = i + 1) mem[i] = {WIDTH{1'b0}};
             end
-            wire [AW-1:0]    rp = wp - shift[AW-1:0];
-            wire             nz = (shift != 8'd0);
+            reg  [AW-1:0]    rp;                 // wp - shift, for the step at wp
+            reg              nz;                 // shift != 0
+            initial begin rp = {AW{1'b0}}; nz = 1'b0; end
+            always @(posedge clk) begin
+                rp <= (en ? wp + 1'b1 : wp) - shift[AW-1:0];
+                nz <= (shift != 8'd0);
+            end
             wire             ln = (NEG != 0) && neg;       // the left view is the delayed one
             wire [WIDTH-1:0] delayed = nz ? mem[rp] : (ln ? l : r);
             always @(posedge clk) if (en) begin
