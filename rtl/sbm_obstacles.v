@@ -223,15 +223,23 @@ module sbm_obstacles #(
             end
         end
     endgenerate
-    reg              b_v, b_sof, b_eof, b_counted, b_close, b_qhit;
+    reg              b_v, b_sof, b_eof, b_counted, b_qhit;
     reg [NBANDS-1:0] b_sel;
     reg [DIM_W-1:0]  b_x, b_y;
     reg [15:0]       b_dep, b_disp;
     reg [23:0]       b_minpix;      // the frame's min_pixels, taken at its first beat
+    // each band's near-count operands, its own registers (`keep`): {the beat is its and close, a frame's
+    // first beat}, so that the count's adder starts beside it, not at b_sel and b_sof, whose other loads
+    // spread over the die (A's worst path on da3a8a7: b_sel -> 101 tiles -> cnt)
+    reg [NBANDS-1:0] b_inc, b_fst;
+    (* keep *) always @(posedge clk) begin
+        b_inc <= (ge[NBANDS-1:0] & ~ge[NBANDS:1]) & {NBANDS{a_close}};
+        b_fst <= {NBANDS{a_sof}};
+    end
     always @(posedge clk) begin
         b_v <= !rst && a_v;
         b_sel <= ge[NBANDS-1:0] & ~ge[NBANDS:1];
-        b_sof <= a_sof; b_eof <= a_eof; b_counted <= a_counted; b_close <= a_close; b_qhit <= a_qhit;
+        b_sof <= a_sof; b_eof <= a_eof; b_counted <= a_counted; b_qhit <= a_qhit;
         b_x <= a_x; b_y <= a_y; b_dep <= a_dep; b_disp <= a_disp;
         if (a_v && a_sof) b_minpix <= cur[MP_LO +: 24];
     end
@@ -244,12 +252,12 @@ module sbm_obstacles #(
     generate
         for (k = 0; k < NBANDS; k = k + 1) begin : g_band
             wire             base_has = !b_sof && has[k];
-            wire [CNT_W-1:0] base_cnt = b_sof ? {CNT_W{1'b0}} : cnt[k * CNT_W +: CNT_W];
+            wire [CNT_W-1:0] base_cnt = b_fst[k] ? {CNT_W{1'b0}} : cnt[k * CNT_W +: CNT_W];
             wire             mine = b_sel[k] && b_counted;
             wire             take = mine && (!base_has || b_dep < mind[k * 16 +: 16]);
             always @(posedge clk) if (b_v) begin
                 has[k] <= base_has || mine;
-                cnt[k * CNT_W +: CNT_W] <= base_cnt + {{(CNT_W-1){1'b0}}, b_sel[k] && b_close};
+                cnt[k * CNT_W +: CNT_W] <= base_cnt + {{(CNT_W-1){1'b0}}, b_inc[k]};
                 if (take) begin
                     mind[k * 16 +: 16] <= b_dep;
                     mx[k * DIM_W +: DIM_W] <= b_x;
