@@ -231,14 +231,15 @@ module sbm_obstacles #(
     // each band's near-count operands, its own registers (`keep`): {the beat is its and close, a frame's
     // first beat}, so that the count's adder starts beside it, not at b_sel and b_sof, whose other loads
     // spread over the die (A's worst path on da3a8a7: b_sel -> 101 tiles -> cnt)
-    reg [NBANDS-1:0] b_inc, b_fst;
+    wire [NBANDS-1:0] sel_now = ge[NBANDS-1:0] & ~ge[NBANDS:1];
+    reg  [NBANDS-1:0] b_inc, b_fst;
     (* keep *) always @(posedge clk) begin
-        b_inc <= (ge[NBANDS-1:0] & ~ge[NBANDS:1]) & {NBANDS{a_close}};
+        b_inc <= sel_now & {NBANDS{a_close}};
         b_fst <= {NBANDS{a_sof}};
     end
     always @(posedge clk) begin
         b_v <= !rst && a_v;
-        b_sel <= ge[NBANDS-1:0] & ~ge[NBANDS:1];
+        b_sel <= sel_now;
         b_sof <= a_sof; b_eof <= a_eof; b_counted <= a_counted; b_qhit <= a_qhit;
         b_x <= a_x; b_y <= a_y; b_dep <= a_dep; b_disp <= a_disp;
         if (a_v && a_sof) b_minpix <= cur[MP_LO +: 24];

@@ -127,7 +127,7 @@ def test_uniqueness_ratio_high_bits(sim, tmp_path):
     frames = synthetic_frames(cfg, sizes, seed=41, settings=settings)
     # the test can fail: at each ratio the uniqueness check decides pixels, and some survive it
     for f, uq in zip(frames, HIGH_UNIQUENESS, strict=True):
-        without = block_match(f.left, f.right, BMConfig(16, 5, cfg.prefilter, cfg.cap, cfg.texture, 0))
+        without = block_match(f.left, f.right, dataclasses.replace(cfg, uniqueness=0))
         assert (without >= 0).sum() > (f.expected >= 0).sum() > 0, f"uniqueness {uq} decides no pixel"
     run_frames(sim, core_params(cfg), frames, tmp_path)
 
