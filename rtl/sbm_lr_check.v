@@ -49,9 +49,14 @@ module sbm_lr_check #(
     localparam integer EW  = ((DW > 12) ? DW : 12) + 2;   // signed width of d +- 16 lim
     localparam [15:0]  INV = 16'hFFF0;               // -16
 
-    // ---- stage A: the centre registered, its claim's index (the rounded disparity, one-hot) and read offsets
+    // ---- stage A: the centre registered, its claim's index (the rounded disparity, one-hot) and read offsets.
+    // The rounded index (d + 8) >> 4 is the integer part plus the fraction's top bit, so the one-hot index
+    // is the integer part's decode, moved up one where that bit is set: no adder in front of the decode
+    // (on ffe8238 the adder's carry chain behind a 42-tile route from the decision was A-all's worst path).
+    // For d in range the move never leaves the NDISP indices: d >> 4 = NDISP - 1 only with fraction 0.
+    wire [IW-1:0]    d_int = in_disp[IW+3:4];
+    wire [NDISP-1:0] d_hot = {{(NDISP-1){1'b0}}, 1'b1} << d_int;
     /* verilator lint_off UNUSEDSIGNAL */        // (bits 3:0 are the fraction; the top bit is 0 for d in range)
-    wire [DW:0]   d_rnd = {1'b0, in_disp[DW-1:0]} + 8;
     wire [DW:0]   d_up  = {1'b0, in_disp[DW-1:0]} + 15;
     /* verilator lint_on UNUSEDSIGNAL */
     reg           ok_a;
@@ -62,7 +67,7 @@ module sbm_lr_check #(
     reg [7:0]     lim_a;
     always @(posedge clk) if (en) begin
         ok_a <= in_ok;
-        sel_a <= in_ok ? ({{(NDISP-1){1'b0}}, 1'b1} << d_rnd[IW+3:4]) : {NDISP{1'b0}};
+        sel_a <= !in_ok ? {NDISP{1'b0}} : in_disp[3] ? {d_hot[NDISP-2:0], 1'b0} : d_hot;
         j1_a <= d_up[IW+3:4];
         disp_a <= in_disp; on_a <= in_on; lim_a <= in_lim;
     end
