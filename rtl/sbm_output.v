@@ -57,7 +57,7 @@ module sbm_output #(
 `ifdef SBM_FORMAL_PORTS
     wire [DAW-1:0]     f_desc_wp, f_desc_rp;
     wire [QW-1:0]      f_desc_next;
-    wire               f_rs_skid_valid, f_pt_skid_valid;
+    wire               f_rs_skid_valid, f_pt_skid_valid, f_rs_valid_ce, f_pt_valid_ce;
     wire [DW-1:0]      f_rs_skid_data;
     wire [DW+2:0]      f_pt_skid_data;
 `endif
@@ -111,7 +111,7 @@ module sbm_output #(
         .s_data(res_data), .s_valid(!res_empty), .s_ready(rs_ready),
         .m_data(rs_data), .m_valid(rs_valid), .m_ready(rs_pop)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(f_rs_skid_valid), .f_skid_data(f_rs_skid_data)
+        , .f_skid_valid(f_rs_skid_valid), .f_skid_data(f_rs_skid_data), .f_valid_ce(f_rs_valid_ce)
 `endif
     );
 
@@ -171,7 +171,7 @@ module sbm_output #(
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(f_pt_skid_valid), .f_skid_data(f_pt_skid_data)
+        , .f_skid_valid(f_pt_skid_valid), .f_skid_data(f_pt_skid_data), .f_valid_ce(f_pt_valid_ce)
 `endif
     );
 
@@ -290,6 +290,7 @@ module sbm_output #(
         if (f_pt_skid_valid) assert(m_tvalid && !sk_ready);
         if (f_rs_skid_valid) assert(rs_valid && !rs_ready);
         if (!f_rst_last) assert(sk_ready == !f_pt_skid_valid && rs_ready == !f_rs_skid_valid);
+        assert(f_pt_valid_ce == m_tvalid && f_rs_valid_ce == rs_valid);   // each output enable's copy
         // the port's beats are the reader's next ones, in order; the raster stands right after them
         assert(f_x < f_w && f_y < f_h);
         if (f_pt_skid_valid)

@@ -17,6 +17,7 @@ module sbm_skid #(
     // formal only: the skid register, for the invariants of a module that contains this one (sbm_output)
     , output wire         f_skid_valid
     , output wire [W-1:0] f_skid_data
+    , output wire         f_valid_ce      // the output enable's copy of m_valid
 `endif
 );
     reg [W-1:0] skid_data;
@@ -26,21 +27,30 @@ module sbm_skid #(
     assign f_skid_data  = skid_data;
 `endif
     // Accepted beats go to the output register when it is free this clock, to the skid register otherwise;
-    // s_ready stays high while the skid register is empty.
+    // s_ready stays high while the skid register is empty. The output register's enable reads its own copy
+    // of m_valid (m_valid_ce, kept), so that the control flip-flops, which sit with the sender's logic, drive
+    // no enable of the W data flip-flops, which sit with the receiver (on 09a40fd, A-norm-all's worst path
+    // ran m_valid -> 48 + 87 tiles -> the enables of an output slice's 36 data bits).
     wire out_free = !m_valid || m_ready;
+    (* keep *) reg m_valid_ce;
+`ifdef SBM_FORMAL_PORTS
+    assign f_valid_ce = m_valid_ce;
+`endif
+    wire load_out = !m_valid_ce || m_ready;
     always @(posedge clk) begin
         if (rst) begin
-            s_ready <= 1'b0; m_valid <= 1'b0; skid_valid <= 1'b0;
+            s_ready <= 1'b0; m_valid <= 1'b0; m_valid_ce <= 1'b0; skid_valid <= 1'b0;
         end else begin
             if (out_free) begin
                 m_valid    <= skid_valid || (s_ready && s_valid);
+                m_valid_ce <= skid_valid || (s_ready && s_valid);
                 skid_valid <= 1'b0;
             end else if (s_ready && s_valid) begin
                 skid_valid <= 1'b1;
             end
             s_ready <= out_free ? 1'b1 : !(skid_valid || (s_ready && s_valid));
         end
-        if (out_free) m_data <= skid_valid ? skid_data : s_data;
+        if (load_out) m_data <= skid_valid ? skid_data : s_data;
         // loaded whenever s_ready (the skid register is then empty, and a beat that goes straight to m_data
         // leaves skid_valid low): its enable is a flip-flop, not m_valid and m_ready through a LUT
         if (s_ready) skid_data <= s_data;
@@ -84,6 +94,7 @@ module sbm_skid #(
     always @(*) if (f_past_valid && !rst) begin
         assert(f_count <= 2'd2);                           // no overflow
         assert(m_valid == (f_count != 2'd0));              // a beat inside is offered: none stuck, none made up
+        assert(m_valid_ce == m_valid);                     // the enable's copy
         assert(skid_valid == (f_count == 2'd2));
         if (skid_valid) assert(!s_ready);                  // the skid register takes what m_data cannot
         if (m_valid)    assert(m_data == f_q0);            // the oldest beat is at the output ...
