@@ -2,7 +2,7 @@
 //   winner     minimum SAD, ties to the largest disparity (sbm_argmin)
 //   texture    invalid if tex < cfg_tex (PREFILTER = 1 only)
 //   uniqueness invalid if some D with |D - best| >= 2 has SAD(D) <= minsad + floor(minsad * uR / 100)
-//              (uR = 0: off); floor(x / 100) as (x * 1374389535) >> 37, exact for x < 2**31; the SAD
+//              (uR = 0: off); floor(x / 100) by sbm_div_const (a constant multiply in LUT adders); the SAD
 //              vector waits in LUT RAM (sbm_lut_delay) for the threshold, then every SAD is compared
 //              with it in its own lane (sbm_uniq), so the argmin tree carries no far minimum
 //   sub-pixel  (SUBPIXEL = 1, 0 < best < NDISP-1) q = trunc((p - n) * 256 / den), den = 2 (max(p, n) - c),
@@ -46,8 +46,6 @@ module sbm_decide #(
     wire ed = en[sbm_en_dec_out(NDISP)];     // the divider, the output, the uniqueness test's last OR
     localparam integer LAST_I = NDISP - 1;
     localparam [IW-1:0] LAST = LAST_I[IW-1:0];
-    localparam [30:0] DIV100_M = 31'd1374389535;   // ceil(2**37 / 100)
-    localparam integer DIV100_S = 37;
 
     // ---- argmin, with the side-band delayed alongside
     wire [SW-1:0] minsad_t, prev_t, next_t;
@@ -120,38 +118,24 @@ module sbm_decide #(
         uon1     <= (cfg_uniq != 8'd0);
     end
 
-    // ---- D1p: prod1 = q0 + 4 q1 + 16 q2 + 64 q3 (two sums side by side, then theirs), split for the four
-    // DSP blocks behind. From here the product's path runs one enabled clock behind its side band: the
-    // partial products at D2a + 1, their sums at D2b + 1, the fraction at D2c + 1, the threshold at D2d + 1.
-    localparam integer PH = SW - 8;                 // prod1 = {ph (SW - 8 bits), pl (16 bits)}
+    // ---- D1p: prod1 = q0 + 4 q1 + 16 q2 + 64 q3 (two sums side by side, then theirs). From here the
+    // product's path runs one enabled clock behind its side band: floor(prod1 / 100) takes sbm_div_const's
+    // 3 enabled clocks (D2a + 1 .. D2c + 1), then the threshold's sum (D2d + 1).
     wire [SW+4:0] qs_lo = {3'd0, qu1[0 +: SW+2]} + {1'd0, qu1[SW+2 +: SW+2], 2'd0};
     wire [SW+4:0] qs_hi = {3'd0, qu1[2*(SW+2) +: SW+2]} + {1'd0, qu1[3*(SW+2) +: SW+2], 2'd0};
     /* verilator lint_off UNUSEDSIGNAL */
-    wire [SW+8:0] prod1 = {4'd0, qs_lo} + {qs_hi, 4'd0};     // < 2^(SW+8): its top bit is 0
+    wire [SW+8:0] prod1_s = {4'd0, qs_lo} + {qs_hi, 4'd0};   // < 2^(SW+8): its top bit is 0
     /* verilator lint_on UNUSEDSIGNAL */
-    reg [PH-1:0] ph1;
-    reg [15:0]   pl1;
-    always @(posedge clk) if (ec) begin
-        ph1 <= prod1[SW+7:16];
-        pl1 <= prod1[15:0];
-    end
+    reg [SW+7:0] prod1;
+    always @(posedge clk) if (ec) prod1 <= prod1_s[SW+7:0];
 
-    // ---- D2a: the constant multiply of floor(x / 100) as four registered partial products, each small
-    // enough for one DSP block (x split at bit 16, the 31-bit constant at bit 16); sub-pixel operands
-    reg [PH+14:0]      pp_hh1a;             // ph * DIV100_M[30:16]
-    reg [PH+15:0]      pp_hl1a;             // ph * DIV100_M[15:0]
-    reg [30:0]         pp_lh1a;             // pl * DIV100_M[30:16]
-    reg [31:0]         pp_ll1a;             // pl * DIV100_M[15:0]
+    // ---- D2a: the side band and the sub-pixel operands
     reg [SW-1:0]       minsad1a;
     reg [IW-1:0]       best1a;
     reg                inside1a, texfail1a, uon1a, neg1a, bzero1a;
     reg [SW-1:0]       a1a, b1a;
     wire           pgt = (p1 > n1);   // then max(p, n) - c = pm1 (one compare picks, no subtraction after it)
     always @(posedge clk) if (ec) begin
-        pp_hh1a   <= ph1 * DIV100_M[30:16];
-        pp_hl1a   <= ph1 * DIV100_M[15:0];
-        pp_lh1a   <= pl1 * DIV100_M[30:16];
-        pp_ll1a   <= pl1 * DIV100_M[15:0];
         minsad1a  <= minsad1;
         best1a    <= best1;
         inside1a  <= inside1;
@@ -183,20 +167,11 @@ module sbm_decide #(
     sbm_delay #(.WIDTH(CSW), .LAT(12)) u_dcost (.clk(clk), .en(ed), .d(minsad1a[CSW-1:0]), .q(cost_d));
     assign cost = {{(16-CSW){1'b0}}, cost_d};
 
-    // ---- D2b (+ 1): ph * DIV100_M and pl * DIV100_M
-    reg [PH+30:0]      pph1m;               // ph * DIV100_M
-    reg [46:0]         ppl1m;               // pl * DIV100_M
-    always @(posedge clk) if (ec) begin
-        pph1m     <= {pp_hh1a, 16'd0} + {15'd0, pp_hl1a};
-        ppl1m     <= {pp_lh1a, 16'd0} + {15'd0, pp_ll1a};
-    end
-
-    // ---- D2c (+ 1): the partial products summed: floor(prod1 / 100) = (prod1 * DIV100_M) >> 37
-    reg [SW+1:0]       frac1b;
-    /* verilator lint_off UNUSEDSIGNAL */
-    wire [SW+38:0] prod_m = {pph1m, 16'd0} + {{(SW-8){1'b0}}, ppl1m};   // the low 37 bits: the fraction
-    /* verilator lint_on UNUSEDSIGNAL */
-    always @(posedge clk) if (ec) frac1b <= prod_m[DIV100_S +: SW+2];
+    // ---- D2a + 1 .. D2c + 1: floor(prod1 / 100) in LUT adders (sbm_div_const: no DSP block, whose fixed
+    // sites and delay put the four constant-multiply DSP blocks of ffe8238 within 0.7 ns of the clock)
+    wire [SW+1:0]      frac1b;
+    sbm_div_const #(.XW(SW + 8), .QW(SW + 2), .DIV(100)) u_div100 (
+        .clk(clk), .en(ec), .x(prod1), .q(frac1b));
 
     // ---- D2d (+ 1): uniqueness threshold, as NT kept copies (each toward its lane groups of sbm_uniq, so
     // that no register drives all groups' threshold registers across the die)
