@@ -73,12 +73,13 @@ module sbm_decide #(
     reg [SW-1:0] minsad0;
     reg [IW-1:0] best0;
     reg [SW-1:0] prev0, next0;    // SAD(best - 1), SAD(best + 1) (the winner's own at either end)
-    // the product's own copy of minsad (`keep`: not merged with minsad0, whose subtractions and compares
-    // would pull it toward them)
+    // the product's own copy of minsad, not merged with minsad0, whose subtractions and compares would pull
+    // it toward them: both processes carry `keep` (Yosys merges a kept flip-flop with an equal one that is
+    // not kept)
     reg [SW-1:0] minsad0_m;
     (* keep *) always @(posedge clk) if (ec) minsad0_m <= minsad_t;
+    (* keep *) always @(posedge clk) if (ec) minsad0 <= minsad_t;
     always @(posedge clk) if (ec) begin
-        minsad0 <= minsad_t;
         best0   <= best_t;
         prev0   <= prev_t;
         next0   <= next_t;

@@ -228,19 +228,24 @@ module sbm_obstacles #(
     reg [DIM_W-1:0]  b_x, b_y;
     reg [15:0]       b_dep, b_disp;
     reg [23:0]       b_minpix;      // the frame's min_pixels, taken at its first beat
-    // each band's near-count operands, its own registers (`keep`): {the beat is its and close, a frame's
-    // first beat}, so that the count's adder starts beside it, not at b_sel and b_sof, whose other loads
-    // spread over the die (A's worst path on da3a8a7: b_sel -> 101 tiles -> cnt)
+    // each band's near-count operands, its own registers: {the beat is its and close, a frame's first beat},
+    // so that the count's adder starts beside it, not at b_sel and b_sof, whose other loads spread over the
+    // die (A's worst path on da3a8a7: b_sel -> 101 tiles -> cnt). The first-beat copies are equal: each is a
+    // process of its own with `keep`, and so is b_sof's, or Yosys merges them into one flip-flop.
     wire [NBANDS-1:0] sel_now = ge[NBANDS-1:0] & ~ge[NBANDS:1];
     reg  [NBANDS-1:0] b_inc, b_fst;
-    (* keep *) always @(posedge clk) begin
-        b_inc <= sel_now & {NBANDS{a_close}};
-        b_fst <= {NBANDS{a_sof}};
-    end
+    always @(posedge clk) b_inc <= sel_now & {NBANDS{a_close}};
+    genvar fk;
+    generate
+        for (fk = 0; fk < NBANDS; fk = fk + 1) begin : g_fst
+            (* keep *) always @(posedge clk) b_fst[fk] <= a_sof;
+        end
+    endgenerate
+    (* keep *) always @(posedge clk) b_sof <= a_sof;
     always @(posedge clk) begin
         b_v <= !rst && a_v;
         b_sel <= sel_now;
-        b_sof <= a_sof; b_eof <= a_eof; b_counted <= a_counted; b_qhit <= a_qhit;
+        b_eof <= a_eof; b_counted <= a_counted; b_qhit <= a_qhit;
         b_x <= a_x; b_y <= a_y; b_dep <= a_dep; b_disp <= a_disp;
         if (a_v && a_sof) b_minpix <= cur[MP_LO +: 24];
     end

@@ -28,22 +28,21 @@ module sbm_skid #(
 `endif
     // Accepted beats go to the output register when it is free this clock, to the skid register otherwise;
     // s_ready stays high while the skid register is empty. The output register's enable reads its own copy
-    // of m_valid (m_valid_ce, kept), so that the control flip-flops, which sit with the sender's logic, drive
+    // of m_valid (m_valid_ce), so that the control flip-flops, which sit with the sender's logic, drive
     // no enable of the W data flip-flops, which sit with the receiver (on 09a40fd, A-norm-all's worst path
     // ran m_valid -> 48 + 87 tiles -> the enables of an output slice's 36 data bits).
     wire out_free = !m_valid || m_ready;
-    (* keep *) reg m_valid_ce;
+    reg  m_valid_ce;
 `ifdef SBM_FORMAL_PORTS
     assign f_valid_ce = m_valid_ce;
 `endif
     wire load_out = !m_valid_ce || m_ready;
     always @(posedge clk) begin
         if (rst) begin
-            s_ready <= 1'b0; m_valid <= 1'b0; m_valid_ce <= 1'b0; skid_valid <= 1'b0;
+            s_ready <= 1'b0; m_valid <= 1'b0; skid_valid <= 1'b0;
         end else begin
             if (out_free) begin
                 m_valid    <= skid_valid || (s_ready && s_valid);
-                m_valid_ce <= skid_valid || (s_ready && s_valid);
                 skid_valid <= 1'b0;
             end else if (s_ready && s_valid) begin
                 skid_valid <= 1'b1;
@@ -55,6 +54,11 @@ module sbm_skid #(
         // leaves skid_valid low): its enable is a flip-flop, not m_valid and m_ready through a LUT
         if (s_ready) skid_data <= s_data;
     end
+    // the copy follows m_valid's rule on its own enable (load_out, equal to out_free since the copies are
+    // equal): an enable of its own keeps Yosys from merging it with m_valid, which a keep attribute does not
+    always @(posedge clk)
+        if (rst) m_valid_ce <= 1'b0;
+        else if (load_out) m_valid_ce <= skid_valid || (s_ready && s_valid);
 
 `ifdef FORMAL
     // Properties (tb/formal/sbm_skid.sby, proved by k-induction). The upstream obeys AXI4-Stream: a beat
