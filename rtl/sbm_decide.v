@@ -34,6 +34,8 @@ module sbm_decide #(
     input  wire [15:0]        cfg_tex,        // LA + 2 enabled clocks after sad (with the tree's result, at
     input  wire [7:0]         cfg_uniq,       // D1's input): the caller's delay line carries them that far
     output reg  [15:0]        disp,
+    output reg                disp_ok,        // with disp: disp != -16, a register of its own (the left-right
+                                              // check gates its 64 claim decodes with it: no compare of disp)
     output wire [15:0]        cost            // with disp: the winner's SAD as OpenCV's int16 (its low 16 bits)
 );
 `include "sbm_pipeline.vh"
@@ -252,6 +254,7 @@ module sbm_decide #(
     wire          borrow = dneg[7] && dq[7][7:4] != 4'd0;
     wire [IW-1:0] hi     = borrow ? dbest[7] - 1'b1 : dbest[7];
     always @(posedge clk) if (ed) begin
+        disp_ok <= !dinv[7];
         if (dinv[7])      disp <= 16'hFFF0;
         else if (dsub[7]) disp <= {{(16-(IW+4)){1'b0}}, hi, low[7:4]};
         else              disp <= {{(16-(IW+4)){1'b0}}, dbest[7], 4'd0};

@@ -474,10 +474,11 @@ module stereo_bm_core #(
         .clk(clk), .en(en_fb), .d(d_fb), .q(fb_d));
 
     wire [15:0] disp_dec, cost_dec, disp;
+    wire        disp_dec_ok;
     sbm_decide #(.NDISP(NDISP), .SW(SW), .TW(TW), .IW(IW), .PREFILTER(PREFILTER), .SUBPIXEL(SUBPIXEL),
                  .LG(LG)) u_dec (
         .clk(clk), .en(en_dec), .sad(sad), .tex(tex), .cfg_tex(tex_c), .cfg_uniq(uniq_c), .disp(disp_dec),
-        .cost(cost_dec));
+        .disp_ok(disp_dec_ok), .cost(cost_dec));
 
     // ---- the left-right check (LR_CHECK = 1) on the decided centres, before minDisparity's offset: the
     // centres of the check's columns (st_lr) with a valid disparity take part, with their frame's setting
@@ -488,12 +489,12 @@ module stereo_bm_core #(
             sbm_delay #(.WIDTH(10), .LAT(LAT_W + LAT_CL + LAT_D), .NEN(NCF)) u_dlr (
                 .clk(clk), .en(en_cfg), .d({d_lr, d_lr_on, d_lr_max}), .q({lr_part, lr_on, lr_max}));
             sbm_lr_check #(.NDISP(NDISP), .IW(IW)) u_lr (
-                .clk(clk), .en(en_v[sbm_en_lr(NDISP)]), .in_ok(lr_part && disp_dec != 16'hFFF0),
+                .clk(clk), .en(en_v[sbm_en_lr(NDISP)]), .in_ok(lr_part && disp_dec_ok),
                 .in_disp(disp_dec), .in_cost(cost_dec), .in_on(lr_on), .in_lim(lr_max), .disp(disp));
         end else begin : g_no_lr
             assign disp = disp_dec;
             /* verilator lint_off UNUSEDSIGNAL */
-            wire unused_lr = d_lr ^ d_lr_on ^ (^d_lr_max) ^ (^cost_dec) ^ en_v[sbm_en_lr(NDISP)];
+            wire unused_lr = d_lr ^ d_lr_on ^ (^d_lr_max) ^ (^cost_dec) ^ disp_dec_ok ^ en_v[sbm_en_lr(NDISP)];
             /* verilator lint_on UNUSEDSIGNAL */
         end
     endgenerate
