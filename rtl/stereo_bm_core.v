@@ -599,7 +599,9 @@ module stereo_bm_core #(
     wire [OBW-1:0]  ob_in = {cfg_width, cfg_roi_x0, cfg_roi_y0, cfg_roi_x1, cfg_roi_y1, cfg_query_x, cfg_query_y,
                              cfg_near, cfg_min_pixels};
     reg  [OBW-1:0]  ob_1, ob_2;
-    always @(posedge clk) begin ob_1 <= ob_in; ob_2 <= ob_1; end
+    // (kept: ob_1 and ob_2 equal the input controller's own registers of cfg_width, which are kept too, so that
+    // Yosys does not merge them into one flip-flop for both sides of the die)
+    (* keep *) always @(posedge clk) begin ob_1 <= ob_in; ob_2 <= ob_1; end
     wire [DIM_W-1:0] ob_width, ob_roi_x0, ob_roi_y0, ob_roi_x1, ob_roi_y1, ob_query_x, ob_query_y;
     wire [15:0]      ob_near;
     wire [23:0]      ob_min_pixels;
