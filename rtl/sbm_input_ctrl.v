@@ -247,7 +247,7 @@ module sbm_input_ctrl #(
     wire            mind_ok = (mind_s <= MDMAX) && (mind_s >= MDMIN);
     wire [7:0]      mneg_c = 8'd0 - cfg_mind[7:0];
     wire [LXW-1:0]  mind_x = {{(LXW-9){cfg_mind[8]}}, cfg_mind};     // sign-extended
-    always @(posedge clk) begin
+    (* keep *) always @(posedge clk) begin
         c_height <= cfg_height; c_cap <= cfg_cap; c_tex <= cfg_tex;
         c_uniq <= cfg_uniq; c_fb <= cfg_fb; c_mind <= cfg_mind;
         c_neg <= cfg_mind[8];
@@ -268,14 +268,15 @@ module sbm_input_ctrl #(
         c_lr_on <= cfg_lr_on; c_lr_max <= cfg_lr_max;
         sof_wait <= !rst && s_tvalid && s_tuser && !s_tready;
     end
-    // the width in processes of their own, kept: the core's obstacle settings register the same input twice
-    // (ob_1, ob_2), and Yosys merged those equal flip-flops with these, so that the obstacle stage's band
-    // edge adders and this block's width arithmetic shared one register and logic across the die (A-all's
-    // worst path on 9a5ce89: q_width -> 67 tiles -> an edge adder -> 30 tiles -> fw_m1)
+    // Both stages are kept, bit for bit: the core's obstacle settings register cfg_width twice too (ob_1,
+    // ob_2), and Yosys merged those flip-flops with this block's equal ones (the width, and the low bits of
+    // c_wt, which adding R leaves alone), so that the obstacle stage's band-edge adders and this block's
+    // width arithmetic shared registers and logic across the die (A-all's worst path on 9a5ce89: q_width ->
+    // 67 tiles -> an edge adder -> 30 tiles -> fw_m1)
     (* keep *) always @(posedge clk) c_width <= cfg_width;
     (* keep *) always @(posedge clk) q_width <= c_width;
     // the second stage: what the start decision and a frame's start read
-    always @(posedge clk) begin
+    (* keep *) always @(posedge clk) begin
         q_cap <= c_cap;
         q_fb <= c_fb;
         q_height <= c_height;
