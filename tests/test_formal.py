@@ -51,8 +51,8 @@ def test_proof_passes(name, tasks, tmp_path):
 
 PLANTED = [
     # the skid register's beat is dropped: the output takes the new beat when both are there
-    pytest.param("sbm_skid", "prove", "if (out_free) m_data <= skid_valid ? skid_data : s_data;",
-                 "if (out_free) m_data <= s_data;", id="sbm_skid"),
+    pytest.param("sbm_skid", "prove", "if (load_out) m_data <= skid_valid ? skid_data : s_data;",
+                 "if (load_out) m_data <= s_data;", id="sbm_skid"),
     # a write into a full FIFO overwrites the oldest entry
     pytest.param("sbm_fifo", "prove", "wire do_wr = wr_en && !full;", "wire do_wr = wr_en;", id="sbm_fifo"),
     # teof on every line's last beat
