@@ -53,16 +53,16 @@ module sbm_div_const #(
             f_mult = ((64'd1 << s) + dd - 1) / dd;
         end
     endfunction
-    // the canonical signed-digit form of m: the k-th nonzero digit's position (f_cpos) and sign (f_cneg,
-    // 1 for -1), and the number of nonzero digits (f_cnum)
-    function integer f_cpos(input [63:0] m, input integer k);
+    // the canonical signed-digit form of m: its k-th nonzero digit as 2 * position + (1 for -1, 0 for +1),
+    // -1 when m has no k-th digit; the number of nonzero digits (f_cnum) counts them
+    function integer f_csd(input [63:0] m, input integer k);
         reg [63:0] v;
         integer i, n;
         begin
-            v = m; n = 0; f_cpos = -1;
+            v = m; n = 0; f_csd = -1;
             for (i = 0; i < 64; i = i + 1) begin
                 if (v[0]) begin
-                    if (n == k && f_cpos < 0) f_cpos = i;
+                    if (n == k) f_csd = 2 * i + (v[1] ? 1 : 0);
                     n = n + 1;
                     if (v[1]) v = v + 1; else v = v - 1;   // digit -1 for ..11, +1 for ..01
                 end
@@ -70,33 +70,11 @@ module sbm_div_const #(
             end
         end
     endfunction
-    function integer f_cneg(input [63:0] m, input integer k);
-        reg [63:0] v;
-        integer i, n;
-        begin
-            v = m; n = 0; f_cneg = 0;
-            for (i = 0; i < 64; i = i + 1) begin
-                if (v[0]) begin
-                    if (n == k) f_cneg = v[1] ? 1 : 0;
-                    n = n + 1;
-                    if (v[1]) v = v + 1; else v = v - 1;
-                end
-                v = v >> 1;
-            end
-        end
-    endfunction
     function integer f_cnum(input [63:0] m);
-        reg [63:0] v;
-        integer i;
+        integer k;
         begin
-            v = m; f_cnum = 0;
-            for (i = 0; i < 64; i = i + 1) begin
-                if (v[0]) begin
-                    f_cnum = f_cnum + 1;
-                    if (v[1]) v = v + 1; else v = v - 1;
-                end
-                v = v >> 1;
-            end
+            f_cnum = 0;
+            for (k = 0; k < 64; k = k + 1) if (f_csd(m, k) >= 0) f_cnum = k + 1;
         end
     endfunction
     function integer f_bits(input [63:0] m);              // the bit width of m
@@ -137,9 +115,9 @@ module sbm_div_const #(
             for (j = 0; j < 3; j = j + 1) begin : g_term
                 localparam integer K = g * G + j;                 // the digit's index
                 if (j < G && K < ND) begin : g_digit
-                    localparam integer P = f_cpos(M, K);
-                    wire [RW-1:0] sh = xe << P;
-                    assign term[j*RW +: RW] = (f_cneg(M, K) != 0) ? {RW{1'b0}} - sh : sh;
+                    localparam integer DG = f_csd(M, K);
+                    wire [RW-1:0] sh = xe << (DG / 2);
+                    assign term[j*RW +: RW] = (DG % 2 != 0) ? {RW{1'b0}} - sh : sh;
                 end else begin : g_none
                     assign term[j*RW +: RW] = {RW{1'b0}};
                 end
