@@ -21,7 +21,7 @@ localparam integer SBM_LAT_W = SBM_LAT_WIN + 1;            // sbm_window + sbm_m
                                                            // the cost compares
 // sbm_prefilter_norm (PREFILTER = 2), in front of the window: its stages and two adder trees of SIZE inputs
 function integer sbm_lat_pf(input integer prefilter, input integer size);
-    sbm_lat_pf = (prefilter == 2) ? 10 + 2 * $clog2(size) : 0;
+    sbm_lat_pf = (prefilter == 2) ? 11 + 2 * $clog2(size) : 0;
 endfunction
 localparam integer SBM_LAT_Z = 19;                         // sbm_depth: minDisparity offset, operand register,
                                                            // sbm_divider (QW 16)

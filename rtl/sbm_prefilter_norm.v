@@ -23,8 +23,10 @@
 // themselves are of no use (the cost holds column W - 1 there).
 //
 // Line buffer: one word per column of 2 PR rows plus the two edge rows, 16 bits each ({right, left}), read at
-// xi through the RAM's output register (a block RAM's clock-to-output then ends at a flip-flop) and written
-// back three steps later from a register.
+// xi through two output registers (OUTREG 2: the block RAM's clock-to-output ends at a flip-flop whose only
+// load is the second, so it sits beside the RAM however far the taps' multiplexers are placed) and written
+// back four steps later from a register (rows have at least SIZE >= 5 columns, so before the column's next
+// read).
 // Latency: sbm_pipeline.vh's sbm_lat_pf(2, SIZE) enabled clocks from a step to q (the vertical sums'
 // and the box's adder trees, the constant products, the clamp's compares and its multiplexer are
 // registered apart). Throughput: one pixel per enabled clock.
@@ -65,34 +67,36 @@ module sbm_prefilter_norm #(
     generate
         `SBM_REQUIRE(g_bad_size, SIZE % 2 == 1 && SIZE >= 5 && SIZE <= 21,
                      "sbm_prefilter_norm: SIZE must be odd and 5 .. 21")
-        `SBM_REQUIRE(g_bad_lat, sbm_lat_pf(2, SIZE) == 3 + LT + 2 + LT + 5,
+        `SBM_REQUIRE(g_bad_lat, sbm_lat_pf(2, SIZE) == 4 + LT + 2 + LT + 5,
                      "sbm_prefilter_norm: sbm_lat_pf does not match the module's stages")
     endgenerate
 
-    // ---- stages 1 and 2: the step, and the column's older rows and edge rows from the line buffer (its
-    // output register: two steps); the row's borders beside them
-    reg [XW-1:0] xi1, xi2, xi3;
-    reg [15:0]   pix1, pix2;
-    reg          first1, last1, first2, last2;
-    reg [1:0]    tl1, tl2, tl3;           // {st_tail0, st_tail}
-    reg [5:0]    cap1, cap2;
+    // ---- stages 1 .. 3: the step, and the column's older rows and edge rows from the line buffer (its two
+    // output registers: three steps); the row's borders beside them
+    reg [XW-1:0] xi1, xi2, xi3, xi4;
+    reg [15:0]   pix1, pix2, pix3;
+    reg          first1, last1, first2, last2, first3, last3;
+    reg [1:0]    tl1, tl2, tl3, tl4;      // {st_tail0, st_tail}
+    reg [5:0]    cap1, cap2, cap3;
     wire [WW-1:0] rdata;
-    reg  [WW-1:0] wb3;
+    reg  [WW-1:0] wb4;
     always @(posedge clk) if (en) begin
         xi1 <= st_xi; pix1 <= st_pix; first1 <= st_first; last1 <= st_last; cap1 <= st_cap;
         xi2 <= xi1; pix2 <= pix1; first2 <= first1; last2 <= last1; cap2 <= cap1;
-        tl1 <= {st_tail0, st_tail}; tl2 <= tl1; tl3 <= tl2;
+        xi3 <= xi2; pix3 <= pix2; first3 <= first2; last3 <= last2; cap3 <= cap2;
+        tl1 <= {st_tail0, st_tail}; tl2 <= tl1; tl3 <= tl2; tl4 <= tl3;
     end
 
     // The row's vertical borders. A row's first step (xi = 0) counts the rows since the frame's row 0 (sf)
     // and since its last row (past, once seen); stage 1 turns them into the taps' masks for the steps of that
-    // row, which stage 3 applies. A tap t (raw row yi - t) of the sum around row yi - PR is above the frame when
+    // row, which stage 4 applies (they wait one step in above2 and below2, beside the line buffer's second
+    // output register). A tap t (raw row yi - t) of the sum around row yi - PR is above the frame when
     // t > PR + dtop, below it when t < PR - dbot (dtop, dbot: rows to the frame's edges, at most PR). While
     // sf < PR the centre is the frame before's row h - PR + sf: PR - 1 - sf rows above its last row (merged
     // frames) or no pixel (a frame from idle).
     reg [RW-1:0] sf, past;
     reg          seen;
-    reg [NT-1:0] above1, below1;
+    reg [NT-1:0] above1, below1, above2, below2;
     reg [RW-1:0] dtop, dbot;
     integer t;
     always @(posedge clk) if (en && st_xi == {XW{1'b0}}) begin
@@ -114,33 +118,36 @@ module sbm_prefilter_norm #(
             above1[t] <= (t > PR + {{(32-RW){1'b0}}, dtop});
             below1[t] <= (t + {{(32-RW){1'b0}}, dbot} < PR);
         end
-    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(1)) u_lines (
+    always @(posedge clk) if (en) begin
+        above2 <= above1; below2 <= below1;
+    end
+    sbm_sdp_ram #(.WIDTH(WW), .DEPTH(MAX_WIDTH), .AW(XW), .OUTREG(2)) u_lines (
         .clk(clk),
-        .we(en), .waddr(xi3), .wdata(wb3),
+        .we(en), .waddr(xi4), .wdata(wb4),
         .re(en), .raddr(st_xi), .rdata(rdata)
     );
     // tap t: raw row yi - t (t = 0 the step's pixel), the edge rows in slots 2 PR and 2 PR + 1
-    wire [NT*16-1:0] taps  = {rdata[0 +: (NT-1)*16], pix2};
+    wire [NT*16-1:0] taps  = {rdata[0 +: (NT-1)*16], pix3};
     wire [15:0]      e_top = rdata[2*PR*16 +: 16];
     wire [15:0]      e_bot = rdata[(2*PR+1)*16 +: 16];
 
-    // ---- stage 3: the taps with the frame's edge rows in place of rows outside it; the word written back
-    reg [NT*16-1:0] mt3;
-    reg [5:0]       cap3;
+    // ---- stage 4: the taps with the frame's edge rows in place of rows outside it; the word written back
+    reg [NT*16-1:0] mt4;
+    reg [5:0]       cap4;
     integer k;
     always @(posedge clk) if (en) begin
         for (k = 0; k < NT; k = k + 1)
-            mt3[k*16 +: 16] <= above1[k] ? e_top : below1[k] ? e_bot : taps[k*16 +: 16];
-        wb3 <= {last2 ? pix2 : e_bot, first2 ? pix2 : e_top, taps[0 +: (NT-1)*16]};
-        xi3 <= xi2; cap3 <= cap2;
+            mt4[k*16 +: 16] <= above2[k] ? e_top : below2[k] ? e_bot : taps[k*16 +: 16];
+        wb4 <= {last3 ? pix3 : e_bot, first3 ? pix3 : e_top, taps[0 +: (NT-1)*16]};
+        xi4 <= xi3; cap4 <= cap3;
     end
 
-    // ---- stages 4 .. 3 + LT: the vertical sums; beside them the centre column's pixels (rows y-1, y, y+1)
+    // ---- stages 5 .. 4 + LT: the vertical sums; beside them the centre column's pixels (rows y-1, y, y+1)
     // and the column
     reg [NT*8-1:0] mt_l, mt_r;
     always @* for (k = 0; k < NT; k = k + 1) begin
-        mt_l[k*8 +: 8] = mt3[k*16 +: 8];
-        mt_r[k*8 +: 8] = mt3[k*16 + 8 +: 8];
+        mt_l[k*8 +: 8] = mt4[k*16 +: 8];
+        mt_r[k*8 +: 8] = mt4[k*16 + 8 +: 8];
     end
     wire [CS_W-1:0] cs_l, cs_r;
     sbm_adder_tree #(.N(NT), .IN_W(8), .OUT_W(CS_W)) u_csl (.clk(clk), .en(en), .in(mt_l), .sum(cs_l));
@@ -150,10 +157,10 @@ module sbm_prefilter_norm #(
     wire [5:0]    capv;
     wire [1:0]    tlv;
     sbm_delay #(.WIDTH(48 + XW + 6 + 2), .LAT(LT)) u_dv (
-        .clk(clk), .en(en), .d({mt3[(PR+1)*16 +: 16], mt3[PR*16 +: 16], mt3[(PR-1)*16 +: 16], xi3, cap3, tl3}),
+        .clk(clk), .en(en), .d({mt4[(PR+1)*16 +: 16], mt4[PR*16 +: 16], mt4[(PR-1)*16 +: 16], xi4, cap4, tl4}),
         .q({pv, xv, capv, tlv}));
 
-    // ---- stage 4 + LT: the horizontal chain of vertical sums (entry 0: column xv, entry k: k columns
+    // ---- stage 5 + LT: the horizontal chain of vertical sums (entry 0: column xv, entry k: k columns
     // before, across the row's end); the centre's pixels; the edge columns' sums, kept at a row's first column
     // (E_left its own, E_right the row before's last)
     reg [NT*2*CS_W-1:0] ch;               // {right, left} sums per entry
@@ -188,10 +195,10 @@ module sbm_prefilter_norm #(
     end
     always @* pud = pud_ch[PR*32 +: 32];
 
-    // ---- stage 5 + LT: the window's columns outside the row take its edge columns' sums. The centre is
+    // ---- stage 6 + LT: the window's columns outside the row take its edge columns' sums. The centre is
     // the chain's newest column less PR, or for the first PR columns of a row the row before's column
     // W + xv - PR. The 3 x 3 cross alike, summed over two stages: the pairs {left + right} and {4 centre +
-    // up} here, with down beside them; their sum at stage 6 + LT.
+    // up} here, with down beside them; their sum at stage 7 + LT.
     reg [NT*2*CS_W-1:0] hv;
     reg [8:0]           lr_l, lr_r;       // left + right neighbour
     reg [10:0]          cu_l, cu_r;       // 4 centre + up
@@ -212,7 +219,7 @@ module sbm_prefilter_norm #(
         dn   <= {pud[8 +: 8], pud[0 +: 8]};
         capm <= caph;
     end
-    // ---- stage 6 + LT: the cross, st = 4 centre + up + down + left + right (at most 8 x 255)
+    // ---- stage 7 + LT: the cross, st = 4 centre + up + down + left + right (at most 8 x 255)
     reg [11:0] st_l, st_r;
     reg [5:0]  caps;
     always @(posedge clk) if (en) begin
@@ -221,7 +228,7 @@ module sbm_prefilter_norm #(
         caps <= capm;
     end
 
-    // ---- stages 6 + LT .. 5 + 2 LT: the box
+    // ---- stages 7 + LT .. 6 + 2 LT: the box
     reg [NT*CS_W-1:0] hv_l, hv_r;
     always @* for (e = 0; e < NT; e = e + 1) begin
         hv_l[e*CS_W +: CS_W] = hv[e*2*CS_W +: CS_W];
@@ -235,7 +242,7 @@ module sbm_prefilter_norm #(
     sbm_delay #(.WIDTH(30), .LAT(LT - 1)) u_dst (.clk(clk), .en(en), .d({st_r, st_l, caps}),
                                                 .q({stb_r, stb_l, capb}));
 
-    // ---- stages 6 + 2 LT and 7 + 2 LT: the constant products
+    // ---- stages 7 + 2 LT and 8 + 2 LT: the constant products
     localparam [PW_W-1:0] C_SG = SG[PW_W-1:0];
     localparam [PW_W-1:0] C_SS = SS[PW_W-1:0];
     // (two registers behind each product: the multiplier's output register, then one beside the subtraction)
@@ -250,7 +257,7 @@ module sbm_prefilter_norm #(
         capp0 <= capb; capp <= capp0;
     end
 
-    // ---- stage 8 + 2 LT: val = (a - b) >> 10, signed (|val| < 2^(PW_W-10))
+    // ---- stage 9 + 2 LT: val = (a - b) >> 10, signed (|val| < 2^(PW_W-10))
     localparam integer VW = PW_W - 10 + 1;
     reg signed [VW-1:0] v_l, v_r;
     reg [5:0]           capv2;
@@ -264,7 +271,7 @@ module sbm_prefilter_norm #(
         capv2 <= capp;
     end
 
-    // ---- stage 9 + 2 LT: the clamp's compares and val + cap, side by side
+    // ---- stage 10 + 2 LT: the clamp's compares and val + cap, side by side
     reg       gt_l, gt_r, lt_l, lt_r;
     reg [7:0] s_l, s_r, cap2x;
     wire signed [VW-1:0] lim  = $signed({{(VW-6){1'b0}}, capv2});
@@ -277,7 +284,7 @@ module sbm_prefilter_norm #(
         cap2x <= {1'b0, capv2, 1'b0};
     end
 
-    // ---- stage 10 + 2 LT: 2 cap, 0 or val + cap
+    // ---- stage 11 + 2 LT: 2 cap, 0 or val + cap
     always @(posedge clk) if (en) begin
         q[7:0]  <= gt_l ? cap2x : lt_l ? 8'd0 : s_l;
         q[15:8] <= gt_r ? cap2x : lt_r ? 8'd0 : s_r;
