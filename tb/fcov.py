@@ -268,18 +268,19 @@ def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: i
 
 def output_classes(left: np.ndarray, right: np.ndarray, cfg, disp: np.ndarray, depth: np.ndarray) -> set[str]:
     """Which of OUTPUT_BINS a frame's model output holds (cfg: models.stereobm.BMConfig)."""
-    from models.stereobm import box_sum, prefilter, sad_volume
+    from models.stereobm import prefilter, sad_volume, texture_sums
 
     out: set[str] = set()
     h, w = left.shape
-    r, x0, nd = cfg.radius, cfg.first_valid_column, cfg.ndisp
+    r, nd = cfg.radius, cfg.ndisp
+    x_lo, x_hi = cfg.valid_columns(w)                       # OpenCV's valid columns (minDisparity's borders)
     low = 16 * cfg.min_disp                                 # the range's low end (disparity minDisparity)
     valid = disp != cfg.invalid
     if valid.any():
         out.add("valid")
     inside = np.zeros((h, w), bool)
-    if w - r > x0 and h - r > r:
-        inside[r:h - r, x0:w - r] = True
+    if x_hi > x_lo and h - r > r:
+        inside[r:h - r, x_lo:x_hi] = True
     if (~inside).any():
         out.add("invalid: border")
     if (depth[valid] == 65535).any():
@@ -293,24 +294,28 @@ def output_classes(left: np.ndarray, right: np.ndarray, cfg, disp: np.ndarray, d
     if not inside.any():
         return out
     lp, rp = prefilter(left, cfg), prefilter(right, cfg)
-    sad = sad_volume(lp, rp, cfg)
+    sad = sad_volume(lp, rp, cfg, x_lo, x_hi)
     minsad = sad.min(axis=0)
     best = nd - 1 - np.argmin(sad[::-1], axis=0)           # ties to the largest disparity
-    v_in = valid[r:h - r, x0:w - r]
+    v_in = valid[r:h - r, x_lo:x_hi]
     if ((sad == minsad).sum(axis=0) > 1).any():
         out.add("argmin tie")
     if (v_in & (best == 1)).any() and nd >= 3:
         out.add("refined next to the low end (best = 1)")
     if (v_in & (best == nd - 2)).any() and nd >= 3:
         out.add("refined next to the high end (best = NDISP-2)")
-    tex_bad = np.zeros(minsad.shape, bool)
-    if cfg.prefilter == "xsobel" and cfg.texture > 0:
-        tex = box_sum(np.abs(lp[:, x0 - r:] - cfg.cap).astype(np.int32), cfg.block)
-        tex_bad = tex < cfg.texture
-        if tex_bad.any():
-            out.add("invalid: texture")
-    if cfg.uniqueness > 0 and (~v_in & ~tex_bad).any():
-        out.add("invalid: uniqueness")   # invalid inside the valid region, not for texture
+    tex = texture_sums(lp, cfg, x_lo, x_hi)
+    tex_bad = np.zeros(minsad.shape, bool) if tex is None or cfg.texture <= 0 else tex < cfg.texture
+    if tex_bad.any():
+        out.add("invalid: texture")
+    if cfg.uniqueness > 0:
+        # the uniqueness test itself (models.stereobm.decide), apart from the left-right check's invalid pixels
+        m64 = minsad.astype(np.int64)
+        thr = m64 + (m64 * cfg.uniqueness) // 100
+        d = np.arange(nd)[:, None, None]
+        uniq_bad = ((sad <= thr) & (np.abs(best - d) >= 2)).any(axis=0)
+        if (uniq_bad & ~tex_bad).any():
+            out.add("invalid: uniqueness")   # invalid inside the valid region, not for texture
     return out
 
 

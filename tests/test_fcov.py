@@ -62,6 +62,23 @@ def test_output_classes_see_borders_ties_and_texture():
     assert "argmin tie" in classes and "disparity NDISP-1 (high end, no refinement)" in classes
 
 
+@pytest.mark.parametrize("min_disp,lr", [(-6, 1), (4, -1), (-3, -1)])
+def test_output_classes_with_min_disparity_and_the_left_right_check(min_disp, lr):
+    """A frame whose valid columns end before W - r (negative minDisparity) and whose left-right check
+    invalidates pixels: the classes follow OpenCV's valid columns, and the check's invalid pixels are not
+    taken for uniqueness ones."""
+    pair = random_dot_pair(48, 14, max_disp=12, seed=7, dot_levels=64)
+    cfg = BMConfig(ndisp=16, block=5, texture=0, uniqueness=0, min_disp=min_disp, lr_max_diff=lr)
+    disp = block_match(pair.left, pair.right, cfg)
+    classes = fcov.output_classes(pair.left, pair.right, cfg, disp, np.zeros_like(disp, dtype=np.uint32))
+    assert {"valid", "invalid: border"} <= classes
+    assert "invalid: uniqueness" not in classes           # uniqueness is off
+    on = BMConfig(ndisp=16, block=5, texture=0, uniqueness=15, min_disp=min_disp, lr_max_diff=lr)
+    classes = fcov.output_classes(pair.left, pair.right, on, block_match(pair.left, pair.right, on),
+                                  np.zeros_like(disp, dtype=np.uint32))
+    assert "invalid: uniqueness" in classes
+
+
 def db(tmp_path, name, hits):
     p = tmp_path / name
     p.write_text(yaml.safe_dump({"sbm": {"size": 2}, "sbm.a": {"bins:_hits": hits}}))
