@@ -47,11 +47,11 @@ KINDS = ("line", "toggle", "user")
 RTL_TESTS = ["tests/test_rtl_core.py", "tests/test_rtl_framing.py", "tests/test_rtl_fuzz.py", "tests/test_rtl_obstacles.py",
              "tests/test_rtl_prefilter_norm.py", "tests/test_rtl_min_disp.py", "tests/test_rtl_argmin.py",
              "tests/test_rtl_uniq.py", "tests/test_rtl_divider.py", "tests/test_rtl_lr_check.py",
-             "tests/test_rtl_left_right.py"]
+             "tests/test_rtl_left_right.py", "tests/test_rtl_div_const.py", "tests/test_rtl_prefilter_unit.py"]
 # Verilator in the full tier only: stereo_bm_axil and the unit testbenches (their configurations, the far
 # minimum of the argmin tree for one, are not all inside the core)
 FULL_TIER_TOPS = ["tests/test_rtl_axil.py", "tests/test_rtl_argmin.py", "tests/test_rtl_uniq.py", "tests/test_rtl_divider.py",
-                  "tests/test_rtl_lr_check.py"]
+                  "tests/test_rtl_lr_check.py", "tests/test_rtl_div_const.py", "tests/test_rtl_prefilter_unit.py"]
 
 
 class CoverageError(RuntimeError):

@@ -38,7 +38,10 @@ OUTPUT_BINS = ["valid", "invalid: border", "invalid: texture", "invalid: uniquen
 POSITION_BINS = ["first column", "last column", "first row", "last row", "line buffers filling (row < BLOCK)",
                  "middle", "frame boundary", "during a flush"]
 STALL_BINS = ["1 clock", "2..8 clocks", "9..FIFO_DEPTH clocks", "longer than the FIFO"]
-B2B_BINS = ["back to back (the start's own clock)", "below the flush wait", "above the flush wait"]
+B2B_BINS = ["back to back (the start's own wait)", "below the flush wait", "above the flush wait"]
+# a start-of-frame beat waits two clocks before sbm_input_ctrl accepts it (README, "cfg_* are registered twice"):
+# the smallest gap from a frame's last beat to the next frame's first is 1 + START_WAIT clocks
+START_WAIT = 2
 FAULT_CLASSES = ["cfg", "short", "long", "sof", "orphan"]
 FAULT_POSITIONS = ["outside a frame", "first row", "middle row", "last row"]
 # a cfg fault and an orphan pixel exist only outside a frame; short, long and sof only inside one
@@ -201,10 +204,13 @@ def sample_input_gap(where: set[str]) -> None:
     _point("sbm.input.gap_position", POSITION_BINS, multi=True)(where)
 
 
-def sample_back_to_back(gap: int, flush_wait: int) -> None:
+def frame_gap_class(gap: int, flush_wait: int) -> str:
     """gap: clocks between a frame's last accepted beat and the next frame's first."""
-    label = B2B_BINS[0] if gap <= 2 else B2B_BINS[1] if gap <= flush_wait else B2B_BINS[2]
-    _point("sbm.input.frame_gap", B2B_BINS)(label)
+    return B2B_BINS[0] if gap <= 1 + START_WAIT else B2B_BINS[1] if gap <= flush_wait else B2B_BINS[2]
+
+
+def sample_back_to_back(gap: int, flush_wait: int) -> None:
+    _point("sbm.input.frame_gap", B2B_BINS)(frame_gap_class(gap, flush_wait))
 
 
 def sample_output_stall(where: set[str], length: int, fifo_depth: int) -> None:

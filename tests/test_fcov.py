@@ -28,6 +28,13 @@ def test_positions_and_stall_lengths():
     assert [fcov.stall_class(n, 32) for n in (1, 8, 32, 33)] == list(fcov.STALL_BINS)
 
 
+def test_frame_gap_classes_follow_the_start_wait():
+    """The core takes a frame's first beat 1 + START_WAIT clocks after the last one at the soonest."""
+    assert fcov.frame_gap_class(1 + fcov.START_WAIT, 16) == fcov.B2B_BINS[0]
+    assert fcov.frame_gap_class(2 + fcov.START_WAIT, 16) == fcov.B2B_BINS[1]
+    assert fcov.frame_gap_class(17, 16) == fcov.B2B_BINS[2]
+
+
 def test_input_gaps_by_position():
     """Two frames of 4 x 2 beats: a gap before (1, 1), and a long gap before the second frame's start."""
     users = [True] + [False] * 7
