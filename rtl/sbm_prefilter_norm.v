@@ -24,7 +24,8 @@
 //
 // Line buffer: one word per column of 2 PR rows plus the two edge rows, 16 bits each ({right, left}), read at
 // xi through two output registers (OUTREG 2: the block RAM's clock-to-output ends at a flip-flop whose only
-// load is the second, so it sits beside the RAM however far the taps' multiplexers are placed) and written
+// load is the second, so that it can sit beside the RAM however far the taps' multiplexers are placed; the
+// placer does not always put it there) and written
 // back four steps later from a register (rows have at least SIZE >= 5 columns, so before the column's next
 // read).
 // Latency: sbm_pipeline.vh's sbm_lat_pf(2, SIZE) enabled clocks from a step to q (the vertical sums'

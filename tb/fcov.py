@@ -274,7 +274,7 @@ def sample_model_frame(left: np.ndarray, right: np.ndarray, cap: int, texture: i
 
 def output_classes(left: np.ndarray, right: np.ndarray, cfg, disp: np.ndarray, depth: np.ndarray) -> set[str]:
     """Which of OUTPUT_BINS a frame's model output holds (cfg: models.stereobm.BMConfig)."""
-    from models.stereobm import prefilter, sad_volume, texture_sums
+    from models.stereobm import decide, prefilter, sad_volume, texture_sums
 
     out: set[str] = set()
     h, w = left.shape
@@ -315,11 +315,9 @@ def output_classes(left: np.ndarray, right: np.ndarray, cfg, disp: np.ndarray, d
     if tex_bad.any():
         out.add("invalid: texture")
     if cfg.uniqueness > 0:
-        # the uniqueness test itself (models.stereobm.decide), apart from the left-right check's invalid pixels
-        m64 = minsad.astype(np.int64)
-        thr = m64 + (m64 * cfg.uniqueness) // 100
-        d = np.arange(nd)[:, None, None]
-        uniq_bad = ((sad <= thr) & (np.abs(best - d) >= 2)).any(axis=0)
+        # the model's decision without a texture sum: invalid by the uniqueness test alone (the left-right
+        # check's invalid pixels, which v_in also holds, do not count)
+        uniq_bad = decide(sad, None, cfg) == cfg.invalid
         if (uniq_bad & ~tex_bad).any():
             out.add("invalid: uniqueness")   # invalid inside the valid region, not for texture
     return out

@@ -71,9 +71,8 @@ def test_output_classes_see_borders_ties_and_texture():
 
 @pytest.mark.parametrize("min_disp,lr", [(-6, 1), (4, -1), (-3, -1)])
 def test_output_classes_with_min_disparity_and_the_left_right_check(min_disp, lr):
-    """A frame whose valid columns end before W - r (negative minDisparity) and whose left-right check
-    invalidates pixels: the classes follow OpenCV's valid columns, and the check's invalid pixels are not
-    taken for uniqueness ones."""
+    """A frame whose valid columns end before W - r (negative minDisparity), with and without the left-right
+    check: the classes follow OpenCV's valid columns, and uniqueness is reported when it is on and only then."""
     pair = random_dot_pair(48, 14, max_disp=12, seed=7, dot_levels=64)
     cfg = BMConfig(ndisp=16, block=5, texture=0, uniqueness=0, min_disp=min_disp, lr_max_diff=lr)
     disp = block_match(pair.left, pair.right, cfg)
