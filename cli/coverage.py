@@ -54,6 +54,11 @@ FULL_TIER_TOPS = ["tests/test_rtl_axil.py", "tests/test_rtl_argmin.py", "tests/t
                   "tests/test_rtl_lr_check.py", "tests/test_rtl_div_const.py", "tests/test_rtl_prefilter_unit.py"]
 
 
+# The unit benches' seed under coverage (tests/rtl_helpers.py unit_seed picks a random one otherwise), so that
+# a run's verdict is reproducible: SBM_SEED in the environment takes another.
+COVERAGE_SEED = 1
+
+
 class CoverageError(RuntimeError):
     pass
 
@@ -312,7 +317,8 @@ def run_tests(dat_dir: Path, full: bool, pytest_args: list[str]) -> int:
     fcov_dir = dat_dir.parent / "fcov"
     if fcov_dir.exists():
         shutil.rmtree(fcov_dir)
-    env = {**os.environ, COVERAGE_ENV: str(dat_dir), FCOV_ENV: str(fcov_dir)}
+    env = {"SBM_SEED": str(COVERAGE_SEED), **os.environ, COVERAGE_ENV: str(dat_dir), FCOV_ENV: str(fcov_dir)}
+    print(f"coverage: SBM_SEED={env['SBM_SEED']} (the unit benches' stalls and operands)", flush=True)
     runs = [[*(["--full"] if full else []), *RTL_TESTS]]
     if not full:
         runs.append(["--full", *FULL_TIER_TOPS])   # tops that make test simulates under Icarus only
