@@ -13,11 +13,10 @@
 // Settings: sampled as the core samples its own, for the frame whose start is accepted on the input side
 // (frame_push, with the values of the clock before), and carried to the output side in a four-entry FIFO
 // (the descriptor FIFO's two entries, the frame being emitted, one spare), whose head a frame's first
-// output beat takes (it is popped in the clock after). The band edges are computed at sampling time, so the
-// output side has no multiplier.
-// Pixels: the input beat passes to m_* through three sbm_skid register slices (latency 3 clocks, one beat
-// per clock; the first so that the flag's compares start from registers here, the second so that they end
-// at registers here, the third for the receiver) with m_tnear = the pixel counts and its depth < near.
+// output beat takes. The band edges are computed at sampling time, so the output side has no multiplier.
+// Pixels: the input beat passes to m_* through two sbm_skid register slices (latency 2 clocks, one beat
+// per clock; the first so that the flag's compares start from registers here) with m_tnear = the pixel
+// counts and its depth < near.
 // Records: after the frame's last beat has passed, NBANDS band records and one frame record (tlast), one
 // 128-bit beat each (fields: sbm_pipeline.vh SBM_REC_*), through another register slice: the first is
 // offered 5 clocks after the last pixel left the input slice, one per clock while r_tready is high. The
@@ -27,7 +26,7 @@
 // discards the records not yet taken (a packet it cuts has no frame record).
 // Pipeline: the accepted beat's flags (stage A), its band as a one-hot compare with the band edges (B), each
 // band's running minimum and count (C), the snapshot; one pixel and one record per clock.
-// busy: a pixel or a record is held here (in any slice), or a frame's results are on their way to the
+// busy: a pixel or a record is held here (in either slice), or a frame's results are on their way to the
 // records.
 `default_nettype none
 module sbm_obstacles #(
@@ -134,13 +133,6 @@ module sbm_obstacles #(
 
     wire              fire = i_tvalid && i_tready;
     wire              sof_fire = fire && i_tuser;
-    // the head is popped the clock after the frame's first beat took it (head_r holds it then), from a
-    // register: the handshake, whose loads spread over the stage, does not drive the FIFO's pointers and
-    // flags (A-norm-all's worst path on e1d81c8: u_pix's s_ready -> fire -> rd_en -> full, 107 tiles; A's
-    // on b9339c9: the same, 61 + 13 + 16 tiles, 7.14 ns). The FIFO holds the entry one clock longer; its
-    // spare entry covers that.
-    reg               side_pop;
-    always @(posedge clk) side_pop <= !rst && sof_fire;
     wire [SIDE_W-1:0] side_head;
     wire              side_empty;
     /* verilator lint_off UNUSEDSIGNAL */
@@ -148,7 +140,7 @@ module sbm_obstacles #(
     wire [2:0]        side_count;
     /* verilator lint_on UNUSEDSIGNAL */
     sbm_fifo #(.WIDTH(SIDE_W), .DEPTH(4), .AW(2)) u_side (
-        .clk(clk), .rst(rst), .wr_en(frame_push), .wr_data(q_side), .rd_en(side_pop), .rd_data(side_head),
+        .clk(clk), .rst(rst), .wr_en(frame_push), .wr_data(q_side), .rd_en(sof_fire), .rd_data(side_head),
         .empty(side_empty), .full(side_full), .count(side_count)
 `ifdef SBM_FORMAL_PORTS
         , .f_wp(), .f_rp(), .f_next()
@@ -156,7 +148,7 @@ module sbm_obstacles #(
     );
 `ifndef SYNTHESIS
     reg head_new;        // the head changed in the clock before (head_r does not hold it yet)
-    always @(posedge clk) head_new <= rst || side_pop || (frame_push && side_empty);
+    always @(posedge clk) head_new <= rst || sof_fire || (frame_push && side_empty);
     always @(posedge clk)
         if (!rst && ((sof_fire && (side_empty || head_new)) || (frame_push && side_full)))
             $fatal(1, "sbm_obstacles: the settings FIFO %s", side_full && frame_push ? "overflowed"
@@ -164,8 +156,8 @@ module sbm_obstacles #(
 `endif
 
     // ---- the beat's position and settings (a frame's first beat uses the FIFO's head, registered: head_r,
-    // later beats `cur`). The head changes at a pop (the clock after a frame's first beat, at least BLOCK + 1
-    // rows of beats before the next one) and at a push into the empty FIFO (an input start of frame, several
+    // later beats `cur`). The head changes at a pop (a frame's first beat, at least BLOCK + 1 rows of
+    // beats before the next one) and at a push into the empty FIFO (an input start of frame, several
     // clocks before that frame's first output beat can reach this stage), so head_r holds the head then.
     // The flags are computed for both (the head's at position (0, 0), cur's at (xc, yc)) from registers
     // and then one of each pair is taken by i_tuser, so that i_tuser drives a few one-bit multiplexers
@@ -199,24 +191,9 @@ module sbm_obstacles #(
         head_r <= side_head;
     end
 
-    // the beat with its flag, then the output slice: the flag's compares end at u_pix, beside this logic,
-    // and u_out, with an enable copy per part of the beat, can sit with the receiver however far it is
-    // (A-norm-all on b9339c9: u_pix's registers pulled to x = 120, 92 columns from the compares, its three
-    // worst endpoints 6.77-6.84 ns)
-    localparam integer PW = DW + 4;
-    wire [PW-1:0] p_data;
-    wire          p_tvalid, p_tready;
-    sbm_skid #(.W(PW)) u_pix (
+    sbm_skid #(.W(DW + 4)) u_pix (
         .clk(clk), .rst(rst),
         .s_data({close, i_teof, i_tlast, i_tuser, i_tdata}), .s_valid(i_tvalid), .s_ready(i_tready),
-        .m_data(p_data), .m_valid(p_tvalid), .m_ready(p_tready)
-`ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(), .f_skid_data(), .f_valid_ce()
-`endif
-    );
-    sbm_skid #(.W(PW), .NCE(4)) u_out (
-        .clk(clk), .rst(rst),
-        .s_data(p_data), .s_valid(p_tvalid), .s_ready(p_tready),
         .m_data({m_tnear, m_teof, m_tlast, m_tuser, m_tdata}), .m_valid(m_tvalid), .m_ready(m_tready)
 `ifdef SBM_FORMAL_PORTS
         , .f_skid_valid(), .f_skid_data(), .f_valid_ce()
@@ -425,6 +402,6 @@ module sbm_obstacles #(
 `endif
     );
 
-    assign busy = i_tvalid || p_tvalid || m_tvalid || a_v || b_v || c_eof || snap_v || r_tvalid;
+    assign busy = i_tvalid || m_tvalid || a_v || b_v || c_eof || snap_v || r_tvalid;
 endmodule
 `default_nettype wire

@@ -3,16 +3,14 @@
 // and never the logic that decides what to send. Latency 1 clock; one beat per clock.
 `default_nettype none
 module sbm_skid #(
-    parameter integer W   = 32,   // payload bits (tdata, tuser, tlast, ... packed)
-    parameter integer NCE = 1     // copies of m_valid for the output register's enable, 1 .. W: copy c
-                                  // enables the c-th of NCE contiguous parts of m_data (below)
+    parameter integer W = 32    // payload bits (tdata, tuser, tlast, ... packed)
 ) (
     input  wire         clk,
     input  wire         rst,
     input  wire [W-1:0] s_data,
     input  wire         s_valid,
     output reg          s_ready,
-    output wire [W-1:0] m_data,
+    output reg  [W-1:0] m_data,
     output reg          m_valid,
     input  wire         m_ready
 `ifdef SBM_FORMAL_PORTS
@@ -29,55 +27,38 @@ module sbm_skid #(
     assign f_skid_data  = skid_data;
 `endif
     // Accepted beats go to the output register when it is free this clock, to the skid register otherwise;
-    // s_ready stays high while the skid register is empty. The output register's enable reads copies of
-    // m_valid (m_valid_ce), so that the control flip-flops, which sit with the sender's logic, drive no
-    // enable of the W data flip-flops, which sit with the receiver (on 09a40fd, A-norm-all's worst path ran
-    // m_valid -> 48 + 87 tiles -> the enables of an output slice's 36 data bits). With NCE > 1 each part
-    // of m_data has a copy and an enable LUT of its own, so that they can sit beside it when the receiver's
-    // registers spread over the die (A-norm-all on b9339c9: one copy at x = 28, its LUT, 57 enables at
-    // x = 120, 6.84 ns).
+    // s_ready stays high while the skid register is empty. The output register's enable reads its own copy
+    // of m_valid (m_valid_ce), so that the control flip-flops, which sit with the sender's logic, drive
+    // no enable of the W data flip-flops, which sit with the receiver (on 09a40fd, A-norm-all's worst path
+    // ran m_valid -> 48 + 87 tiles -> the enables of an output slice's 36 data bits).
     wire out_free = !m_valid || m_ready;
-    /* verilator lint_off UNUSEDSIGNAL */
-    wire [NCE-1:0] m_valid_ce;   // the copies side by side, read by the formal properties only
-    /* verilator lint_on UNUSEDSIGNAL */
+    reg  m_valid_ce;
 `ifdef SBM_FORMAL_PORTS
-    assign f_valid_ce = m_valid_ce[0];
+    assign f_valid_ce = m_valid_ce;
 `endif
-    wire in_beat = skid_valid || (s_ready && s_valid);   // a beat for the output register, if it is free
+    wire load_out = !m_valid_ce || m_ready;
     always @(posedge clk) begin
         if (rst) begin
             s_ready <= 1'b0; m_valid <= 1'b0; skid_valid <= 1'b0;
         end else begin
             if (out_free) begin
-                m_valid    <= in_beat;
+                m_valid    <= skid_valid || (s_ready && s_valid);
                 skid_valid <= 1'b0;
             end else if (s_ready && s_valid) begin
                 skid_valid <= 1'b1;
             end
-            s_ready <= out_free ? 1'b1 : !in_beat;
+            s_ready <= out_free ? 1'b1 : !(skid_valid || (s_ready && s_valid));
         end
+        if (load_out) m_data <= skid_valid ? skid_data : s_data;
         // loaded whenever s_ready (the skid register is then empty, and a beat that goes straight to m_data
         // leaves skid_valid low): its enable is a flip-flop, not m_valid and m_ready through a LUT
         if (s_ready) skid_data <= s_data;
     end
-    genvar ci;
-    generate
-        for (ci = 0; ci < NCE; ci = ci + 1) begin : g_ce
-            localparam integer LO = ci * W / NCE;
-            localparam integer HI = (ci + 1) * W / NCE;
-            reg  ce;                           // this part's copy of m_valid
-            wire load_out = !ce || m_ready;    // equal to out_free, since the copies are equal
-            reg  [HI-LO-1:0] part;
-            always @(posedge clk) if (load_out) part <= skid_valid ? skid_data[HI-1:LO] : s_data[HI-1:LO];
-            assign m_data[HI-1:LO] = part;
-            // the copy follows m_valid's rule on its own enable: an enable of its own keeps Yosys from
-            // merging it with m_valid or another copy, which a keep attribute does not
-            always @(posedge clk)
-                if (rst) ce <= 1'b0;
-                else if (load_out) ce <= in_beat;
-            assign m_valid_ce[ci] = ce;
-        end
-    endgenerate
+    // the copy follows m_valid's rule on its own enable (load_out, equal to out_free since the copies are
+    // equal): an enable of its own keeps Yosys from merging it with m_valid, which a keep attribute does not
+    always @(posedge clk)
+        if (rst) m_valid_ce <= 1'b0;
+        else if (load_out) m_valid_ce <= skid_valid || (s_ready && s_valid);
 
 `ifdef FORMAL
     // Properties (tb/formal/sbm_skid.sby, proved by k-induction). The upstream obeys AXI4-Stream: a beat
@@ -117,7 +98,7 @@ module sbm_skid #(
     always @(*) if (f_past_valid && !rst) begin
         assert(f_count <= 2'd2);                           // no overflow
         assert(m_valid == (f_count != 2'd0));              // a beat inside is offered: none stuck, none made up
-        assert(m_valid_ce == {NCE{m_valid}});              // the enable's copies
+        assert(m_valid_ce == m_valid);                     // the enable's copy
         assert(skid_valid == (f_count == 2'd2));
         if (skid_valid) assert(!s_ready);                  // the skid register takes what m_data cannot
         if (m_valid)    assert(m_data == f_q0);            // the oldest beat is at the output ...
