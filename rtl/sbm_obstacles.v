@@ -13,7 +13,8 @@
 // Settings: sampled as the core samples its own, for the frame whose start is accepted on the input side
 // (frame_push, with the values of the clock before), and carried to the output side in a four-entry FIFO
 // (the descriptor FIFO's two entries, the frame being emitted, one spare), whose head a frame's first
-// output beat takes. The band edges are computed at sampling time, so the output side has no multiplier.
+// output beat takes (it is popped in the clock after). The band edges are computed at sampling time, so the
+// output side has no multiplier.
 // Pixels: the input beat passes to m_* through two sbm_skid register slices (latency 2 clocks, one beat
 // per clock; the first so that the flag's compares start from registers here) with m_tnear = the pixel
 // counts and its depth < near.
@@ -133,6 +134,12 @@ module sbm_obstacles #(
 
     wire              fire = i_tvalid && i_tready;
     wire              sof_fire = fire && i_tuser;
+    // the head is popped the clock after the frame's first beat took it (head_r holds it then), from a
+    // register: the handshake, whose loads spread over the stage, does not drive the FIFO's pointers and
+    // flags (A-norm-all's worst path on e1d81c8: u_pix's s_ready -> fire -> rd_en -> full, 107 tiles).
+    // The FIFO holds the entry one clock longer; its spare entry covers that.
+    reg               side_pop;
+    always @(posedge clk) side_pop <= !rst && sof_fire;
     wire [SIDE_W-1:0] side_head;
     wire              side_empty;
     /* verilator lint_off UNUSEDSIGNAL */
@@ -140,7 +147,7 @@ module sbm_obstacles #(
     wire [2:0]        side_count;
     /* verilator lint_on UNUSEDSIGNAL */
     sbm_fifo #(.WIDTH(SIDE_W), .DEPTH(4), .AW(2)) u_side (
-        .clk(clk), .rst(rst), .wr_en(frame_push), .wr_data(q_side), .rd_en(sof_fire), .rd_data(side_head),
+        .clk(clk), .rst(rst), .wr_en(frame_push), .wr_data(q_side), .rd_en(side_pop), .rd_data(side_head),
         .empty(side_empty), .full(side_full), .count(side_count)
 `ifdef SBM_FORMAL_PORTS
         , .f_wp(), .f_rp(), .f_next()
@@ -148,7 +155,7 @@ module sbm_obstacles #(
     );
 `ifndef SYNTHESIS
     reg head_new;        // the head changed in the clock before (head_r does not hold it yet)
-    always @(posedge clk) head_new <= rst || sof_fire || (frame_push && side_empty);
+    always @(posedge clk) head_new <= rst || side_pop || (frame_push && side_empty);
     always @(posedge clk)
         if (!rst && ((sof_fire && (side_empty || head_new)) || (frame_push && side_full)))
             $fatal(1, "sbm_obstacles: the settings FIFO %s", side_full && frame_push ? "overflowed"
@@ -156,8 +163,8 @@ module sbm_obstacles #(
 `endif
 
     // ---- the beat's position and settings (a frame's first beat uses the FIFO's head, registered: head_r,
-    // later beats `cur`). The head changes at a pop (a frame's first beat, at least BLOCK + 1 rows of
-    // beats before the next one) and at a push into the empty FIFO (an input start of frame, several
+    // later beats `cur`). The head changes at a pop (the clock after a frame's first beat, at least BLOCK + 1
+    // rows of beats before the next one) and at a push into the empty FIFO (an input start of frame, several
     // clocks before that frame's first output beat can reach this stage), so head_r holds the head then.
     // The flags are computed for both (the head's at position (0, 0), cur's at (xc, yc)) from registers
     // and then one of each pair is taken by i_tuser, so that i_tuser drives a few one-bit multiplexers

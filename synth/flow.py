@@ -102,7 +102,8 @@ def yosys_value(v: int) -> str:
 def yosys_script(params: dict, json_out: Path, top: str = DEFAULT_TOP) -> str:
     files = " ".join(rel(p) for p in [*sorted(RTL.glob("*.v")), WRAPPER])
     chparam = " ".join(f"-set {k} {yosys_value(v)}" for k, v in params.items())
-    return (f"read_verilog -defer -I{rel(RTL)} {files}\nchparam {chparam} {top}\n"
+    # SBM_ECP5_BRAM: sbm_sdp_ram's first output register as the DP16KD's own (REGMODE OUTREG)
+    return (f"read_verilog -defer -DSBM_ECP5_BRAM -I{rel(RTL)} {files}\nchparam {chparam} {top}\n"
             f"synth_ecp5 -top {top} -json {rel(json_out)}\nstat\n")
 
 
