@@ -18,7 +18,8 @@ RTL = synth.RTL
 DEFINE = "SBM_ECP5_BRAM"
 # the parameter the instance sets differently on purpose
 DIFFERENT_PARAMS = {"REGMODE_B"}
-# write-data and write-enable pins of the read port: it never writes (the inferred RAM leaves DIB undefined)
+# pins neither RAM uses: port B's write data (port B never writes; the inferred RAM leaves DIB undefined) and
+# port A's read data (port A never reads)
 UNUSED_PINS = {f"DIB{i}" for i in range(18)} | {f"DOA{i}" for i in range(18)}
 
 
@@ -45,14 +46,14 @@ def cells(module: dict, kind: str) -> list[dict]:
     return [c for c in module["cells"].values() if c["type"] == kind]
 
 
-def named(module: dict, bit) -> str:
-    """A pin's driver as a port bit or a constant ('0', '1', 'x'); 'net' for an internal one."""
-    return bit if isinstance(bit, str) else port_bits(module).get(bit, "net")
+def named(ports: dict, bit) -> str:
+    """A pin's driver as a port bit (ports: port_bits) or a constant ('0', '1', 'x'); 'net' for an internal one."""
+    return bit if isinstance(bit, str) else ports.get(bit, "net")
 
 
-def bram_key(module: dict, cell: dict) -> tuple:
+def bram_key(ports: dict, cell: dict) -> tuple:
     """A RAM slice by the write-data bits it stores."""
-    return tuple(sorted(n for n in (named(module, cell["connections"][f"DIA{i}"][0]) for i in range(18))
+    return tuple(sorted(n for n in (named(ports, cell["connections"][f"DIA{i}"][0]) for i in range(18))
                         if n.startswith("wdata")))
 
 
@@ -86,8 +87,9 @@ def test_the_instance_is_the_inferred_ram_with_its_output_register(params, mode,
     width = params["WIDTH"]
     assert len(cells(infer, "TRELLIS_FF")) == width, "the inferred RAM should have one fabric output register"
     assert len(cells(prim, "TRELLIS_FF")) == 0, "the instance should need no fabric output register"
-    inferred = {bram_key(infer, c): c for c in cells(infer, "DP16KD")}
-    instances = {bram_key(prim, c): c for c in cells(prim, "DP16KD")}
+    infer_ports, prim_ports = port_bits(infer), port_bits(prim)
+    inferred = {bram_key(infer_ports, c): c for c in cells(infer, "DP16KD")}
+    instances = {bram_key(prim_ports, c): c for c in cells(prim, "DP16KD")}
     assert len(inferred) == width // mode and set(inferred) == set(instances)
     for key, a in inferred.items():
         b = instances[key]
@@ -101,8 +103,8 @@ def test_the_instance_is_the_inferred_ram_with_its_output_register(params, mode,
         for pin, (bit,) in a["connections"].items():
             if pin.startswith("DOB") or pin in UNUSED_PINS:
                 continue
-            want = "re[0]" if pin == "OCEB" else named(infer, bit)   # the output register advances on re
-            assert named(prim, b["connections"][pin][0]) == want, f"{key[0]}: pin {pin}"
+            want = "re[0]" if pin == "OCEB" else named(infer_ports, bit)   # the output register advances on re
+            assert named(prim_ports, b["connections"][pin][0]) == want, f"{key[0]}: pin {pin}"
         assert output_of(prim, b) == output_of(infer, a) and len(output_of(prim, b)) == mode
 
 
