@@ -81,7 +81,7 @@ module sbm_obstacles #(
         .s_data({s_teof, s_tlast, s_tuser, s_tdata}), .s_valid(s_tvalid), .s_ready(s_tready),
         .m_data({i_teof, i_tlast, i_tuser, i_tdata}), .m_valid(i_tvalid), .m_ready(i_tready)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(), .f_skid_data(), .f_valid_ce()
+        , .f_skid_valid(), .f_skid_data(), .f_valid_ce(), .f_rdy()
 `endif
     );
 `include "sbm_pipeline.vh"
@@ -203,7 +203,7 @@ module sbm_obstacles #(
         .s_data({close, i_teof, i_tlast, i_tuser, i_tdata}), .s_valid(i_tvalid), .s_ready(i_tready),
         .m_data({m_tnear, m_teof, m_tlast, m_tuser, m_tdata}), .m_valid(m_tvalid), .m_ready(m_tready)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(), .f_skid_data(), .f_valid_ce()
+        , .f_skid_valid(), .f_skid_data(), .f_valid_ce(), .f_rdy()
 `endif
     );
 
@@ -405,7 +405,7 @@ module sbm_obstacles #(
         .s_data({s_last, rec}), .s_valid(snap_v), .s_ready(rs_ready),
         .m_data({r_tlast, r_tdata}), .m_valid(r_tvalid), .m_ready(r_tready)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(), .f_skid_data(), .f_valid_ce()
+        , .f_skid_valid(), .f_skid_data(), .f_valid_ce(), .f_rdy()
 `endif
     );
 

@@ -41,7 +41,21 @@ module sbm_output #(
     localparam [DIM_W:0] TWO_E = 2;
     localparam integer RM1  = (R > 0) ? R - 1 : 0;
     localparam [DIM_W:0] RM1_E  = RM1[DIM_W:0];
-    localparam integer QW = 4 * DIM_W + DW;            // a descriptor: {invalid word, X1, X0, H, W}
+    // A descriptor is stored as the raster's per-frame bounds, computed from W, H, X0 and X1 as it is
+    // pushed, so that the FIFO's read (a LUT RAM, the read pointer driving its address) goes straight to
+    // the bound registers at the pop, through no adder: {invalid word, X1 - 1, X0 - 1, H - R - 1, H - 2,
+    // W - 2, H == 1, W == 1}, the bounds DIM_W + 1 bits each.
+    localparam integer EW = DIM_W + 1;
+    localparam integer QW = DW + 5 * EW + 2;
+    function [QW-1:0] desc_word(input [DW-1:0] inv, input [DIM_W-1:0] x1, input [DIM_W-1:0] x0,
+                                input [DIM_W-1:0] h, input [DIM_W-1:0] w);
+        reg [EW-1:0] w_e, h_e, x0_e, x1_e;
+        begin
+            w_e = {1'b0, w}; h_e = {1'b0, h}; x0_e = {1'b0, x0}; x1_e = {1'b0, x1};
+            desc_word = {inv, x1_e - 1'b1, x0_e - 1'b1, h_e - R_E - 1'b1, h_e - TWO_E, w_e - TWO_E,
+                         h_e == 1, w_e == 1};
+        end
+    endfunction
 
     wire [QW-1:0]      desc_q;
     wire               desc_empty;
@@ -57,13 +71,13 @@ module sbm_output #(
 `ifdef SBM_FORMAL_PORTS
     wire [DAW-1:0]     f_desc_wp, f_desc_rp;
     wire [QW-1:0]      f_desc_next;
-    wire               f_rs_skid_valid, f_pt_skid_valid, f_rs_valid_ce, f_pt_valid_ce;
+    wire               f_rs_skid_valid, f_pt_skid_valid, f_rs_valid_ce, f_pt_valid_ce, f_rs_rdy, f_pt_rdy;
     wire [DW-1:0]      f_rs_skid_data;
     wire [DW+2:0]      f_pt_skid_data;
 `endif
     sbm_fifo #(.WIDTH(QW), .DEPTH(DESC_DEPTH), .AW(DAW)) u_desc (
         .clk(clk), .rst(rst),
-        .wr_en(desc_push), .wr_data({desc_inv, desc_x1, desc_x0, desc_h, desc_w}),
+        .wr_en(desc_push), .wr_data(desc_word(desc_inv, desc_x1, desc_x0, desc_h, desc_w)),
         .rd_en(desc_take), .rd_data(desc_q),
         .empty(desc_empty), .full(desc_full), .count(desc_count)
 `ifdef SBM_FORMAL_PORTS
@@ -111,7 +125,7 @@ module sbm_output #(
         .s_data(res_data), .s_valid(!res_empty), .s_ready(rs_ready),
         .m_data(rs_data), .m_valid(rs_valid), .m_ready(rs_pop)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(f_rs_skid_valid), .f_skid_data(f_rs_skid_data), .f_valid_ce(f_rs_valid_ce)
+        , .f_skid_valid(f_rs_skid_valid), .f_skid_data(f_rs_skid_data), .f_valid_ce(f_rs_valid_ce), .f_rdy(f_rs_rdy)
 `endif
     );
 
@@ -120,8 +134,11 @@ module sbm_output #(
     assign rs_pop = emit && in_e;
     assign busy    = active || !desc_empty || m_tvalid;    // m_tvalid: beats still held by the port
 
-    wire [DIM_W:0] dw_e = {1'b0, desc_q[DIM_W-1:0]}, dh_e = {1'b0, desc_q[2*DIM_W-1:DIM_W]};
-    wire [DIM_W:0] dx0_e = {1'b0, desc_q[3*DIM_W-1:2*DIM_W]}, dx1_e = {1'b0, desc_q[4*DIM_W-1:3*DIM_W]};
+    // the head descriptor's fields (desc_word)
+    wire           dq_w1 = desc_q[0], dq_h1 = desc_q[1];
+    wire [EW-1:0]  dq_wm2 = desc_q[2+:EW], dq_hm2 = desc_q[2+EW+:EW], dq_hlim = desc_q[2+2*EW+:EW];
+    wire [EW-1:0]  dq_x0m1 = desc_q[2+3*EW+:EW], dq_x1m1 = desc_q[2+4*EW+:EW];
+    wire [DW-1:0]  dq_inv = desc_q[2+5*EW+:DW];
     always @(posedge clk) begin
         if (rst) begin
             active <= 1'b0;
@@ -133,11 +150,11 @@ module sbm_output #(
                 active <= 1'b1; xo <= 0; yo <= 0;
                 yin <= 1'b0;                              // column 0 < X0 and row 0 < R
                 first <= 1'b1;
-                last_x <= (dw_e == 1);
-                last_y <= (dh_e == 1);
-                ow_lm1  <= dw_e - TWO_E;         oh_lm1  <= dh_e - TWO_E;
-                ow_lim  <= dx1_e - 1'b1;       oh_lim  <= dh_e - R_E - 1'b1;
-                ox_lo   <= dx0_e - 1'b1;
+                last_x <= dq_w1;
+                last_y <= dq_h1;
+                ow_lm1  <= dq_wm2;     oh_lm1  <= dq_hm2;
+                ow_lim  <= dq_x1m1;    oh_lim  <= dq_hlim;
+                ox_lo   <= dq_x0m1;
             end
             if (emit) begin
                 first <= 1'b0;
@@ -157,7 +174,7 @@ module sbm_output #(
     end
 
     // the invalid word: data only, loaded with the frame (no reset)
-    always @(posedge clk) if (desc_take) o_inv <= desc_q[QW-1:4*DIM_W];
+    always @(posedge clk) if (desc_take) o_inv <= dq_inv;
 
     // inside at the next position: column 0 (after the last column, or at a frame's start) never is
     wire in_nxt = rst ? 1'b0 : emit ? (!last_x && xin_next && yin) : desc_take ? 1'b0 : in_e;
@@ -171,7 +188,7 @@ module sbm_output #(
         .s_ready(sk_ready),
         .m_data({m_tdata, m_tuser, m_tlast, m_teof}), .m_valid(m_tvalid), .m_ready(m_tready)
 `ifdef SBM_FORMAL_PORTS
-        , .f_skid_valid(f_pt_skid_valid), .f_skid_data(f_pt_skid_data), .f_valid_ce(f_pt_valid_ce)
+        , .f_skid_valid(f_pt_skid_valid), .f_skid_data(f_pt_skid_data), .f_valid_ce(f_pt_valid_ce), .f_rdy(f_pt_rdy)
 `endif
     );
 
@@ -282,8 +299,8 @@ module sbm_output #(
         assert(f_desc_wp == f_desc_rp + desc_count[DAW-1:0]);
         assert(desc_empty == (desc_count == 0));
         assert(desc_full == (desc_count == DESC_DEPTH));
-        if (desc_count >= 1) assert(desc_q == {f_inv, f_x1, f_x0, f_h, f_w});
-        if (desc_count >= 2) assert(f_desc_next == {f_inv, f_x1, f_x0, f_h, f_w});
+        if (desc_count >= 1) assert(desc_q == desc_word(f_inv, f_x1, f_x0, f_h, f_w));
+        if (desc_count >= 2) assert(f_desc_next == desc_word(f_inv, f_x1, f_x0, f_h, f_w));
         assert(f_desc == desc_count + desc_pop);
         assert(f_frames == desc_count + active + f_teofs);
         // the slices: the skid register is used only behind a full output register, and ready follows it
@@ -291,6 +308,7 @@ module sbm_output #(
         if (f_rs_skid_valid) assert(rs_valid && !rs_ready);
         if (!f_rst_last) assert(sk_ready == !f_pt_skid_valid && rs_ready == !f_rs_skid_valid);
         assert(f_pt_valid_ce == m_tvalid && f_rs_valid_ce == rs_valid);   // each output enable's copy
+        assert(f_pt_rdy == sk_ready && f_rs_rdy == rs_ready);             // each accept's copy
         // the port's beats are the reader's next ones, in order; the raster stands right after them
         assert(f_x < f_w && f_y < f_h);
         if (f_pt_skid_valid)

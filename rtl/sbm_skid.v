@@ -18,6 +18,7 @@ module sbm_skid #(
     , output wire         f_skid_valid
     , output wire [W-1:0] f_skid_data
     , output wire         f_valid_ce      // the output enable's copy of m_valid
+    , output wire         f_rdy           // the slice's own copy of s_ready
 `endif
 );
     reg [W-1:0] skid_data;
@@ -36,29 +37,43 @@ module sbm_skid #(
 `ifdef SBM_FORMAL_PORTS
     assign f_valid_ce = m_valid_ce;
 `endif
+    // The slice's own logic reads rdy, a copy of s_ready, so that its accept (rdy && s_valid) is not the
+    // sender's handshake: synthesis would otherwise build s_ready && s_valid as one LUT with whatever the
+    // sender computes from s_ready (on 5e276f6, A-all's worst path ran the obstacle pixel slice's s_ready
+    // -> 68 tiles -> a LUT shared with the obstacle stage's fire, 196 loads -> back).
+    reg  rdy;
+`ifdef SBM_FORMAL_PORTS
+    assign f_rdy = rdy;
+`endif
+    wire take     = rdy && s_valid;
+    wire in_beat  = skid_valid || take;
     wire load_out = !m_valid_ce || m_ready;
     always @(posedge clk) begin
         if (rst) begin
             s_ready <= 1'b0; m_valid <= 1'b0; skid_valid <= 1'b0;
         end else begin
             if (out_free) begin
-                m_valid    <= skid_valid || (s_ready && s_valid);
+                m_valid    <= in_beat;
                 skid_valid <= 1'b0;
-            end else if (s_ready && s_valid) begin
+            end else if (take) begin
                 skid_valid <= 1'b1;
             end
-            s_ready <= out_free ? 1'b1 : !(skid_valid || (s_ready && s_valid));
+            s_ready <= out_free ? 1'b1 : !in_beat;
         end
         if (load_out) m_data <= skid_valid ? skid_data : s_data;
-        // loaded whenever s_ready (the skid register is then empty, and a beat that goes straight to m_data
+        // loaded whenever ready (the skid register is then empty, and a beat that goes straight to m_data
         // leaves skid_valid low): its enable is a flip-flop, not m_valid and m_ready through a LUT
-        if (s_ready) skid_data <= s_data;
+        if (rdy) skid_data <= s_data;
     end
-    // the copy follows m_valid's rule on its own enable (load_out, equal to out_free since the copies are
-    // equal): an enable of its own keeps Yosys from merging it with m_valid, which a keep attribute does not
+    // the copies follow their originals' rules on enables of their own (load_out, equal to out_free since
+    // the m_valid copies are equal; out_free || in_beat for rdy, which holds otherwise): an enable of its
+    // own keeps Yosys from merging a copy with its original, which a keep attribute does not
     always @(posedge clk)
         if (rst) m_valid_ce <= 1'b0;
-        else if (load_out) m_valid_ce <= skid_valid || (s_ready && s_valid);
+        else if (load_out) m_valid_ce <= in_beat;
+    always @(posedge clk)
+        if (rst) rdy <= 1'b0;
+        else if (out_free || in_beat) rdy <= out_free;
 
 `ifdef FORMAL
     // Properties (tb/formal/sbm_skid.sby, proved by k-induction). The upstream obeys AXI4-Stream: a beat
@@ -99,6 +114,7 @@ module sbm_skid #(
         assert(f_count <= 2'd2);                           // no overflow
         assert(m_valid == (f_count != 2'd0));              // a beat inside is offered: none stuck, none made up
         assert(m_valid_ce == m_valid);                     // the enable's copy
+        assert(rdy == s_ready);                            // the accept's copy
         assert(skid_valid == (f_count == 2'd2));
         if (skid_valid) assert(!s_ready);                  // the skid register takes what m_data cannot
         if (m_valid)    assert(m_data == f_q0);            // the oldest beat is at the output ...

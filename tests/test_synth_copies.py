@@ -17,7 +17,7 @@ RTL = synth.RTL
 # (top, its files, chparam settings, [(regex of a register's name, flip-flops it must have alone)])
 CASES = [
     ("sbm_skid", ["sbm_skid.v"], {"W": 4},
-     [(r"m_valid", 1), (r"m_valid_ce", 1)]),
+     [(r"m_valid", 1), (r"m_valid_ce", 1), (r"s_ready", 1), (r"rdy", 1)]),
     ("sbm_obstacles", ["sbm_skid.v", "sbm_fifo.v", "sbm_obstacles.v"], {"NBANDS": 8},
      [(r"b_fst", 8), (r"b_sof", 1)]),
     ("sbm_decide", ["sbm_argmin.v", "sbm_uniq.v", "sbm_delay.v", "sbm_lut_delay.v", "sbm_div_const.v",
