@@ -4,8 +4,8 @@
 //   shift by S, S the smallest shift that is exact for all x >> T < 2**(XW - T): with e = M DO - 2**S,
 //   x M / 2**S = x / DO + x e / (DO 2**S), which stays below the next integer when x e < 2**S.
 //   The multiply is a sum of signed shifts of x, one per nonzero digit of M in canonical signed-digit form
-//   (at most ceil(MW / 2) + 1 digits): the digits in 4 groups of G = ceil(ND / 4) consecutive digits, each
-//   group's sum registered (G - 1 adders in series; one adder for ND <= 8), then two pair sums, then the
+//   (sbm_pipeline.vh's sbm_csd; at most ceil(MW / 2) + 1 digits): the digits in 4 groups of
+//   G = ceil(ND / 4) consecutive digits, each group's sum registered (G - 1 adders in series; one adder for ND <= 8), then two pair sums, then the
 //   last sum with its shift. The sums are taken modulo 2**RW, which holds x M.
 // For the uniqueness threshold of sbm_decide (DIV = 100): x < 2**22 (SW = 14) gives T = 2, S = 24,
 // M = 671089, 7 digits; x < 2**25 (SW = 17) gives 9 digits, then a group has two adders in series.
@@ -53,30 +53,6 @@ module sbm_div_const #(
             f_mult = ((64'd1 << s) + dd - 1) / dd;
         end
     endfunction
-    // the canonical signed-digit form of m: its k-th nonzero digit as 2 * position + (1 for -1, 0 for +1),
-    // -1 when m has no k-th digit; the number of nonzero digits (f_cnum) counts them
-    function integer f_csd(input [63:0] m, input integer k);
-        reg [63:0] v;
-        integer i, n;
-        begin
-            v = m; n = 0; f_csd = -1;
-            for (i = 0; i < 64; i = i + 1) begin
-                if (v[0]) begin
-                    if (n == k) f_csd = 2 * i + (v[1] ? 1 : 0);
-                    n = n + 1;
-                    if (v[1]) v = v + 1; else v = v - 1;   // digit -1 for ..11, +1 for ..01
-                end
-                v = v >> 1;
-            end
-        end
-    endfunction
-    function integer f_cnum(input [63:0] m);
-        integer k;
-        begin
-            f_cnum = 0;
-            for (k = 0; k < 64; k = k + 1) if (f_csd(m, k) >= 0) f_cnum = k + 1;
-        end
-    endfunction
     function integer f_bits(input [63:0] m);              // the bit width of m
         integer i;
         begin
@@ -91,7 +67,7 @@ module sbm_div_const #(
     localparam integer S    = f_shift(XO, DO);
     localparam [63:0]  M    = f_mult(S, DO);
     localparam integer MW   = f_bits(M);
-    localparam integer ND   = f_cnum(M);
+    localparam integer ND   = sbm_csd_n(M);
     localparam integer G    = (ND + 3) / 4;                   // digits per group
     localparam integer RW   = XO + MW + 1;
     generate
@@ -115,7 +91,7 @@ module sbm_div_const #(
             for (j = 0; j < 3; j = j + 1) begin : g_term
                 localparam integer K = g * G + j;                 // the digit's index
                 if (j < G && K < ND) begin : g_digit
-                    localparam integer DG = f_csd(M, K);
+                    localparam integer DG = sbm_csd(M, K);
                     wire [RW-1:0] sh = xe << (DG / 2);
                     assign term[j*RW +: RW] = (DG % 2 != 0) ? {RW{1'b0}} - sh : sh;
                 end else begin : g_none

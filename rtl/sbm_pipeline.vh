@@ -102,10 +102,11 @@ endfunction
 
 // ---- the core's enable leaves (en_v): four singles, the cost's, the decision's, then the delay lines
 // that run beside the datapath (f*B: SBM_NFB copies, texture and uniqueness: SBM_NCF, the valid flag: SBM_NVL),
-// and the left-right check's (SBM_NLR)
+// the left-right check's (SBM_NLR) and the normalized prefilter's (SBM_NPF)
 localparam integer SBM_EN_CORE = 0, SBM_EN_WIN = 1, SBM_EN_ROW = 2, SBM_EN_DEP = 3, SBM_EN_COST = 4;
 localparam integer SBM_NFB = 8, SBM_NCF = 6, SBM_NVL = 4;
 localparam integer SBM_NLR = 1;                            // sbm_lr_check's (LR_CHECK = 1)
+localparam integer SBM_NPF = 1;                            // sbm_prefilter_norm's (PREFILTER = 2)
 function integer sbm_en_dec(input integer ndisp);
     sbm_en_dec = SBM_EN_COST + sbm_en_cost_n(ndisp);
 endfunction
@@ -121,8 +122,11 @@ endfunction
 function integer sbm_en_lr(input integer ndisp);
     sbm_en_lr = sbm_en_val(ndisp) + SBM_NVL;
 endfunction
+function integer sbm_en_pf(input integer ndisp);
+    sbm_en_pf = sbm_en_lr(ndisp) + SBM_NLR;
+endfunction
 function integer sbm_nen(input integer ndisp);
-    sbm_nen = sbm_en_lr(ndisp) + SBM_NLR;
+    sbm_nen = sbm_en_pf(ndisp) + SBM_NPF;
 endfunction
 // The lane group whose range of the enable tree's first level a leaf loads from, or -1 for the rest:
 // the cost's two copies of each group, the decision's argmin groups and nodes above them, its uniqueness
@@ -173,6 +177,32 @@ localparam integer SBM_REC_QDISP_LO = 80,   SBM_REC_QDISP_W = 16;    // the quer
 localparam integer SBM_REC_QDEPTH_LO = 96,  SBM_REC_QDEPTH_W = 16;   // its depth
 localparam integer SBM_REC_QVALID_LO = 112, SBM_REC_QVALID_W = 1;    // inside the frame, depth > 0
 /* verilator lint_on UNUSEDPARAM */
+
+// ---- constant multipliers in LUT adders (sbm_const_mul, sbm_div_const): the canonical signed-digit form of
+// m (digits -1, 0, +1, no two adjacent nonzero: at most ceil((bits + 1) / 2) nonzero), its k-th nonzero digit
+// as 2 * position + (1 for -1, 0 for +1), -1 when m has no k-th digit; sbm_csd_n counts them
+function integer sbm_csd(input [63:0] m, input integer k);
+    reg [63:0] v;
+    integer i, n;
+    begin
+        v = m; n = 0; sbm_csd = -1;
+        for (i = 0; i < 64; i = i + 1) begin
+            if (v[0]) begin
+                if (n == k) sbm_csd = 2 * i + (v[1] ? 1 : 0);
+                n = n + 1;
+                if (v[1]) v = v + 1; else v = v - 1;   // digit -1 for ..11, +1 for ..01
+            end
+            v = v >> 1;
+        end
+    end
+endfunction
+function integer sbm_csd_n(input [63:0] m);
+    integer k;
+    begin
+        sbm_csd_n = 0;
+        for (k = 0; k < 64; k = k + 1) if (sbm_csd(m, k) >= 0) sbm_csd_n = k + 1;
+    end
+endfunction
 
 // ---- parameter checks: `SBM_REQUIRE(label, condition, "message") inside a generate region stops the
 // elaboration when the condition is false. Yosys and Verilator stop at elaboration ($error; Verilator

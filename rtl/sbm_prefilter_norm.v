@@ -244,17 +244,16 @@ module sbm_prefilter_norm #(
                                                 .q({stb_r, stb_l, capb}));
 
     // ---- stages 7 + 2 LT and 8 + 2 LT: the constant products
-    localparam [PW_W-1:0] C_SG = SG[PW_W-1:0];
-    localparam [PW_W-1:0] C_SS = SS[PW_W-1:0];
-    // (two registers behind each product: the multiplier's output register, then one beside the subtraction)
-    reg [PW_W-1:0] a0_l, a0_r, b0_l, b0_r, a_l, a_r, b_l, b_r;
-    reg [5:0]      capp0, capp;
+    // (each product in LUT adders over two registered stages, sbm_const_mul: on 5e276f6 with d097b2f's
+    // changes, A-norm-all's worst path ran the box -> 21 tiles -> a DSP multiplier -> 13 tiles -> its
+    // register, 6.91 ns; a fabric product sits beside its operand)
+    wire [PW_W-1:0] a_l, a_r, b_l, b_r;
+    reg [5:0]       capp0, capp;
+    sbm_const_mul #(.IN_W(12), .OUT_W(PW_W), .C(SG)) u_mgl (.clk(clk), .en(en), .x(stb_l), .q(a_l));
+    sbm_const_mul #(.IN_W(12), .OUT_W(PW_W), .C(SG)) u_mgr (.clk(clk), .en(en), .x(stb_r), .q(a_r));
+    sbm_const_mul #(.IN_W(BX_W), .OUT_W(PW_W), .C(SS)) u_msl (.clk(clk), .en(en), .x(box_l), .q(b_l));
+    sbm_const_mul #(.IN_W(BX_W), .OUT_W(PW_W), .C(SS)) u_msr (.clk(clk), .en(en), .x(box_r), .q(b_r));
     always @(posedge clk) if (en) begin
-        a0_l <= {{(PW_W-12){1'b0}}, stb_l} * C_SG;
-        a0_r <= {{(PW_W-12){1'b0}}, stb_r} * C_SG;
-        b0_l <= {{(PW_W-BX_W){1'b0}}, box_l} * C_SS;
-        b0_r <= {{(PW_W-BX_W){1'b0}}, box_r} * C_SS;
-        a_l <= a0_l; a_r <= a0_r; b_l <= b0_l; b_r <= b0_r;
         capp0 <= capb; capp <= capp0;
     end
 

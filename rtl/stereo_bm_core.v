@@ -257,7 +257,8 @@ module stereo_bm_core #(
     localparam integer NFB = SBM_NFB, NCF = SBM_NCF, NVL = SBM_NVL;
     localparam integer EN_COST = SBM_EN_COST, EN_DEC = sbm_en_dec(NDISP), EN_FB = sbm_en_fb(NDISP);
     localparam integer EN_CFG = sbm_en_cfg(NDISP), EN_VAL = sbm_en_val(NDISP);
-    localparam integer NEN = sbm_nen(NDISP);
+    // the last leaf, the normalized prefilter's, exists only with that prefilter
+    localparam integer NEN = sbm_nen(NDISP) - ((PREFILTER == 2) ? 0 : SBM_NPF);
     localparam integer NEN_COST = sbm_en_cost_n(NDISP), NEN_DEC = sbm_en_dec_n(NDISP);
     localparam integer NQ  = (NG < 4) ? NG : 4;
     // the tree's first level for enable copy i: its lane group's range, or NQ for the rest
@@ -372,10 +373,13 @@ module stereo_bm_core #(
             reg [5:0] d_pfcap;
             always @(posedge clk)
                 d_pfcap <= r_start ? r_cfg_new[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W] : cfg_c[SBM_CFG_CAP_LO +: SBM_CFG_CAP_W];
+            // the prefilter's own enable copy: it sits apart from the window (on 5e276f6 with d097b2f's
+            // changes, A-norm-all's worst path ran the window's copy -> 142 tiles -> the prefilter, 8.88 ns)
+            wire en_pf = en_v[sbm_en_pf(NDISP)];
             sbm_prefilter_norm #(.MAX_WIDTH(LINE), .XW(XW), .SIZE(PREFILTER_SIZE), .TAILED(BORDERS)) u_pf (
-                .clk(clk), .en(en_win), .st_xi(d_xi), .st_pix(d_pix), .st_first(d_pff), .st_last(d_pfl),
+                .clk(clk), .en(en_pf), .st_xi(d_xi), .st_pix(d_pix), .st_first(d_pff), .st_last(d_pfl),
                 .st_tail(d_tail), .st_tail0(d_tail0), .st_cap(d_pfcap), .q(w_pix));
-            sbm_delay #(.WIDTH(XW), .LAT(LAT_PF)) u_dxpf (.clk(clk), .en(en_win), .d(d_vx), .q(w_xi));
+            sbm_delay #(.WIDTH(XW), .LAT(LAT_PF)) u_dxpf (.clk(clk), .en(en_pf), .d(d_vx), .q(w_xi));
             assign c_xi = d_vx;
         end else begin : g_pf_in_window
             assign w_xi = d_xi;

@@ -37,6 +37,7 @@ def planted(tmp_path: Path, module: str, old: str, new: str) -> Path:
     ("sbm_skid", {"prove", "cover"}),
     ("sbm_fifo", {"prove", "cover"}),
     ("sbm_output", {"prove", "cover"}),
+    ("sbm_const_mul", {"prove_box9", "prove_cross9", "prove_box5", "cover"}),
     # a bounded check of several minutes: full tier
     pytest.param("sbm_input_ctrl", {"bmc", "cover"}, marks=pytest.mark.full),
     pytest.param("sbm_input_ctrl_pf", {"bmc", "cover"}, marks=pytest.mark.full),
@@ -53,6 +54,9 @@ PLANTED = [
     # the skid register's beat is dropped: the output takes the new beat when both are there
     pytest.param("sbm_skid", "prove", "if (load_out) m_data <= skid_valid ? skid_data : s_data;",
                  "if (load_out) m_data <= s_data;", id="sbm_skid"),
+    # the accept's copy loaded every clock: it falls while the output is busy and the skid register empty
+    pytest.param("sbm_skid", "prove", "else if (out_free || in_beat) rdy <= out_free;", "else rdy <= out_free;",
+                 id="sbm_skid-rdy"),
     # a write into a full FIFO overwrites the oldest entry
     pytest.param("sbm_fifo", "prove", "wire do_wr = wr_en && !full;", "wire do_wr = wr_en;", id="sbm_fifo"),
     # teof on every line's last beat
@@ -61,6 +65,12 @@ PLANTED = [
     # a frame of one row never ends: the raster stays active after its last beat
     pytest.param("sbm_output", "prove", "if (last_y) active <= 1'b0;", "if (last_y && yo != 0) active <= 1'b0;",
                  id="sbm_output-one-row"),
+    # the descriptor's stored bounds swapped: H - 2 where W - 2 belongs
+    pytest.param("sbm_output", "prove", "h_e - TWO_E, w_e - TWO_E,", "w_e - TWO_E, h_e - TWO_E,",
+                 id="sbm_output-desc-bounds"),
+    # a negative digit of the constant added, not subtracted
+    pytest.param("sbm_const_mul", "prove_box9", "(DG % 2 != 0) ? {OUT_W{1'b0}} - sh : sh;",
+                 "(DG % 2 != 0) ? sh : sh;", id="sbm_const_mul"),
     # the fault flags not sticky: each clock's new faults replace the old ones
     pytest.param("sbm_input_ctrl", "bmc", "else err <= err | {", "else err <= {", id="sbm_input_ctrl"),
 ]

@@ -16,7 +16,7 @@ SIZES = [{"MAX_WIDTH": 40, "XW": 6, "SIZE": s} for s in (5, 9, 21)]
 def test_prefilter_norm(sim, params, tmp_path):
     need_sim(sim)
     seed = unit_seed()
-    sources = [runner.RTL_DIR / f for f in ("sbm_prefilter_norm.v", "sbm_adder_tree.v", "sbm_delay.v", "sbm_sdp_ram.v")]
+    sources = [runner.RTL_DIR / f for f in ("sbm_prefilter_norm.v", "sbm_adder_tree.v", "sbm_const_mul.v", "sbm_delay.v", "sbm_sdp_ram.v")]
     run = runner.run(sim, params, "tb.benches.prefilter_norm", {"SBM_SEED": str(seed)}, test_dir=tmp_path, quick=True,
                      toplevel="sbm_prefilter_norm", sources=sources)
     assert run.passed, f"sbm_prefilter_norm tests failed (SBM_SEED={seed}); log and results.xml in {tmp_path}"
