@@ -511,19 +511,23 @@ module stereo_bm_core #(
         .clk(clk), .en(en_val), .d(d_valid), .q(valid_out));
 
     // valid_out must not be X after reset (Icarus): the delay line is cleared by running it. The push into
-    // the result FIFO is registered with its data (the pipeline's end and the FIFO may sit far apart).
+    // the result FIFO is registered twice with its data (the pipeline's end and the FIFO may sit far apart:
+    // on d097b2f's successor, A-norm-all's worst path ran one push register -> 87 tiles -> the FIFO's full
+    // flag, 7.53 ns). The input side counts the first register's push (push_r).
     reg [WMW-1:0] warm;
-    reg        warm_ok, push_r;
-    reg [31:0] result_r;
+    reg        warm_ok, push_r, push_f;
+    reg [31:0] result_r, result_f;
     always @(posedge clk) begin
         if (rst_dp) begin
-            warm <= 0; warm_ok <= 1'b0; push_r <= 1'b0;
+            warm <= 0; warm_ok <= 1'b0; push_r <= 1'b0; push_f <= 1'b0;
         end else begin
             if (en && !warm_ok) warm <= warm + 1'b1;
             warm_ok <= warm_ok || (warm > LAT_PIPE_WM);
             push_r  <= en && valid_out && warm_ok;
+            push_f  <= push_r;
         end
         result_r <= result;
+        result_f <= result_r;
     end
     assign push = push_r;
 
@@ -539,18 +543,18 @@ module stereo_bm_core #(
     // The step reserve (space, below) must keep the FIFO from filling up: a result pushed into a full FIFO
     // would be lost. The simulation stops on it.
     always @(posedge clk)
-        if (!rst_out && push && res_full)
+        if (!rst_out && push_f && res_full)
             $fatal(1, "stereo_bm_core: a result was pushed into the full result FIFO (the step reserve is short)");
 `endif
     sbm_fifo #(.WIDTH(32), .DEPTH(FIFO_DEPTH), .AW(FAW)) u_res (
         .clk(clk), .rst(rst_out),
-        .wr_en(push), .wr_data(result_r),
+        .wr_en(push_f), .wr_data(result_f),
         .rd_en(res_pop), .rd_data(res_data),
         .empty(res_empty), .full(res_full), .count(res_count));
     // A step's enable reaches the datapath three clocks later (st_step, the tree's two levels), its result
-    // (at most one per step) is pushed one clock after that, and `space` sees the count one clock late: five
+    // (at most one per step) is pushed two clocks after that, and `space` sees the count one clock late: six
     // entries in reserve for the steps not yet counted (the count grows by <= 1 a clock).
-    localparam integer SPACE_I = FIFO_DEPTH - 5;
+    localparam integer SPACE_I = FIFO_DEPTH - 6;
     localparam [FAW:0] SPACE_LIMIT = SPACE_I[FAW:0];
     reg space_r;
     always @(posedge clk) space_r <= !rst_out && (res_count < SPACE_LIMIT);
