@@ -512,7 +512,7 @@ module stereo_bm_core #(
 
     // valid_out must not be X after reset (Icarus): the delay line is cleared by running it. The push into
     // the result FIFO is registered twice with its data (the pipeline's end and the FIFO may sit far apart:
-    // on d097b2f's successor, A-norm-all's worst path ran one push register -> 87 tiles -> the FIFO's full
+    // on 60ee1c4, A-norm-all's worst path ran one push register -> 87 tiles -> the FIFO's full
     // flag, 7.53 ns). The input side counts the first register's push (push_r).
     reg [WMW-1:0] warm;
     reg        warm_ok, push_r, push_f;

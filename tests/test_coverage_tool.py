@@ -8,7 +8,7 @@ from models.pairs import PROJECT_ROOT
 
 SKID = PROJECT_ROOT / "rtl" / "sbm_skid.v"
 # the sample's lines: a branch on the line that loads m_valid (the waiver text below), a block five lines up
-BR = next(i for i, t in enumerate(SKID.read_text().splitlines(), 1) if "m_valid    <= skid_valid" in t)
+BR = next(i for i, t in enumerate(SKID.read_text().splitlines(), 1) if "m_valid    <= in_beat" in t)
 BL, TG = BR - 5, BR - 10
 
 
@@ -63,7 +63,7 @@ def test_unwaived_points_fail_and_waivers_pass(tmp_path, capsys):
     assert f"not waived: sbm_skid.v:{BR} line" in text and "skid_data[4]:1->0" in text
     good = tmp_path / "good.toml"
     good.write_text('[[waiver]]\nkind = "toggle"\nfile = "sbm_skid.v"\nsignals = ["skid_data[4]:*"]\nreason = "r"\n'
-                    '[[waiver]]\nkind = "line"\nfile = "sbm_skid.v"\ntexts = ["m_valid    <= skid_valid"]\nreason = "r"\n')
+                    '[[waiver]]\nkind = "line"\nfile = "sbm_skid.v"\ntexts = ["m_valid    <= in_beat"]\nreason = "r"\n')
     assert coverage.main(["--out", str(out), "--report-only", "--waivers", str(good)]) == 0
     info = (out / "coverage.info").read_text()
     assert f"SF:{SKID}" in info and f"DA:{BR},0" in info and f"DA:{BL},5" in info
@@ -73,7 +73,7 @@ def test_a_waiver_that_matches_nothing_uncovered_is_stale(tmp_path, capsys):
     out = sample(tmp_path)
     stale = tmp_path / "stale.toml"
     stale.write_text('[[waiver]]\nkind = "toggle"\nfile = "sbm_skid.v"\nsignals = ["*"]\nreason = "all"\n'
-                     '[[waiver]]\nkind = "line"\nfile = "sbm_skid.v"\ntexts = ["m_valid    <= skid_valid"]\nreason = "r"\n'
+                     '[[waiver]]\nkind = "line"\nfile = "sbm_skid.v"\ntexts = ["m_valid    <= in_beat"]\nreason = "r"\n'
                      '[[waiver]]\nkind = "toggle"\nfile = "sbm_fifo.v"\nsignals = ["count*"]\nreason = "gone"\n')
     assert coverage.main(["--out", str(out), "--report-only", "--waivers", str(stale)]) == 1
     assert "stale waiver: toggle sbm_fifo.v 'count*' matches no uncovered point" in capsys.readouterr().out
